@@ -1,0 +1,332 @@
+//! Fans: half-planes through an axis (seed polar and azimuthal angles, physics phi).
+//!
+//! Projected onto the fan's plane, a line `P(s) = p0 + s D` sweeps its angle monotonically,
+//! through exactly half a turn from the direction of `-D` to that of `D`; the sense is the
+//! sign of the 2-D cross product `p0 x D`. An edge with unit vector `e` is crossed iff it
+//! lies in that open half-turn, i.e. iff `sense * (e x D) > 0`, at `s = -(e x p0) / (e x D)`.
+//! A line through the axis (`p0 x D = 0`) keeps its angle and jumps by pi where it meets
+//! the axis; a line parallel to the axis (`D = 0`) never changes angle.
+//!
+//! The edges live on a *ring*: the unit vectors of all edges in counter-clockwise order,
+//! with extra non-boundary entries so that no gap between neighbours exceeds pi/2 (then
+//! "the next edge in the sweep" is always within the half-turn test's reach). Each gap
+//! carries its bin, or [`OUTSIDE`] for the part of a sector's circle outside its range.
+
+use super::{Family, LocalRay};
+use crate::grid::error::{Axis, GridError};
+use crate::numeric::diff_of_products;
+use glam::{DVec2, DVec3};
+use std::f64::consts::{FRAC_PI_2, TAU};
+
+/// Bin label of ring gaps outside a sector's range.
+pub(crate) const OUTSIDE: i32 = -1;
+
+/// Which two coordinates span the fan's plane (the fan's axis is the third one).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum FanPlane {
+    /// Angle `atan2(y, x)`, axis z (seed polar, physics phi).
+    Xy,
+    /// Angle `atan2(z, x)`, axis y (seed azimuthal).
+    Xz,
+}
+
+impl FanPlane {
+    #[inline(always)]
+    pub fn project(self, v: DVec3) -> DVec2 {
+        match self {
+            FanPlane::Xy => DVec2::new(v.x, v.y),
+            FanPlane::Xz => DVec2::new(v.x, v.z),
+        }
+    }
+}
+
+/// `u x v` in 2-D.
+#[inline(always)]
+fn cross(u: DVec2, v: DVec2) -> f64 {
+    u.x * v.y - u.y * v.x
+}
+
+/// Unit vector of angle `a`, exact at multiples of pi/2 (so the coordinate planes are
+/// represented exactly and rays lying in them are classified exactly).
+pub(crate) fn unit_vector(a: f64) -> DVec2 {
+    let k = (a / FRAC_PI_2).round();
+    if (a - k * FRAC_PI_2).abs() <= 4.0 * f64::EPSILON * a.abs().max(1.0) {
+        match (k as i64).rem_euclid(4) {
+            0 => DVec2::new(1.0, 0.0),
+            1 => DVec2::new(0.0, 1.0),
+            2 => DVec2::new(-1.0, 0.0),
+            _ => DVec2::new(0.0, -1.0),
+        }
+    } else {
+        let (s, c) = a.sin_cos();
+        DVec2::new(c, s)
+    }
+}
+
+/// Whether `hi - lo` is the full circle, to within a few ulps of 2 pi.
+pub(crate) fn is_full_circle(lo: f64, hi: f64) -> bool {
+    ((hi - lo) - TAU).abs() <= 8.0 * f64::EPSILON * TAU.max(lo.abs()).max(hi.abs())
+}
+
+/// Precomputed ring of one fan axis.
+#[derive(Clone, Debug)]
+pub(crate) struct FanAxis {
+    pub plane: FanPlane,
+    n: i32,
+    lo: f64,
+    /// Unit vectors, counter-clockwise from the lowest edge.
+    ring: Vec<DVec2>,
+    /// Angle of each ring entry relative to `lo`, in `[0, 2 pi)`.
+    ring_rel: Vec<f64>,
+    /// Bin of the gap from ring entry `g` to entry `g + 1` (cyclically).
+    gap_bin: Vec<i32>,
+    /// Whether crossing ring entry `g` changes the bin.
+    changes: Vec<bool>,
+    /// Ring position of a sector's top edge (whose own points belong to the last bin).
+    top: Option<usize>,
+}
+
+impl FanAxis {
+    /// Builds the ring for validated, strictly increasing `edges` (radians).
+    pub fn new(plane: FanPlane, edges: &[f64], axis: Axis) -> Result<Self, GridError> {
+        let lo = edges[0];
+        let hi = edges[edges.len() - 1];
+        let limit = 4.0 * std::f64::consts::PI;
+        if lo < -limit || hi > limit {
+            return Err(GridError::AngleRange {
+                axis,
+                lo,
+                hi,
+                reason: "edges must lie within [-4 pi, 4 pi]",
+            });
+        }
+        let periodic = is_full_circle(lo, hi);
+        if !periodic && hi - lo > TAU {
+            return Err(GridError::AngleRange {
+                axis,
+                lo,
+                hi,
+                reason: "the range must not exceed 2 pi",
+            });
+        }
+        let n = edges.len() - 1;
+        // Real edges: (angle, relative angle, bin of the gap after it).
+        let mut real: Vec<(f64, f64, i32)> = (0..n)
+            .map(|j| (edges[j], edges[j] - lo, j as i32))
+            .collect();
+        if !periodic {
+            real.push((hi, hi - lo, OUTSIDE));
+        }
+        let mut ring = Vec::new();
+        let mut ring_rel = Vec::new();
+        let mut gap_bin = Vec::new();
+        let mut is_real = Vec::new();
+        let mut top = None;
+        for (i, &(angle, rel, bin)) in real.iter().enumerate() {
+            if !periodic && i == n {
+                top = Some(ring.len());
+            }
+            ring.push(unit_vector(angle));
+            ring_rel.push(rel);
+            gap_bin.push(bin);
+            is_real.push(true);
+            let next_rel = real.get(i + 1).map_or(TAU, |r| r.1);
+            let gap = next_rel - rel;
+            let pieces = (gap / FRAC_PI_2).ceil().max(1.0) as usize;
+            for p in 1..pieces {
+                let r = rel + gap * (p as f64) / (pieces as f64);
+                ring.push(unit_vector(lo + r));
+                ring_rel.push(r);
+                gap_bin.push(bin);
+                is_real.push(false);
+            }
+        }
+        let len = ring.len();
+        for g in 0..len {
+            let nx = (g + 1) % len;
+            if cross(ring[g], ring[nx]) <= 0.0 {
+                let index = (0..n)
+                    .find(|&j| edges[j] - lo >= ring_rel[g])
+                    .unwrap_or(n - 1);
+                return Err(GridError::EdgesTooClose { axis, index });
+            }
+        }
+        let changes = (0..len)
+            .map(|g| gap_bin[(g + len - 1) % len] != gap_bin[g])
+            .collect();
+        Ok(FanAxis {
+            plane,
+            n: n as i32,
+            lo,
+            ring,
+            ring_rel,
+            gap_bin,
+            changes,
+            top,
+        })
+    }
+
+    #[inline(always)]
+    fn next_gap(&self, g: usize) -> usize {
+        if g + 1 == self.ring.len() { 0 } else { g + 1 }
+    }
+
+    #[inline(always)]
+    fn prev_gap(&self, g: usize) -> usize {
+        if g == 0 { self.ring.len() - 1 } else { g - 1 }
+    }
+
+    /// Ring gap containing the direction `p` (half-open: a point on an edge belongs to the
+    /// gap counter-clockwise of it, except on a sector's top edge, which closes the last
+    /// bin). The zero vector has angle 0.
+    pub fn classify(&self, p: DVec2) -> usize {
+        let p = if p == DVec2::ZERO {
+            DVec2::new(1.0, 0.0)
+        } else {
+            p
+        };
+        let rel = (p.y.atan2(p.x) - self.lo).rem_euclid(TAU);
+        let mut g = self
+            .ring_rel
+            .partition_point(|&r| r <= rel)
+            .saturating_sub(1);
+        // atan2 is accurate to an ulp or so; settle the gap with the exact edge predicates.
+        for _ in 0..4 {
+            if cross(self.ring[g], p) < 0.0 {
+                g = self.prev_gap(g);
+            } else if cross(self.ring[self.next_gap(g)], p) >= 0.0 {
+                g = self.next_gap(g);
+            } else {
+                break;
+            }
+        }
+        if Some(g) == self.top && cross(self.ring[g], p) == 0.0 {
+            g = self.prev_gap(g);
+        }
+        g
+    }
+}
+
+/// The fan family's state along one ray.
+#[derive(Clone, Debug)]
+pub(crate) struct Fan<'g> {
+    axis: &'g FanAxis,
+    p0: DVec2,
+    d: DVec2,
+    /// +1 counter-clockwise sweep, -1 clockwise, 0 no sweep (jump or constant).
+    sense: i32,
+    gap: usize,
+    bin: i32,
+    next: f64,
+    /// For a line through the axis: the gap after the jump.
+    jump_gap: usize,
+}
+
+impl<'g> Fan<'g> {
+    /// State at local time `s0`; it may lag by one crossing within rounding of `s0`.
+    pub fn new(axis: &'g FanAxis, ray: &LocalRay, s0: f64) -> Self {
+        let p0 = axis.plane.project(ray.foot);
+        let d = axis.plane.project(ray.dir);
+        let mut fan = Fan {
+            axis,
+            p0,
+            d,
+            sense: 0,
+            gap: 0,
+            bin: OUTSIDE,
+            next: f64::INFINITY,
+            jump_gap: 0,
+        };
+        if d == DVec2::ZERO {
+            // Parallel to the axis: constant angle (0 on the axis itself).
+            fan.gap = axis.classify(p0);
+        } else {
+            let c = diff_of_products(p0.x, d.y, p0.y, d.x);
+            if c == 0.0 {
+                // Through the axis: angle of -D before, of D after.
+                let s_axis = -p0.dot(d) / d.dot(d);
+                let after = axis.classify(d);
+                if s0 < s_axis {
+                    fan.gap = axis.classify(-d);
+                    fan.jump_gap = after;
+                    if axis.gap_bin[fan.gap] != axis.gap_bin[after] {
+                        fan.next = s_axis;
+                    }
+                } else {
+                    fan.gap = after;
+                }
+            } else {
+                fan.sense = if c > 0.0 { 1 } else { -1 };
+                fan.gap = axis.classify(p0 + d * s0);
+                fan.find_next();
+            }
+        }
+        fan.bin = axis.gap_bin[fan.gap];
+        fan
+    }
+
+    /// Sets `next` to the time of the next bin-changing edge of the sweep, skipping
+    /// non-boundary ring entries (which do not change the bin).
+    #[inline(always)]
+    fn find_next(&mut self) {
+        let ax = self.axis;
+        loop {
+            let e_idx = if self.sense > 0 {
+                ax.next_gap(self.gap)
+            } else {
+                self.gap
+            };
+            let e = ax.ring[e_idx];
+            let ed = cross(e, self.d);
+            let crossed = if self.sense > 0 { ed > 0.0 } else { ed < 0.0 };
+            if !crossed {
+                self.next = f64::INFINITY;
+                return;
+            }
+            if !ax.changes[e_idx] {
+                self.gap = if self.sense > 0 {
+                    e_idx
+                } else {
+                    ax.prev_gap(e_idx)
+                };
+                continue;
+            }
+            self.next = -cross(e, self.p0) / ed;
+            return;
+        }
+    }
+}
+
+impl Family for Fan<'_> {
+    #[inline(always)]
+    fn next(&self) -> f64 {
+        self.next
+    }
+
+    #[inline(always)]
+    fn advance(&mut self) {
+        let ax = self.axis;
+        if self.sense == 0 {
+            self.gap = self.jump_gap;
+            self.next = f64::INFINITY;
+        } else {
+            self.gap = if self.sense > 0 {
+                ax.next_gap(self.gap)
+            } else {
+                ax.prev_gap(self.gap)
+            };
+            self.find_next();
+        }
+        self.bin = ax.gap_bin[self.gap];
+    }
+
+    #[inline(always)]
+    fn bin(&self) -> i32 {
+        self.bin
+    }
+
+    #[inline(always)]
+    fn bins(&self) -> i32 {
+        self.axis.n
+    }
+}

@@ -1,0 +1,66 @@
+//! Boundary families: each knows the geometry of one kind of boundary surface, the bin of a
+//! point, and the next crossing along a ray. The walker knows none of this.
+//!
+//! All families work on a [`LocalRay`]: the ray re-based to its point of closest approach
+//! to the centre and scaled so that the outer radius lies in `[0.5, 1)`. Positions along it
+//! are `foot + s * dir`, local time `s`.
+
+pub(crate) mod cones;
+pub(crate) mod fans;
+pub(crate) mod shells;
+
+use glam::DVec3;
+
+/// A ray in grid-local coordinates (centre at the origin, outer radius in `[0.5, 1)`),
+/// re-based at its closest approach to the centre.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LocalRay {
+    /// Closest point to the centre, computed without cancellation (cross products).
+    pub foot: DVec3,
+    /// Direction, scaled by a power of two so its largest component lies in `[1, 2)`.
+    pub dir: DVec3,
+    /// `dir . dir`.
+    pub a: f64,
+    /// `1 / |dir|`.
+    pub inv_len: f64,
+    /// `foot . dir` (zero up to rounding).
+    pub b: f64,
+    /// Local time of closest approach, `-b / a` (zero up to rounding).
+    pub s_closest: f64,
+    /// Impact distance `|foot|`.
+    pub h: f64,
+}
+
+impl LocalRay {
+    /// Point at local time `s`.
+    #[inline]
+    pub fn at(&self, s: f64) -> DVec3 {
+        self.foot + self.dir * s
+    }
+}
+
+/// One boundary family's state along one ray.
+///
+/// A family holds its current bin (`0..bins()` inside, anything else outside) and the local
+/// time of its next crossing (`+inf` if none). Its crossing times are non-decreasing up to
+/// rounding, and it never reports more crossings than its bin count allows.
+pub(crate) trait Family {
+    /// Local time of the next crossing, `+inf` if there is none.
+    fn next(&self) -> f64;
+    /// Cross the next boundary: update the bin and compute the following crossing.
+    fn advance(&mut self);
+    /// The current bin; inside the family's range iff `0 <= bin < bins`.
+    fn bin(&self) -> i32;
+    /// Number of bins.
+    fn bins(&self) -> i32;
+    /// Whether the current bin is inside the family's range.
+    #[inline]
+    fn inside(&self) -> bool {
+        (self.bin() as u32) < self.bins() as u32
+    }
+    /// Outside the range with no crossing left: the ray never comes back.
+    #[inline]
+    fn gone(&self) -> bool {
+        !self.inside() && self.next() == f64::INFINITY
+    }
+}

@@ -1,0 +1,109 @@
+//! Bin edges of one axis: uniform or explicit.
+
+use super::error::{Axis, GridError};
+
+/// The bin edges of one axis.
+///
+/// Uniform edges are `lo + (hi - lo) * j / n` for `j = 0..=n` (the last one is `hi` exactly);
+/// explicit edges are used as given and must be strictly increasing.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Edges {
+    /// `n` equal bins from `lo` to `hi`.
+    Uniform {
+        /// Lowest edge.
+        lo: f64,
+        /// Highest edge.
+        hi: f64,
+        /// Number of bins.
+        n: usize,
+    },
+    /// Explicit edges `e_0 < e_1 < ... < e_n` (`n + 1` values for `n` bins).
+    Explicit(Vec<f64>),
+}
+
+impl Edges {
+    /// `n` equal bins from `lo` to `hi`.
+    pub fn uniform(lo: f64, hi: f64, n: usize) -> Self {
+        Edges::Uniform { lo, hi, n }
+    }
+
+    /// Explicit, strictly increasing edges.
+    pub fn explicit(edges: impl Into<Vec<f64>>) -> Self {
+        Edges::Explicit(edges.into())
+    }
+
+    /// `n` logarithmically spaced bins from `lo > 0` to `hi` (explicit edges
+    /// `lo * (hi/lo)^(j/n)`, with `lo` and `hi` exact).
+    pub fn log_spaced(lo: f64, hi: f64, n: usize) -> Self {
+        let mut e: Vec<f64> = (0..=n)
+            .map(|j| lo * (hi / lo).powf(j as f64 / n as f64))
+            .collect();
+        if let Some(first) = e.first_mut() {
+            *first = lo;
+        }
+        if let Some(last) = e.last_mut() {
+            *last = hi;
+        }
+        Edges::Explicit(e)
+    }
+
+    /// Number of bins these edges describe (0 for an invalid list).
+    pub fn bins(&self) -> usize {
+        match self {
+            Edges::Uniform { n, .. } => *n,
+            Edges::Explicit(e) => e.len().saturating_sub(1),
+        }
+    }
+
+    /// Lowest and highest edge, if there are any.
+    pub fn range(&self) -> Option<(f64, f64)> {
+        match self {
+            Edges::Uniform { lo, hi, .. } => Some((*lo, *hi)),
+            Edges::Explicit(e) => Some((*e.first()?, *e.last()?)),
+        }
+    }
+
+    /// The edge list, validated: finite, at least one bin, strictly increasing.
+    pub(crate) fn resolve(&self, axis: Axis) -> Result<Vec<f64>, GridError> {
+        let edges = match self {
+            Edges::Uniform { lo, hi, n } => {
+                for v in [*lo, *hi] {
+                    if !v.is_finite() {
+                        return Err(GridError::NonFiniteEdge { axis, value: v });
+                    }
+                }
+                if *n == 0 {
+                    return Err(GridError::NoBins { axis });
+                }
+                let w = hi - lo;
+                let nf = *n as f64;
+                (0..=*n)
+                    .map(|j| {
+                        if j == *n {
+                            *hi
+                        } else {
+                            lo + w * (j as f64) / nf
+                        }
+                    })
+                    .collect::<Vec<_>>()
+            }
+            Edges::Explicit(e) => e.clone(),
+        };
+        if let Some(v) = edges.iter().find(|v| !v.is_finite()) {
+            return Err(GridError::NonFiniteEdge { axis, value: *v });
+        }
+        if edges.len() < 2 {
+            return Err(GridError::NoBins { axis });
+        }
+        if let Some(index) = edges.windows(2).position(|w| w[0] >= w[1]) {
+            return Err(GridError::NotIncreasing { axis, index });
+        }
+        Ok(edges)
+    }
+}
+
+/// Index of the bin of `x` in sorted `edges`: the largest `j` with `edges[j] <= x`,
+/// `-1` below the first edge and `edges.len() - 1` at or above the last one.
+pub(crate) fn search(edges: &[f64], x: f64) -> i32 {
+    edges.partition_point(|&e| e <= x) as i32 - 1
+}

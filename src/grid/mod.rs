@@ -1,0 +1,213 @@
+//! The spherical grid: centre, radial / polar / azimuthal edges, angle convention.
+
+pub(crate) mod edges;
+pub(crate) mod error;
+
+pub use edges::Edges;
+pub use error::{Axis, GridError};
+
+use crate::families::cones::ConeAxis;
+use crate::families::fans::{FanAxis, FanPlane};
+use crate::families::shells::ShellAxis;
+use crate::numeric::{exponent, scale_pow2};
+use glam::DVec3;
+use std::f64::consts::{PI, TAU};
+
+/// Which angles the polar and azimuthal edges measure (SPEC section 1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Convention {
+    /// The seed document's: polar `atan2(y, x)` (half-planes containing the z axis) and
+    /// azimuthal `atan2(z, x)` (half-planes containing the y axis), both in `[0, 2 pi)`.
+    Seed,
+    /// Physics (yt, RADMC-3D, Hyperion): polar `theta = acos(z / r)` in `[0, pi]` (cones
+    /// around the z axis) and azimuthal `phi = atan2(y, x)` in `[0, 2 pi)`.
+    Physics,
+}
+
+/// The polar family's precomputed geometry.
+#[derive(Clone, Debug)]
+pub(crate) enum PolarAxis {
+    Fan(FanAxis),
+    Cone(ConeAxis),
+}
+
+/// A validated spherical grid. Build one with [`SphericalGrid::builder`] or
+/// [`SphericalGrid::new`]; walk rays through it with [`SphericalGrid::walk`].
+#[derive(Clone, Debug)]
+pub struct SphericalGrid {
+    convention: Convention,
+    center: DVec3,
+    radial_edges: Vec<f64>,
+    polar_edges: Vec<f64>,
+    azimuthal_edges: Vec<f64>,
+    /// Lengths times `2^scale_exp` are grid units (outer radius in `[0.5, 1)`).
+    pub(crate) scale_exp: i32,
+    pub(crate) shells: ShellAxis,
+    pub(crate) polar: PolarAxis,
+    pub(crate) azimuthal: FanAxis,
+}
+
+impl SphericalGrid {
+    /// Starts a grid of the given convention: centre at the origin, one bin over the full
+    /// polar and azimuthal range; radial edges must be set.
+    pub fn builder(convention: Convention) -> GridBuilder {
+        GridBuilder {
+            convention,
+            center: DVec3::ZERO,
+            radial: None,
+            polar: None,
+            azimuthal: None,
+        }
+    }
+
+    /// A grid from all of its parts.
+    pub fn new(
+        convention: Convention,
+        center: DVec3,
+        radial: Edges,
+        polar: Edges,
+        azimuthal: Edges,
+    ) -> Result<Self, GridError> {
+        Self::builder(convention)
+            .center(center)
+            .radial(radial)
+            .polar(polar)
+            .azimuthal(azimuthal)
+            .build()
+    }
+
+    /// The angle convention.
+    pub fn convention(&self) -> Convention {
+        self.convention
+    }
+
+    /// The centre.
+    pub fn center(&self) -> DVec3 {
+        self.center
+    }
+
+    /// Radial edges `r_0 < ... < r_N`.
+    pub fn radial_edges(&self) -> &[f64] {
+        &self.radial_edges
+    }
+
+    /// Polar edges (radians).
+    pub fn polar_edges(&self) -> &[f64] {
+        &self.polar_edges
+    }
+
+    /// Azimuthal edges (radians).
+    pub fn azimuthal_edges(&self) -> &[f64] {
+        &self.azimuthal_edges
+    }
+
+    /// Number of bins per axis, `[radial, polar, azimuthal]`.
+    pub fn shape(&self) -> [usize; 3] {
+        [
+            self.radial_edges.len() - 1,
+            self.polar_edges.len() - 1,
+            self.azimuthal_edges.len() - 1,
+        ]
+    }
+
+    /// Number of radial shells `N`.
+    pub fn radial_bins(&self) -> u32 {
+        (self.radial_edges.len() - 1) as u32
+    }
+
+    /// Outer radius `r_N`.
+    pub fn r_max(&self) -> f64 {
+        self.radial_edges[self.radial_edges.len() - 1]
+    }
+}
+
+/// Collects the parts of a [`SphericalGrid`]; [`GridBuilder::build`] validates them.
+#[derive(Clone, Debug)]
+pub struct GridBuilder {
+    convention: Convention,
+    center: DVec3,
+    radial: Option<Edges>,
+    polar: Option<Edges>,
+    azimuthal: Option<Edges>,
+}
+
+impl GridBuilder {
+    /// Sets the centre (default the origin).
+    pub fn center(mut self, center: DVec3) -> Self {
+        self.center = center;
+        self
+    }
+
+    /// Sets the radial edges (required).
+    pub fn radial(mut self, edges: Edges) -> Self {
+        self.radial = Some(edges);
+        self
+    }
+
+    /// Sets the polar edges (default: one bin over `[0, 2 pi]` (seed) or `[0, pi]` (physics)).
+    pub fn polar(mut self, edges: Edges) -> Self {
+        self.polar = Some(edges);
+        self
+    }
+
+    /// Sets the azimuthal edges (default: one bin over `[0, 2 pi]`).
+    pub fn azimuthal(mut self, edges: Edges) -> Self {
+        self.azimuthal = Some(edges);
+        self
+    }
+
+    /// Validates everything and precomputes the boundary geometry.
+    pub fn build(self) -> Result<SphericalGrid, GridError> {
+        if !self.center.is_finite() {
+            return Err(GridError::NonFiniteCenter);
+        }
+        let radial = self
+            .radial
+            .ok_or(GridError::NoBins { axis: Axis::Radial })?
+            .resolve(Axis::Radial)?;
+        if radial[0] < 0.0 {
+            return Err(GridError::NegativeRadius { value: radial[0] });
+        }
+        let r_max = radial[radial.len() - 1];
+        let scale_exp = -(exponent(r_max) + 1);
+        let scaled: Vec<f64> = radial.iter().map(|&r| scale_pow2(r, scale_exp)).collect();
+        if let Some(&r) = radial
+            .iter()
+            .zip(&scaled)
+            .find(|(r, s)| **r > 0.0 && **s < f64::MIN_POSITIVE)
+            .map(|(r, _)| r)
+        {
+            return Err(GridError::RadiusOutOfRange { value: r });
+        }
+        let polar_default = match self.convention {
+            Convention::Seed => Edges::uniform(0.0, TAU, 1),
+            Convention::Physics => Edges::uniform(0.0, PI, 1),
+        };
+        let polar_edges = self.polar.unwrap_or(polar_default).resolve(Axis::Polar)?;
+        let azimuthal_edges = self
+            .azimuthal
+            .unwrap_or(Edges::uniform(0.0, TAU, 1))
+            .resolve(Axis::Azimuthal)?;
+        let (polar, azimuthal) = match self.convention {
+            Convention::Seed => (
+                PolarAxis::Fan(FanAxis::new(FanPlane::Xy, &polar_edges, Axis::Polar)?),
+                FanAxis::new(FanPlane::Xz, &azimuthal_edges, Axis::Azimuthal)?,
+            ),
+            Convention::Physics => (
+                PolarAxis::Cone(ConeAxis::new(&polar_edges, Axis::Polar)?),
+                FanAxis::new(FanPlane::Xy, &azimuthal_edges, Axis::Azimuthal)?,
+            ),
+        };
+        Ok(SphericalGrid {
+            convention: self.convention,
+            center: self.center,
+            radial_edges: radial,
+            polar_edges,
+            azimuthal_edges,
+            scale_exp,
+            shells: ShellAxis { radii: scaled },
+            polar,
+            azimuthal,
+        })
+    }
+}

@@ -1,0 +1,70 @@
+//! # spherical-traversal
+//!
+//! Walks rays through spherical-coordinate voxel grids (radial shells x polar sections x
+//! azimuthal sections) and reports, in order, every voxel a ray passes through with the
+//! times it enters and leaves it.
+//!
+//! * Grids: any centre, uniform or explicit (e.g. log-spaced) edges, hollow cores, angular
+//!   sectors (narrow, wider than pi, straddling angle 0, or the full circle), in the seed
+//!   document's angle convention or the physics one (theta cones, phi half-planes). See
+//!   [`SphericalGrid`].
+//! * Walks: exact interval semantics (SPEC section 2), watertight boundaries, merged
+//!   simultaneous crossings, robust on tangent, far-away and axis-crossing rays. See
+//!   [`SphericalGrid::walk`] and the walker's [tolerance](walk#tolerance).
+//! * The seed document's entry point [`walk_spherical_volume`], with its signature,
+//!   convention and indexing.
+//!
+//! ## Scalar walk
+//! ```
+//! use spherical_traversal::{Convention, Edges, Ray, SphericalGrid};
+//! use glam::DVec3;
+//! use std::f64::consts::PI;
+//!
+//! // Physics convention: 8 log-spaced shells from r = 0.1 to 10, 4 theta cones, 8 phi planes.
+//! let grid = SphericalGrid::builder(Convention::Physics)
+//!     .radial(Edges::log_spaced(0.1, 10.0, 8))
+//!     .polar(Edges::uniform(0.0, PI, 4))
+//!     .azimuthal(Edges::uniform(0.0, 2.0 * PI, 8))
+//!     .build()?;
+//! let ray = Ray::new(DVec3::new(-20.0, 0.5, 0.3), DVec3::X);
+//! let visits = grid.walk_vec(&ray)?;
+//! // The ray skips the hollow core (r < 0.1) only if it passes inside it; this one does not.
+//! let first = visits.first().unwrap();
+//! assert_eq!(first.index.radial, 7); // outermost shell
+//! for pair in visits.windows(2) {
+//!     assert_eq!(pair[0].t_exit, pair[1].t_enter); // watertight
+//! }
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! The visitor form [`SphericalGrid::walk`] allocates nothing:
+//! ```
+//! # use spherical_traversal::{Convention, Edges, Ray, SphericalGrid};
+//! # use glam::DVec3;
+//! # let grid = SphericalGrid::builder(Convention::Seed)
+//! #     .radial(Edges::uniform(0.0, 1.0, 16)).build()?;
+//! let field = vec![1.0; 16]; // one value per shell
+//! let mut column = 0.0;
+//! grid.walk(&Ray::new(DVec3::new(0.0, 0.0, -5.0), DVec3::Z), |v| {
+//!     column += field[v.index.radial as usize] * (v.t_exit - v.t_enter);
+//! })?;
+//! assert!((column - 2.0).abs() < 1e-12);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub(crate) mod families;
+pub mod grid;
+mod numeric;
+mod ray;
+mod seed;
+mod voxel;
+pub mod walk;
+
+pub use grid::{Axis, Convention, Edges, GridBuilder, GridError, SphericalGrid};
+pub use ray::{Ray, WalkError};
+pub use seed::{SeedError, walk_spherical_volume};
+pub use voxel::{Indexing, Visit, VoxelIndex};
+pub use walk::EVENT_TOLERANCE;

@@ -1,0 +1,83 @@
+//! Small exact floating-point helpers: power-of-two scaling and an accurate
+//! difference of products (Kahan's algorithm with a fused multiply-add).
+
+use glam::DVec3;
+
+/// `2^k` for `k` in the normal exponent range `[-1022, 1023]`.
+pub(crate) fn pow2(k: i32) -> f64 {
+    debug_assert!((-1022..=1023).contains(&k));
+    f64::from_bits(((k + 1023) as u64) << 52)
+}
+
+/// The binary exponent `e` of a finite non-zero `x`: `|x|` lies in `[2^e, 2^(e+1))`.
+pub(crate) fn exponent(x: f64) -> i32 {
+    let bits = x.abs().to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i32;
+    if biased == 0 {
+        // Subnormal: lift it into the normal range first (exact).
+        exponent(x * pow2(54)) - 54
+    } else {
+        biased - 1023
+    }
+}
+
+/// `x * 2^k`, exact unless the result overflows or becomes subnormal.
+pub(crate) fn scale_pow2(mut x: f64, mut k: i32) -> f64 {
+    while k > 1000 {
+        x *= pow2(1000);
+        k -= 1000;
+    }
+    while k < -1000 {
+        x *= pow2(-1000);
+        k += 1000;
+    }
+    x * pow2(k)
+}
+
+/// `a*b - c*d` to within about 1.5 ulp, without the cancellation of the naive form.
+#[inline]
+pub(crate) fn diff_of_products(a: f64, b: f64, c: f64, d: f64) -> f64 {
+    let cd = c * d;
+    let err = (-c).mul_add(d, cd);
+    let dop = a.mul_add(b, -cd);
+    dop + err
+}
+
+/// Cross product `u x v` with every component computed by [`diff_of_products`].
+#[inline]
+pub(crate) fn cross_accurate(u: DVec3, v: DVec3) -> DVec3 {
+    DVec3::new(
+        diff_of_products(u.y, v.z, u.z, v.y),
+        diff_of_products(u.z, v.x, u.x, v.z),
+        diff_of_products(u.x, v.y, u.y, v.x),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exponent_and_scaling_are_exact() {
+        assert_eq!(exponent(1.0), 0);
+        assert_eq!(exponent(1.5), 0);
+        assert_eq!(exponent(2.0), 1);
+        assert_eq!(exponent(0.75), -1);
+        assert_eq!(exponent(-1e5), 16);
+        assert_eq!(exponent(5e-324), -1074);
+        assert_eq!(
+            scale_pow2(3.0, 2000),
+            3.0 * 2f64.powi(1000) * 2f64.powi(1000)
+        );
+        assert_eq!(scale_pow2(scale_pow2(0.1, -1000), 1000), 0.1);
+    }
+
+    #[test]
+    fn difference_of_products_avoids_cancellation() {
+        // a*b and c*d agree in their leading 52 bits; the naive form returns 0 here.
+        let a = 1.0 + f64::EPSILON;
+        let b = 1.0 - f64::EPSILON;
+        let exact = -f64::EPSILON * f64::EPSILON;
+        assert_eq!(diff_of_products(a, b, 1.0, 1.0), exact);
+    }
+}

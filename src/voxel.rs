@@ -1,0 +1,67 @@
+//! Voxel indices and visits, in native and seed indexing.
+
+/// A voxel in native indexing: radial shell `0` is the innermost, angular bins count from
+/// the lowest edge, all 0-based, so `field[[radial, polar, azimuthal]]` addresses a data cube.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct VoxelIndex {
+    /// Radial shell, 0 = innermost.
+    pub radial: u32,
+    /// Polar bin (seed: x-y angle; physics: theta).
+    pub polar: u32,
+    /// Azimuthal bin (seed: x-z angle; physics: phi).
+    pub azimuthal: u32,
+}
+
+impl VoxelIndex {
+    /// A native index.
+    pub fn new(radial: u32, polar: u32, azimuthal: u32) -> Self {
+        VoxelIndex {
+            radial,
+            polar,
+            azimuthal,
+        }
+    }
+
+    /// The seed document's indexing `[N - radial, polar, azimuthal]` for a grid with
+    /// `n_radial` shells (1 = outermost shell).
+    pub fn to_seed(self, n_radial: u32) -> [u32; 3] {
+        [n_radial - self.radial, self.polar, self.azimuthal]
+    }
+
+    /// The inverse of [`VoxelIndex::to_seed`].
+    pub fn from_seed(seed: [u32; 3], n_radial: u32) -> Self {
+        VoxelIndex::new(n_radial - seed[0], seed[1], seed[2])
+    }
+
+    /// As an array `[radial, polar, azimuthal]`.
+    pub fn to_array(self) -> [u32; 3] {
+        [self.radial, self.polar, self.azimuthal]
+    }
+}
+
+/// How voxel indices are numbered in output.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Indexing {
+    /// [`VoxelIndex`] as is.
+    Native,
+    /// The seed document's numbering, see [`VoxelIndex::to_seed`].
+    Seed,
+}
+
+/// One maximal interval of the ray inside one voxel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Visit {
+    /// The voxel (native indexing).
+    pub index: VoxelIndex,
+    /// Time the ray enters the voxel (or `t_begin`).
+    pub t_enter: f64,
+    /// Time the ray leaves the voxel (or `t_end`); strictly greater than `t_enter`.
+    pub t_exit: f64,
+}
+
+impl Visit {
+    /// Length of the interval in time units (`t_exit - t_enter`).
+    pub fn dt(&self) -> f64 {
+        self.t_exit - self.t_enter
+    }
+}

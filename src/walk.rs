@@ -1,0 +1,301 @@
+//! The scalar walker: the reference every other kernel is tested against.
+//!
+//! # Semantics (SPEC section 2)
+//! The walk reports, in order of `t`, the maximal intervals of positive length of
+//! `[t_begin, t_end]` on which the ray lies inside one voxel. Each boundary family
+//! (shells, fans, cones) keeps the local time of its next crossing; the walker takes the
+//! earliest, then lets *every* family whose next crossing lies within the event tolerance
+//! of it cross too. So simultaneous crossings (through the centre, where a shell meets a
+//! plane, ...) are one transition and no sliver shorter than the tolerance is reported.
+//! Crossings within the tolerance after `t_begin` count as at `t_begin` (a ray starting on
+//! a boundary belongs to the voxel it moves into), and within the tolerance before `t_end`
+//! as at `t_end`.
+//!
+//! # Tolerance
+//! All crossing times are computed in grid-local time `s` (see [`crate::families`]) where
+//! the outer radius is about 1. Two crossings are simultaneous when they differ by at most
+//! `EVENT_TOLERANCE * (r_max / |d| + |t_closest|)` in the ray's own time units, with
+//! `t_closest` the time of closest approach to the centre: a few ulps of the grid's
+//! crossing time and of `t` itself. [`SphericalGrid::time_tolerance`] returns it.
+//!
+//! # Numerics
+//! * Everything is relative to the centre and scaled by powers of two (exact), so any
+//!   direction magnitude and grid size works; times are rescaled exactly on output.
+//! * The ray is re-based at its closest approach, computed with cross products evaluated
+//!   by fused multiply-adds (no cancellation), so rays from far away (1e12 radii) keep the
+//!   digits that matter; their reported times are rounded to the ulp of `t` as any f64 is.
+//! * Interval ends are shared values: `t_exit` of one visit is bit for bit the `t_enter`
+//!   of the next when they touch.
+
+use crate::families::cones::Cone;
+use crate::families::fans::Fan;
+use crate::families::shells::Shells;
+use crate::families::{Family, LocalRay};
+use crate::grid::{PolarAxis, SphericalGrid};
+use crate::numeric::{cross_accurate, exponent, pow2, scale_pow2};
+use crate::ray::{Ray, WalkError};
+use crate::voxel::{Visit, VoxelIndex};
+use glam::DVec3;
+
+/// Relative event tolerance: crossings closer than
+/// `EVENT_TOLERANCE * (r_max / |d| + |t_closest|)` are one transition.
+pub const EVENT_TOLERANCE: f64 = 32.0 * f64::EPSILON;
+
+/// A ray prepared for the families: local frame, time conversion, clipped range.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Prepared {
+    pub local: LocalRay,
+    /// Local time `s` maps to ray time `(tau_closest + s) * time_scale`.
+    pub tau_closest: f64,
+    pub time_scale: f64,
+    /// Local start of the walk: `t_begin`, or the entry into the outer sphere if later.
+    pub s_start: f64,
+    /// Whether the walk starts at `t_begin` itself (rather than at the entry).
+    pub starts_at_begin: bool,
+    /// Local end of the walk (`+inf` for `t_end = inf`).
+    pub s_end: f64,
+    /// Event tolerance in local time.
+    pub tol: f64,
+    pub t_begin: f64,
+    pub t_end: f64,
+}
+
+impl Prepared {
+    /// Ray time of local time `s`.
+    #[inline(always)]
+    pub fn time(&self, s: f64) -> f64 {
+        (self.tau_closest + s) * self.time_scale
+    }
+}
+
+/// Validates `ray` and maps it into `grid`'s local frame. `Ok(None)`: it visits nothing.
+pub(crate) fn prepare(grid: &SphericalGrid, ray: &Ray) -> Result<Option<Prepared>, WalkError> {
+    let (local, tau_closest, time_scale, tol) = local_frame(grid, ray)?;
+    let Some((s_in, s_out)) = grid.shells.span(&local) else {
+        return Ok(None);
+    };
+    let tau_begin = scale_pow2(ray.t_begin, -exponent(time_scale));
+    let tau_end = scale_pow2(ray.t_end, -exponent(time_scale));
+    let s_begin = tau_begin - tau_closest;
+    let s_end = tau_end - tau_closest;
+    let starts_at_begin = s_begin > s_in;
+    let s_start = if starts_at_begin { s_begin } else { s_in };
+    if s_start + tol >= s_out || s_end - tol <= s_start {
+        return Ok(None);
+    }
+    Ok(Some(Prepared {
+        local,
+        tau_closest,
+        time_scale,
+        s_start,
+        starts_at_begin,
+        s_end,
+        tol,
+        t_begin: ray.t_begin,
+        t_end: ray.t_end,
+    }))
+}
+
+/// The local frame of `ray` in `grid`: local ray, `tau_closest`, time scale, tolerance.
+fn local_frame(grid: &SphericalGrid, ray: &Ray) -> Result<(LocalRay, f64, f64, f64), WalkError> {
+    ray.validate()?;
+    let ks = grid.scale_exp;
+    let rel = ray.origin - grid.center();
+    let q = DVec3::new(
+        scale_pow2(rel.x, ks),
+        scale_pow2(rel.y, ks),
+        scale_pow2(rel.z, ks),
+    );
+    let d = ray.direction;
+    let e_d = exponent(d.abs().max_element());
+    let dir = DVec3::new(
+        scale_pow2(d.x, -e_d),
+        scale_pow2(d.y, -e_d),
+        scale_pow2(d.z, -e_d),
+    );
+    // Grid-unit position at ray time t is q + t * dir * 2^(e_d + ks); local tau = t * 2^(e_d + ks).
+    let k_t = -(e_d + ks);
+    if !(-1000..=1000).contains(&k_t) || !q.is_finite() {
+        return Err(WalkError::OutOfRange);
+    }
+    let time_scale = pow2(k_t);
+    let a = dir.length_squared();
+    let inv_len = 1.0 / a.sqrt();
+    let foot = cross_accurate(dir, cross_accurate(q, dir)) / a;
+    let tau_closest = -q.dot(dir) / a;
+    if !foot.is_finite() || !tau_closest.is_finite() {
+        return Err(WalkError::OutOfRange);
+    }
+    let b = foot.dot(dir);
+    let local = LocalRay {
+        foot,
+        dir,
+        a,
+        inv_len,
+        b,
+        s_closest: -b / a,
+        h: foot.length(),
+    };
+    let tol = EVENT_TOLERANCE * (grid.shells.outer() * inv_len + tau_closest.abs());
+    Ok((local, tau_closest, time_scale, tol))
+}
+
+impl SphericalGrid {
+    /// Walks `ray` through the grid, calling `visit` for every voxel interval in order.
+    /// Allocates nothing.
+    ///
+    /// ```
+    /// use spherical_traversal::{Convention, Edges, Ray, SphericalGrid};
+    /// use glam::DVec3;
+    /// use std::f64::consts::TAU;
+    ///
+    /// let grid = SphericalGrid::builder(Convention::Seed)
+    ///     .radial(Edges::uniform(0.0, 10.0, 4))
+    ///     .polar(Edges::uniform(0.0, TAU, 4))
+    ///     .azimuthal(Edges::uniform(0.0, TAU, 4))
+    ///     .build()?;
+    /// let ray = Ray::with_range(DVec3::splat(-13.0), DVec3::ONE, 0.0, 30.0);
+    /// let mut length = 0.0;
+    /// grid.walk(&ray, |v| length += v.t_exit - v.t_enter)?;
+    /// assert!((length - 20.0 / 3f64.sqrt()).abs() < 1e-12);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn walk<F: FnMut(Visit)>(&self, ray: &Ray, mut visit: F) -> Result<(), WalkError> {
+        let Some(p) = prepare(self, ray)? else {
+            return Ok(());
+        };
+        self.walk_prepared(&p, &mut visit)
+    }
+
+    /// Walks `ray` and returns its visits.
+    pub fn walk_vec(&self, ray: &Ray) -> Result<Vec<Visit>, WalkError> {
+        let mut out = Vec::new();
+        self.walk(ray, |v| out.push(v))?;
+        Ok(out)
+    }
+
+    /// Walks `ray` and appends its visits to `out` (left as it was on error).
+    pub fn walk_into(&self, ray: &Ray, out: &mut Vec<Visit>) -> Result<(), WalkError> {
+        let len = out.len();
+        let result = self.walk(ray, |v| out.push(v));
+        if result.is_err() {
+            out.truncate(len);
+        }
+        result
+    }
+
+    /// The event tolerance for `ray`, in its own time units: crossings closer than this are
+    /// one transition (see the module documentation of the walker).
+    pub fn time_tolerance(&self, ray: &Ray) -> Result<f64, WalkError> {
+        let (_, _, time_scale, tol) = local_frame(self, ray)?;
+        Ok(tol * time_scale)
+    }
+
+    pub(crate) fn walk_prepared<F: FnMut(Visit)>(
+        &self,
+        p: &Prepared,
+        visit: &mut F,
+    ) -> Result<(), WalkError> {
+        let shells = Shells::new(&self.shells, &p.local, p.s_start);
+        let azimuthal = Fan::new(&self.azimuthal, &p.local, p.s_start);
+        let limit = self.step_limit();
+        match &self.polar {
+            PolarAxis::Fan(axis) => {
+                let polar = Fan::new(axis, &p.local, p.s_start);
+                run(p, shells, polar, azimuthal, limit, visit)
+            }
+            PolarAxis::Cone(axis) => {
+                let polar = Cone::new(axis, &p.local, p.s_start);
+                run(p, shells, polar, azimuthal, limit, visit)
+            }
+        }
+    }
+
+    /// Bound on boundary crossings of one walk (SPEC section 3): each family crosses each
+    /// of its edges at most twice.
+    fn step_limit(&self) -> usize {
+        let [nr, np, na] = self.shape();
+        2 * (nr + np + na) + 16
+    }
+}
+
+/// Crosses every boundary of `f` up to local time `lim`.
+#[inline(always)]
+fn settle<T: Family>(f: &mut T, lim: f64, steps: &mut usize) {
+    while f.next() <= lim {
+        f.advance();
+        *steps += 1;
+    }
+}
+
+/// The walk loop, generic over the polar and azimuthal families.
+#[inline(always)]
+fn run<P: Family, A: Family, F: FnMut(Visit)>(
+    p: &Prepared,
+    mut sh: Shells<'_>,
+    mut po: P,
+    mut az: A,
+    limit: usize,
+    visit: &mut F,
+) -> Result<(), WalkError> {
+    let tol = p.tol;
+    let mut steps = 0usize;
+    let mut s_cur = p.s_start;
+    let lim = s_cur + tol;
+    settle(&mut sh, lim, &mut steps);
+    settle(&mut po, lim, &mut steps);
+    settle(&mut az, lim, &mut steps);
+    let mut t_enter = if p.starts_at_begin {
+        p.t_begin
+    } else {
+        p.time(s_cur)
+    };
+    let mut cur = (sh.bin(), po.bin(), az.bin());
+    let mut inside = sh.inside() && po.inside() && az.inside();
+    let s_stop = p.s_end - tol;
+    loop {
+        if !inside && (sh.gone() || po.gone() || az.gone()) {
+            return Ok(());
+        }
+        let s_next = sh.next().min(po.next()).min(az.next());
+        if s_next >= s_stop {
+            if inside {
+                if !p.t_end.is_finite() {
+                    return Err(WalkError::StepLimit);
+                }
+                if p.t_end > t_enter {
+                    visit(make_visit(cur, t_enter, p.t_end));
+                }
+            }
+            return Ok(());
+        }
+        let s_e = s_next.max(s_cur);
+        let lim = s_e + tol;
+        settle(&mut sh, lim, &mut steps);
+        settle(&mut po, lim, &mut steps);
+        settle(&mut az, lim, &mut steps);
+        if steps > limit {
+            return Err(WalkError::StepLimit);
+        }
+        s_cur = s_e;
+        let new = (sh.bin(), po.bin(), az.bin());
+        if new != cur {
+            let t_e = p.time(s_e);
+            if inside && t_e > t_enter {
+                visit(make_visit(cur, t_enter, t_e));
+            }
+            t_enter = t_e;
+            cur = new;
+            inside = sh.inside() && po.inside() && az.inside();
+        }
+    }
+}
+
+#[inline(always)]
+fn make_visit(b: (i32, i32, i32), t_enter: f64, t_exit: f64) -> Visit {
+    Visit {
+        index: VoxelIndex::new(b.0 as u32, b.1 as u32, b.2 as u32),
+        t_enter,
+        t_exit,
+    }
+}
