@@ -1,1 +1,74 @@
-fn main() {}
+//! The seed document's benchmark: orthographic rays through the whole sphere.
+//!
+//! Seed convention, centre (0,0,0), radius 100000, bounds (0,0,0)..(100000, 2pi, 2pi),
+//! `Y` sections on every axis; `X * X` rays with direction (0,0,1) from
+//! (-1000 + i*s, -1000 + j*s, -100001), `s = 2000 / X`, walked to the sphere's exit with
+//! every voxel index and time written to memory. Ids: `packets/{kernel}/{threads}/{X}x{Y}`,
+//! throughput in visited voxels.
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use glam::DVec3;
+use spherical_traversal::{Convention, Edges, Ray, SphericalGrid, Visit};
+use std::f64::consts::TAU;
+use std::hint::black_box;
+use std::time::Duration;
+
+const RADIUS: f64 = 100_000.0;
+
+fn grid(sections: usize) -> SphericalGrid {
+    SphericalGrid::builder(Convention::Seed)
+        .radial(Edges::uniform(0.0, RADIUS, sections))
+        .polar(Edges::uniform(0.0, TAU, sections))
+        .azimuthal(Edges::uniform(0.0, TAU, sections))
+        .build()
+        .expect("benchmark grid is valid")
+}
+
+fn rays(per_side: usize) -> Vec<Ray> {
+    let s = 2000.0 / per_side as f64;
+    let mut out = Vec::with_capacity(per_side * per_side);
+    for i in 0..per_side {
+        for j in 0..per_side {
+            let origin = DVec3::new(-1000.0 + i as f64 * s, -1000.0 + j as f64 * s, -100_001.0);
+            out.push(Ray::new(origin, DVec3::Z));
+        }
+    }
+    out
+}
+
+/// Walks every ray, keeping its visits in a reused buffer; returns the voxel count.
+fn walk_all(grid: &SphericalGrid, rays: &[Ray], buf: &mut Vec<Visit>) -> usize {
+    let mut total = 0;
+    for ray in rays {
+        buf.clear();
+        grid.walk_into(ray, buf).expect("benchmark rays are valid");
+        total += buf.len();
+        black_box(&buf[..]);
+    }
+    total
+}
+
+fn packets(c: &mut Criterion) {
+    let mut group = c.benchmark_group("packets");
+    group.sample_size(10);
+    group.warm_up_time(Duration::from_secs(1));
+    group.measurement_time(Duration::from_secs(5));
+    for sections in [64, 128] {
+        let grid = grid(sections);
+        for per_side in [128, 256, 512] {
+            let rays = rays(per_side);
+            let mut buf = Vec::with_capacity(4 * sections);
+            let voxels = walk_all(&grid, &rays, &mut buf);
+            println!("packets/scalar/1t/{per_side}x{sections}: {voxels} voxels visited");
+            group.throughput(Throughput::Elements(voxels as u64));
+            group.bench_function(
+                BenchmarkId::new("scalar/1t", format!("{per_side}x{sections}")),
+                |b| b.iter(|| walk_all(&grid, &rays, &mut buf)),
+            );
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, packets);
+criterion_main!(benches);

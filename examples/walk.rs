@@ -1,0 +1,237 @@
+//! Command-line walker (SPEC section 5).
+//!
+//! ```text
+//! cargo run --release --example walk -- [OPTIONS] < rays.txt
+//!
+//! --center X,Y,Z                          default 0,0,0
+//! --radial MIN,MAX,N | --radial-edges E0,E1,...,EN      (required)
+//! --polar MIN,MAX,N  | --polar-edges ...   default: one bin over the full range
+//! --azimuthal MIN,MAX,N | --azimuthal-edges ...         default: one bin over 2 pi
+//! --convention seed|physics               default seed
+//! --indexing native|seed                  default native
+//! --kernel NAME                           default scalar; see --list-kernels
+//! --list-kernels                          print the kernel names, one per line
+//! ```
+//!
+//! Standard input: one ray per line, `ox oy oz dx dy dz t_begin t_end` (`inf` allowed).
+//! Standard output: one line per input line: space-separated `i,j,k,t_enter,t_exit` groups
+//! (times round-trip to the same f64), an empty line for a miss, or `error: reason` for an
+//! invalid ray. A bad option prints the reason on standard error and exits with status 2.
+
+use glam::DVec3;
+use spherical_traversal::{Convention, Edges, Indexing, Ray, SphericalGrid};
+use std::io::{self, BufRead, BufWriter, Write};
+use std::process::ExitCode;
+
+/// Kernels this build provides.
+const KERNELS: &[&str] = &["scalar"];
+
+struct Options {
+    grid: SphericalGrid,
+    indexing: Indexing,
+}
+
+enum Parsed {
+    Run(Box<Options>),
+    ListKernels,
+}
+
+fn numbers(option: &str, value: &str) -> Result<Vec<f64>, String> {
+    value
+        .split(',')
+        .map(|s| {
+            s.trim()
+                .parse::<f64>()
+                .map_err(|_| format!("{option}: cannot parse '{s}' as a number"))
+        })
+        .collect()
+}
+
+fn uniform(option: &str, value: &str) -> Result<Edges, String> {
+    let parts: Vec<&str> = value.split(',').collect();
+    if parts.len() != 3 {
+        return Err(format!("{option} expects MIN,MAX,N, got '{value}'"));
+    }
+    let lo = numbers(option, parts[0])?[0];
+    let hi = numbers(option, parts[1])?[0];
+    let n = parts[2].trim().parse::<usize>().map_err(|_| {
+        format!(
+            "{option}: N must be a non-negative integer, got '{}'",
+            parts[2]
+        )
+    })?;
+    Ok(Edges::uniform(lo, hi, n))
+}
+
+fn parse_args(args: &[String]) -> Result<Parsed, String> {
+    let mut center = DVec3::ZERO;
+    let mut radial = None;
+    let mut polar = None;
+    let mut azimuthal = None;
+    let mut convention = Convention::Seed;
+    let mut indexing = Indexing::Native;
+    let mut list = false;
+    let mut i = 0;
+    while i < args.len() {
+        let arg = &args[i];
+        let (name, inline) = match arg.split_once('=') {
+            Some((n, v)) if n.starts_with("--") => (n, Some(v.to_string())),
+            _ => (arg.as_str(), None),
+        };
+        if name == "--list-kernels" {
+            list = true;
+            i += 1;
+            continue;
+        }
+        let value = match inline {
+            Some(v) => v,
+            None => {
+                i += 1;
+                args.get(i)
+                    .cloned()
+                    .ok_or_else(|| format!("{name} needs a value"))?
+            }
+        };
+        match name {
+            "--center" => {
+                let v = numbers(name, &value)?;
+                if v.len() != 3 {
+                    return Err(format!("--center expects X,Y,Z, got '{value}'"));
+                }
+                center = DVec3::new(v[0], v[1], v[2]);
+            }
+            "--radial" => radial = Some(uniform(name, &value)?),
+            "--radial-edges" => radial = Some(Edges::explicit(numbers(name, &value)?)),
+            "--polar" => polar = Some(uniform(name, &value)?),
+            "--polar-edges" => polar = Some(Edges::explicit(numbers(name, &value)?)),
+            "--azimuthal" => azimuthal = Some(uniform(name, &value)?),
+            "--azimuthal-edges" => azimuthal = Some(Edges::explicit(numbers(name, &value)?)),
+            "--convention" => {
+                convention = match value.as_str() {
+                    "seed" => Convention::Seed,
+                    "physics" => Convention::Physics,
+                    _ => {
+                        return Err(format!(
+                            "--convention must be seed or physics, got '{value}'"
+                        ));
+                    }
+                }
+            }
+            "--indexing" => {
+                indexing = match value.as_str() {
+                    "native" => Indexing::Native,
+                    "seed" => Indexing::Seed,
+                    _ => return Err(format!("--indexing must be native or seed, got '{value}'")),
+                }
+            }
+            "--kernel" => {
+                if !KERNELS.contains(&value.as_str()) {
+                    return Err(format!(
+                        "unknown kernel '{value}' (available: {})",
+                        KERNELS.join(", ")
+                    ));
+                }
+            }
+            _ => return Err(format!("unknown option '{arg}'")),
+        }
+        i += 1;
+    }
+    if list {
+        return Ok(Parsed::ListKernels);
+    }
+    let radial = radial.ok_or("--radial MIN,MAX,N or --radial-edges E0,...,EN is required")?;
+    let mut builder = SphericalGrid::builder(convention)
+        .center(center)
+        .radial(radial);
+    if let Some(p) = polar {
+        builder = builder.polar(p);
+    }
+    if let Some(a) = azimuthal {
+        builder = builder.azimuthal(a);
+    }
+    let grid = builder.build().map_err(|e| format!("bad grid: {e}"))?;
+    Ok(Parsed::Run(Box::new(Options { grid, indexing })))
+}
+
+/// The output line for one input line.
+fn walk_line(opts: &Options, line: &str, out: &mut String) {
+    out.clear();
+    let fields: Vec<&str> = line.split_whitespace().collect();
+    if fields.len() != 8 {
+        out.push_str(&format!(
+            "error: expected 8 numbers (ox oy oz dx dy dz t_begin t_end), got {}",
+            fields.len()
+        ));
+        return;
+    }
+    let mut v = [0.0; 8];
+    for (slot, field) in v.iter_mut().zip(&fields) {
+        match field.parse::<f64>() {
+            Ok(x) => *slot = x,
+            Err(_) => {
+                out.push_str(&format!("error: cannot parse '{field}' as a number"));
+                return;
+            }
+        }
+    }
+    let ray = Ray::with_range(
+        DVec3::new(v[0], v[1], v[2]),
+        DVec3::new(v[3], v[4], v[5]),
+        v[6],
+        v[7],
+    );
+    let n = opts.grid.radial_bins();
+    let mut first = true;
+    let result = opts.grid.walk(&ray, |visit| {
+        let [i, j, k] = match opts.indexing {
+            Indexing::Native => visit.index.to_array(),
+            Indexing::Seed => visit.index.to_seed(n),
+        };
+        if !first {
+            out.push(' ');
+        }
+        first = false;
+        out.push_str(&format!("{i},{j},{k},{},{}", visit.t_enter, visit.t_exit));
+    });
+    if let Err(e) = result {
+        out.clear();
+        out.push_str(&format!("error: {e}"));
+    }
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let opts = match parse_args(&args) {
+        Ok(Parsed::ListKernels) => {
+            for k in KERNELS {
+                println!("{k}");
+            }
+            return ExitCode::SUCCESS;
+        }
+        Ok(Parsed::Run(opts)) => opts,
+        Err(msg) => {
+            eprintln!("walk: {msg}");
+            return ExitCode::from(2);
+        }
+    };
+    let stdin = io::stdin();
+    let mut out = BufWriter::new(io::stdout().lock());
+    let mut line_out = String::new();
+    for line in stdin.lock().lines() {
+        let line = match line {
+            Ok(l) => l,
+            Err(e) => {
+                eprintln!("walk: reading standard input: {e}");
+                return ExitCode::FAILURE;
+            }
+        };
+        walk_line(&opts, &line, &mut line_out);
+        if writeln!(out, "{line_out}").is_err() {
+            return ExitCode::SUCCESS; // downstream closed the pipe
+        }
+    }
+    if out.flush().is_err() {
+        return ExitCode::SUCCESS;
+    }
+    ExitCode::SUCCESS
+}

@@ -1,0 +1,244 @@
+//! The command-line contract of `examples/walk.rs` (SPEC section 5), run on the example
+//! binary that `cargo test` builds.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::{Command, Output, Stdio};
+
+fn walk_binary() -> PathBuf {
+    // tests run from target/<profile>/deps; examples live in target/<profile>/examples.
+    let exe = std::env::current_exe().unwrap();
+    let profile_dir = exe.parent().unwrap().parent().unwrap();
+    let bin = profile_dir
+        .join("examples")
+        .join(format!("walk{}", std::env::consts::EXE_SUFFIX));
+    if !bin.exists() {
+        // `cargo test` builds examples; `cargo test --test cli` alone does not.
+        let status = Command::new(env!("CARGO"))
+            .args(["build", "--example", "walk"])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .status()
+            .unwrap();
+        assert!(
+            status.success() && bin.exists(),
+            "cannot build {}",
+            bin.display()
+        );
+    }
+    bin
+}
+
+fn run(args: &[&str], stdin: &str) -> Output {
+    let mut child = Command::new(walk_binary())
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // A run that rejects its options exits without reading: ignore the broken pipe.
+    let _ = child.stdin.take().unwrap().write_all(stdin.as_bytes());
+    child.wait_with_output().unwrap()
+}
+
+const SEED_GRID: &[&str] = &[
+    "--radial",
+    "0,10,4",
+    "--polar",
+    "0,6.283185307179586,4",
+    "--azimuthal",
+    "0,6.283185307179586,4",
+];
+
+fn parse_groups(line: &str) -> Vec<([u32; 3], f64, f64)> {
+    line.split_whitespace()
+        .map(|g| {
+            let f: Vec<&str> = g.split(',').collect();
+            assert_eq!(f.len(), 5, "group {g}");
+            (
+                [
+                    f[0].parse().unwrap(),
+                    f[1].parse().unwrap(),
+                    f[2].parse().unwrap(),
+                ],
+                f[3].parse().unwrap(),
+                f[4].parse().unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn seed_examples_in_seed_indexing() {
+    let mut args = SEED_GRID.to_vec();
+    args.extend(["--indexing", "seed"]);
+    let out = run(&args, "-13 -13 -13 1 1 1 0 30\n-15 15 15 1 -1 -1 0.01 30\n");
+    assert!(out.status.success());
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 2);
+    let first: Vec<[u32; 3]> = parse_groups(lines[0]).iter().map(|g| g.0).collect();
+    assert_eq!(
+        first,
+        [
+            [1, 2, 2],
+            [2, 2, 2],
+            [3, 2, 2],
+            [4, 2, 2],
+            [4, 0, 0],
+            [3, 0, 0],
+            [2, 0, 0],
+            [1, 0, 0]
+        ]
+    );
+    let second: Vec<[u32; 3]> = parse_groups(lines[1]).iter().map(|g| g.0).collect();
+    assert_eq!(
+        second,
+        [
+            [1, 1, 1],
+            [2, 1, 1],
+            [3, 1, 1],
+            [4, 1, 1],
+            [4, 3, 3],
+            [3, 3, 3],
+            [2, 3, 3],
+            [1, 3, 3]
+        ]
+    );
+}
+
+#[test]
+fn times_round_trip_and_match_the_library() {
+    use glam::DVec3;
+    use spherical_traversal::{Convention, Edges, Ray, SphericalGrid};
+    let grid = SphericalGrid::builder(Convention::Seed)
+        .radial(Edges::uniform(0.0, 10.0, 4))
+        .polar(Edges::uniform(0.0, std::f64::consts::TAU, 4))
+        .azimuthal(Edges::uniform(0.0, std::f64::consts::TAU, 4))
+        .build()
+        .unwrap();
+    let ray = Ray::with_range(
+        DVec3::new(-13.0, -12.1, -11.3),
+        DVec3::new(1.0, 0.9, 1.1),
+        0.0,
+        f64::INFINITY,
+    );
+    let out = run(SEED_GRID, "-13 -12.1 -11.3 1 0.9 1.1 0 inf\n");
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let groups = parse_groups(stdout.lines().next().unwrap());
+    let visits = grid.walk_vec(&ray).unwrap();
+    assert!(!visits.is_empty());
+    assert_eq!(groups.len(), visits.len());
+    for (g, v) in groups.iter().zip(&visits) {
+        assert_eq!(g.0, v.index.to_array());
+        assert_eq!(g.1.to_bits(), v.t_enter.to_bits());
+        assert_eq!(g.2.to_bits(), v.t_exit.to_bits());
+    }
+}
+
+#[test]
+fn one_line_per_input_line_with_misses_and_errors() {
+    let input =
+        "0 0 50 1 0 0 0 inf\n1 2 3 0 0 0 0 1\nfoo\n\n-13 -13 -13 1 1 1 5 1\n0 0 -20 0 0 1 0 inf\n";
+    let out = run(SEED_GRID, input);
+    assert!(out.status.success());
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = stdout.split('\n').collect();
+    // Six input lines give six output lines (plus the empty string after the last newline).
+    assert_eq!(lines.len(), 7, "{stdout:?}");
+    assert_eq!(lines[0], "", "a miss is an empty line");
+    assert!(
+        lines[1].starts_with("error:"),
+        "zero direction: {}",
+        lines[1]
+    );
+    assert!(lines[2].starts_with("error:"), "unparsable: {}", lines[2]);
+    assert!(lines[3].starts_with("error:"), "empty line: {}", lines[3]);
+    assert!(
+        lines[4].starts_with("error:"),
+        "t_end < t_begin: {}",
+        lines[4]
+    );
+    assert!(!parse_groups(lines[5]).is_empty());
+    assert_eq!(lines[6], "");
+}
+
+#[test]
+fn physics_convention_and_explicit_edges() {
+    let out = run(
+        &[
+            "--convention",
+            "physics",
+            "--radial-edges",
+            "0.5,1,2,4",
+            "--polar",
+            "0,3.141592653589793,2",
+            "--azimuthal",
+            "0,6.283185307179586,4",
+            "--center",
+            "1,1,1",
+        ],
+        "1 1 -9 0 0 1 0 inf\n",
+    );
+    assert!(out.status.success());
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let idx: Vec<[u32; 3]> = parse_groups(stdout.lines().next().unwrap())
+        .iter()
+        .map(|g| g.0)
+        .collect();
+    // Straight up the z axis through the centre, missing nothing but the hollow core:
+    // theta = pi (bin 1) below the centre, 0 (bin 0) above; phi undefined -> 0 (bin 0).
+    assert_eq!(
+        idx,
+        [
+            [2, 1, 0],
+            [1, 1, 0],
+            [0, 1, 0],
+            [0, 0, 0],
+            [1, 0, 0],
+            [2, 0, 0]
+        ]
+    );
+}
+
+#[test]
+fn bad_grid_options_exit_with_status_2() {
+    for args in [
+        vec!["--radial", "0,10,0"],
+        vec!["--radial", "0,10"],
+        vec!["--radial-edges", "0,2,1"],
+        vec!["--radial", "-1,10,4"],
+        vec!["--radial", "0,10,4", "--polar", "0,7,4"],
+        vec![
+            "--radial",
+            "0,10,4",
+            "--convention",
+            "physics",
+            "--polar",
+            "0,4,4",
+        ],
+        vec!["--radial", "0,10,4", "--center", "0,nan,0"],
+        vec!["--radial", "0,10,4", "--convention", "cartesian"],
+        vec!["--radial", "0,10,4", "--kernel", "nonsense"],
+        vec!["--radial", "0,10,4", "--frobnicate"],
+        vec![],
+    ] {
+        let out = run(&args, "0 0 -20 0 0 1 0 inf\n");
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(out.stdout.is_empty(), "{args:?}");
+        assert!(!out.stderr.is_empty(), "{args:?}");
+    }
+}
+
+#[test]
+fn list_kernels_names_scalar() {
+    let out = run(&["--list-kernels"], "");
+    assert!(out.status.success());
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert!(stdout.lines().any(|l| l == "scalar"));
+    let out = run(
+        &["--kernel", "scalar", "--radial", "0,1,1"],
+        "0 0 -2 0 0 1 0 inf\n",
+    );
+    assert!(out.status.success());
+}
