@@ -68,3 +68,7 @@ pub use ray::{Ray, WalkError};
 pub use seed::{SeedError, walk_spherical_volume};
 pub use voxel::{Indexing, Visit, VoxelIndex};
 pub use walk::EVENT_TOLERANCE;
+
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
