@@ -34,13 +34,46 @@ pub(crate) fn scale_pow2(mut x: f64, mut k: i32) -> f64 {
     x * pow2(k)
 }
 
-/// `a*b - c*d` to within about 1.5 ulp, without the cancellation of the naive form.
-#[inline]
+/// `(p, e)` with `p = fl(a*b)` and `a*b = p + e` exactly.
+#[inline(always)]
+pub(crate) fn two_product(a: f64, b: f64) -> (f64, f64) {
+    let p = a * b;
+    #[cfg(target_feature = "fma")]
+    let e = a.mul_add(b, -p);
+    #[cfg(not(target_feature = "fma"))]
+    let e = {
+        // Veltkamp/Dekker splitting: exact without a fused multiply-add instruction
+        // (`mul_add` would be a slow library call there).
+        fn split(x: f64) -> (f64, f64) {
+            let c = 134_217_729.0 * x; // 2^27 + 1
+            let hi = c - (c - x);
+            (hi, x - hi)
+        }
+        let (ah, al) = split(a);
+        let (bh, bl) = split(b);
+        ((ah * bh - p) + ah * bl + al * bh) + al * bl
+    };
+    (p, e)
+}
+
+/// `a*b - c*d` to within a few ulps, without the cancellation of the naive form.
+#[inline(always)]
 pub(crate) fn diff_of_products(a: f64, b: f64, c: f64, d: f64) -> f64 {
-    let cd = c * d;
-    let err = (-c).mul_add(d, cd);
-    let dop = a.mul_add(b, -cd);
-    dop + err
+    let (p, ep) = two_product(a, b);
+    let (q, eq) = two_product(c, d);
+    (p - q) + (ep - eq)
+}
+
+/// `min` for values that are never NaN (a single compare, unlike `f64::min`).
+#[inline(always)]
+pub(crate) fn min(a: f64, b: f64) -> f64 {
+    if b < a { b } else { a }
+}
+
+/// `max` for values that are never NaN.
+#[inline(always)]
+pub(crate) fn max(a: f64, b: f64) -> f64 {
+    if b > a { b } else { a }
 }
 
 /// Cross product `u x v` with every component computed by [`diff_of_products`].

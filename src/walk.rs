@@ -32,7 +32,7 @@ use crate::families::fans::Fan;
 use crate::families::shells::Shells;
 use crate::families::{Family, LocalRay};
 use crate::grid::{PolarAxis, SphericalGrid};
-use crate::numeric::{cross_accurate, exponent, pow2, scale_pow2};
+use crate::numeric::{cross_accurate, exponent, max, min, pow2, scale_pow2};
 use crate::ray::{Ray, WalkError};
 use crate::voxel::{Visit, VoxelIndex};
 use glam::DVec3;
@@ -251,13 +251,13 @@ fn run<P: Family, A: Family, F: FnMut(Visit)>(
         p.time(s_cur)
     };
     let mut cur = (sh.bin(), po.bin(), az.bin());
-    let mut inside = sh.inside() && po.inside() && az.inside();
+    let mut inside = sh.inside() & po.inside() & az.inside();
     let s_stop = p.s_end - tol;
     loop {
         if !inside && (sh.gone() || po.gone() || az.gone()) {
             return Ok(());
         }
-        let s_next = sh.next().min(po.next()).min(az.next());
+        let s_next = min(min(sh.next(), po.next()), az.next());
         if s_next >= s_stop {
             if inside {
                 if !p.t_end.is_finite() {
@@ -269,7 +269,7 @@ fn run<P: Family, A: Family, F: FnMut(Visit)>(
             }
             return Ok(());
         }
-        let s_e = s_next.max(s_cur);
+        let s_e = max(s_next, s_cur);
         let lim = s_e + tol;
         settle(&mut sh, lim, &mut steps);
         settle(&mut po, lim, &mut steps);
@@ -286,7 +286,7 @@ fn run<P: Family, A: Family, F: FnMut(Visit)>(
             }
             t_enter = t_e;
             cur = new;
-            inside = sh.inside() && po.inside() && az.inside();
+            inside = sh.inside() & po.inside() & az.inside();
         }
     }
 }

@@ -184,9 +184,9 @@ impl<'g> Cone<'g> {
             return in_phase(s).then_some(s);
         }
         let c2 = c * c;
-        let qa = self.dz.mul_add(self.dz, -c2 * self.a);
-        let qb = self.z0.mul_add(self.dz, -c2 * self.b);
-        let qc = self.z0.mul_add(self.z0, -c2 * self.h2);
+        let qa = self.dz * self.dz - c2 * self.a;
+        let qb = self.z0 * self.dz - c2 * self.b;
+        let qc = self.z0 * self.z0 - c2 * self.h2;
         let disc = diff_of_products(qb, qb, qa, qc);
         if disc < 0.0 {
             return None;

@@ -211,6 +211,7 @@ impl FanAxis {
 #[derive(Clone, Debug)]
 pub(crate) struct Fan<'g> {
     axis: &'g FanAxis,
+    n: i32,
     p0: DVec2,
     d: DVec2,
     /// +1 counter-clockwise sweep, -1 clockwise, 0 no sweep (jump or constant).
@@ -229,6 +230,7 @@ impl<'g> Fan<'g> {
         let d = axis.plane.project(ray.dir);
         let mut fan = Fan {
             axis,
+            n: axis.n,
             p0,
             d,
             sense: 0,
@@ -327,6 +329,6 @@ impl Family for Fan<'_> {
 
     #[inline(always)]
     fn bins(&self) -> i32 {
-        self.axis.n
+        self.n
     }
 }

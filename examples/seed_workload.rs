@@ -1,0 +1,54 @@
+//! The seed document's benchmark workload, walked once per configuration with the scalar
+//! walker: prints the voxels visited and the time taken (one thread).
+//!
+//! ```text
+//! cargo run --release --example seed_workload -- [RAYS_PER_SIDE [SECTIONS]]
+//! ```
+//! Without arguments it runs all six rows of the seed's table. The criterion benchmark
+//! (`cargo bench --bench packets`) measures the same workload properly; this example is
+//! for counts and quick profiling.
+
+use glam::DVec3;
+use spherical_traversal::{Convention, Edges, Ray, SphericalGrid, Visit};
+use std::f64::consts::TAU;
+use std::hint::black_box;
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<usize> = std::env::args()
+        .skip(1)
+        .map(|a| a.parse().expect("arguments are integers"))
+        .collect();
+    let sides: Vec<usize> = args.first().map_or(vec![128, 256, 512], |&x| vec![x]);
+    let sections: Vec<usize> = args.get(1).map_or(vec![64, 128], |&y| vec![y]);
+    for &y in &sections {
+        let grid = SphericalGrid::builder(Convention::Seed)
+            .radial(Edges::uniform(0.0, 100_000.0, y))
+            .polar(Edges::uniform(0.0, TAU, y))
+            .azimuthal(Edges::uniform(0.0, TAU, y))
+            .build()
+            .expect("valid grid");
+        for &x in &sides {
+            let s = 2000.0 / x as f64;
+            let mut buf: Vec<Visit> = Vec::with_capacity(4 * y);
+            let mut total = 0usize;
+            let start = Instant::now();
+            for i in 0..x {
+                for j in 0..x {
+                    let o = DVec3::new(-1000.0 + i as f64 * s, -1000.0 + j as f64 * s, -100_001.0);
+                    buf.clear();
+                    grid.walk_into(&Ray::new(o, DVec3::Z), &mut buf)
+                        .expect("valid ray");
+                    total += buf.len();
+                    black_box(&buf[..]);
+                }
+            }
+            let secs = start.elapsed().as_secs_f64();
+            println!(
+                "{x}x{y}: {total} voxels, {:.1} ms, {:.2} ns/voxel",
+                secs * 1e3,
+                secs * 1e9 / total as f64
+            );
+        }
+    }
+}
