@@ -4,25 +4,34 @@
 //! centre span a plane, the direction `p / |p|` moves monotonically along half a great
 //! circle, and `z` on a great circle is a sinusoid. So theta is monotone on each side of
 //! `s_ext` (the extremum) and the walk is two monotone *phases*, like the shells' inward and
-//! outward legs. Crossing edge `theta_k` solves `(z0 + s dz)^2 = c^2 |foot + s d|^2`,
-//! `c = cos theta_k`, keeping the root on the right nappe (`sign z = sign c`) in the current
+//! outward legs. Crossing edge `theta_k` solves `sin^2 z^2 - cos^2 (x^2 + y^2) = 0` along the
+//! line, keeping the root on the right nappe (`sign z = sign cos theta_k`) in the current
 //! phase. The poles (`theta = 0` or `pi` as range limits) are lines, never crossed.
 //! A line through the centre has constant theta on each side and jumps there.
+//!
+//! Precision: every quantity keeps `sin theta_k` and `cos theta_k` apart (never `1 - cos^2`),
+//! so cones near the poles and near the equator are as accurate as any other. The
+//! discriminant is expanded analytically,
+//! `B^2 - AC = cos^2 (sin^2 |dz f - z0 d|^2 - cos^2 (f x d)^2)` (2-D parts in x-y), so
+//! nearly flat cones do not lose it to cancellation; a point's side of a cone is the sign of
+//! `cos theta_k rho - sin theta_k z` (`rho = hypot(x, y)`), exact to an ulp at any theta.
 
 use super::{Family, LocalRay};
 use crate::grid::error::{Axis, GridError};
 use crate::numeric::diff_of_products;
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Precomputed theta edges.
 #[derive(Clone, Debug)]
 pub(crate) struct ConeAxis {
     n: i32,
-    /// `cos theta_k`, exact at 0, pi/2 and pi; strictly decreasing.
+    /// `cos theta_k`, exact at 0, pi/2 and pi.
     cos: Vec<f64>,
-    /// Whether edge k is a pole (theta 0 or pi), which no line crosses.
-    pole: Vec<bool>,
+    /// `sin theta_k`, exact at 0, pi/2 and pi.
+    sin: Vec<f64>,
+    cos2: Vec<f64>,
+    sin2: Vec<f64>,
 }
 
 impl ConeAxis {
@@ -39,29 +48,51 @@ impl ConeAxis {
                 reason: "physics theta edges must lie within [0, pi]",
             });
         }
-        let cos: Vec<f64> = edges
+        let (cos, sin): (Vec<f64>, Vec<f64>) = edges
             .iter()
             .map(|&t| {
                 if t == 0.0 {
-                    1.0
+                    (1.0, 0.0)
                 } else if t >= PI {
-                    -1.0
+                    (-1.0, 0.0)
                 } else if (t - FRAC_PI_2).abs() <= 4.0 * f64::EPSILON {
-                    0.0
+                    (0.0, 1.0)
                 } else {
-                    t.cos()
+                    (t.cos(), t.sin())
                 }
             })
-            .collect();
-        if let Some(index) = cos.windows(2).position(|w| w[0] <= w[1]) {
+            .unzip();
+        // Consecutive edge directions (cos, sin) must turn strictly (by at most pi).
+        let distinct = |k: usize| {
+            let cross = cos[k] * sin[k + 1] - sin[k] * cos[k + 1];
+            cross > 0.0 || (cross == 0.0 && cos[k] * cos[k + 1] + sin[k] * sin[k + 1] < 0.0)
+        };
+        if let Some(index) = (0..edges.len() - 1).find(|&k| !distinct(k)) {
             return Err(GridError::EdgesTooClose { axis, index });
         }
-        let pole = cos.iter().map(|&c| c == 1.0 || c == -1.0).collect();
         Ok(ConeAxis {
             n: edges.len() as i32 - 1,
+            cos2: cos.iter().map(|c| c * c).collect(),
+            sin2: sin.iter().map(|s| s * s).collect(),
             cos,
-            pole,
+            sin,
         })
+    }
+
+    /// Whether edge `k` is a pole (theta 0 or pi), a line that no line crosses.
+    fn pole(&self, k: usize) -> bool {
+        self.sin[k] == 0.0
+    }
+
+    /// Whether the point `(rho, z)` (`rho >= 0`) has theta at or above edge `k`.
+    #[inline]
+    fn at_or_above(&self, k: usize, rho: f64, z: f64) -> bool {
+        if self.pole(k) {
+            // theta >= 0 always; theta >= pi only on the negative z axis.
+            self.cos[k] > 0.0 || (rho == 0.0 && z < 0.0)
+        } else {
+            self.cos[k] * rho >= self.sin[k] * z
+        }
     }
 
     /// Bin of the point `p`: `-1` above the first cone (theta below the range), `n` below
@@ -69,17 +100,24 @@ impl ConeAxis {
     /// zero vector has theta 0.
     pub fn bin_of(&self, p: DVec3) -> i32 {
         let p = if p == DVec3::ZERO { DVec3::Z } else { p };
-        let r = p.length();
-        // theta >= theta_k  <=>  z <= cos_k * r; true for a prefix of k.
-        let count = self.cos.partition_point(|&c| p.z <= c * r) as i32;
+        let rho = p.x.hypot(p.y);
+        // True for a prefix of k.
+        let (mut lo, mut hi) = (0, self.cos.len());
+        while lo < hi {
+            let mid = (lo + hi) / 2;
+            if self.at_or_above(mid, rho, p.z) {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        let count = lo as i32;
         if count == 0 {
             -1
         } else if count - 1 == self.n {
-            if p.z < self.cos[self.n as usize] * r {
-                self.n
-            } else {
-                self.n - 1
-            }
+            let n = self.n as usize;
+            let strictly_above = !self.pole(n) && self.cos[n] * rho > self.sin[n] * p.z;
+            if strictly_above { self.n } else { self.n - 1 }
         } else {
             count - 1
         }
@@ -92,9 +130,19 @@ pub(crate) struct Cone<'g> {
     axis: &'g ConeAxis,
     z0: f64,
     dz: f64,
-    a: f64,
-    b: f64,
-    h2: f64,
+    /// Per-ray products for the quadratic: `z0^2`, `z0 dz`, `dz^2`, and with `f`, `d` the
+    /// x-y parts of the foot and direction: `|f|^2`, `f.d`, `|d|^2`,
+    /// `|dz f - z0 d|^2` and `(f x d)^2`.
+    z0z0: f64,
+    z0dz: f64,
+    dzdz: f64,
+    ff: f64,
+    fd: f64,
+    dd: f64,
+    ww: f64,
+    xx: f64,
+    /// Whether the line passes through the centre.
+    through_center: bool,
     /// Local time of the extremum of theta (`+inf` if theta is monotone).
     s_ext: f64,
     /// Whether the walk is in the second phase (after `s_ext`).
@@ -112,13 +160,28 @@ impl<'g> Cone<'g> {
     pub fn new(axis: &'g ConeAxis, ray: &LocalRay, s0: f64) -> Self {
         let foot = ray.foot;
         let d = ray.dir;
+        let (z0, dz) = (foot.z, d.z);
+        let f = DVec2::new(foot.x, foot.y);
+        let dxy = DVec2::new(d.x, d.y);
+        let w = DVec2::new(
+            diff_of_products(dz, f.x, z0, dxy.x),
+            diff_of_products(dz, f.y, z0, dxy.y),
+        );
+        let x = diff_of_products(f.x, dxy.y, f.y, dxy.x);
+        let h2 = foot.length_squared();
         let mut cone = Cone {
             axis,
-            z0: foot.z,
-            dz: d.z,
-            a: ray.a,
-            b: ray.b,
-            h2: foot.length_squared(),
+            z0,
+            dz,
+            z0z0: z0 * z0,
+            z0dz: z0 * dz,
+            dzdz: dz * dz,
+            ff: f.length_squared(),
+            fd: f.dot(dxy),
+            dd: dxy.length_squared(),
+            ww: w.length_squared(),
+            xx: x * x,
+            through_center: h2 == 0.0,
             s_ext: f64::INFINITY,
             second: false,
             dir: 0,
@@ -126,7 +189,7 @@ impl<'g> Cone<'g> {
             next: f64::INFINITY,
             jump_idx: 0,
         };
-        if cone.h2 == 0.0 {
+        if cone.through_center {
             // Through the centre: theta of -d before, of d after.
             let s_c = ray.s_closest;
             let after = axis.bin_of(d);
@@ -142,8 +205,8 @@ impl<'g> Cone<'g> {
             return cone;
         }
         // d(cos theta)/ds has the sign of (dz h2 - z0 b) - s (a z0 - b dz).
-        let slope = diff_of_products(cone.dz, cone.h2, cone.z0, cone.b);
-        let k = diff_of_products(cone.a, cone.z0, cone.b, cone.dz);
+        let slope = diff_of_products(dz, h2, z0, ray.b);
+        let k = diff_of_products(ray.a, z0, ray.b, dz);
         cone.idx = axis.bin_of(ray.at(s0));
         if k == 0.0 {
             if slope == 0.0 {
@@ -168,7 +231,7 @@ impl<'g> Cone<'g> {
     /// The crossing of edge `k` in the current phase, if any.
     #[inline]
     fn root(&self, k: usize) -> Option<f64> {
-        let c = self.axis.cos[k];
+        let ax = self.axis;
         let in_phase = |s: f64| {
             if self.second {
                 s > self.s_ext
@@ -176,6 +239,7 @@ impl<'g> Cone<'g> {
                 s < self.s_ext
             }
         };
+        let c = ax.cos[k];
         if c == 0.0 {
             if self.dz == 0.0 {
                 return None;
@@ -183,15 +247,16 @@ impl<'g> Cone<'g> {
             let s = -self.z0 / self.dz;
             return in_phase(s).then_some(s);
         }
-        let c2 = c * c;
-        let qa = self.dz * self.dz - c2 * self.a;
-        let qb = self.z0 * self.dz - c2 * self.b;
-        let qc = self.z0 * self.z0 - c2 * self.h2;
-        let disc = diff_of_products(qb, qb, qa, qc);
-        if disc < 0.0 {
+        let (c2, s2) = (ax.cos2[k], ax.sin2[k]);
+        // (A s^2 + 2 B s + C) = sin^2 z(s)^2 - cos^2 rho(s)^2.
+        let qa = s2 * self.dzdz - c2 * self.dd;
+        let qb = s2 * self.z0dz - c2 * self.fd;
+        let qc = s2 * self.z0z0 - c2 * self.ff;
+        let inner = s2 * self.ww - c2 * self.xx;
+        if inner < 0.0 {
             return None;
         }
-        let q = -(qb + disc.sqrt().copysign(qb));
+        let q = -(qb + (c.abs() * inner.sqrt()).copysign(qb));
         let mut best: Option<f64> = None;
         for s in [q / qa, qc / q] {
             if s.is_finite() && (self.z0 + s * self.dz) * c > 0.0 && in_phase(s) {
@@ -207,7 +272,7 @@ impl<'g> Cone<'g> {
         loop {
             let k = if self.dir > 0 { self.idx + 1 } else { self.idx };
             let crossable =
-                self.dir != 0 && (0..=self.axis.n).contains(&k) && !self.axis.pole[k as usize];
+                self.dir != 0 && (0..=self.axis.n).contains(&k) && !self.axis.pole(k as usize);
             if let Some(s) = crossable.then(|| self.root(k as usize)).flatten() {
                 self.next = s;
                 return;
@@ -231,7 +296,7 @@ impl Family for Cone<'_> {
 
     #[inline]
     fn advance(&mut self) {
-        if self.h2 == 0.0 {
+        if self.through_center {
             self.idx = self.jump_idx;
             self.next = f64::INFINITY;
             return;

@@ -1,0 +1,747 @@
+//! The scalar walker against an independent reference implementation (`tests/reference`),
+//! on random grids and rays of both conventions.
+//!
+//! # Properties
+//! * `seed_walker_matches_oracle`, `physics_walker_matches_oracle` (10 000 cases each):
+//!   random grids (solid and hollow, uniform / log / irregular radial edges, full circles,
+//!   narrow sectors, sectors wider than pi or straddling 0, 1 to 20 bins per axis, any
+//!   centre and scale) and random rays (from inside, near or far; aimed into the grid, at
+//!   the ball or anywhere; speeds over 8 decades; `[0, inf)`, `[b, inf)` and finite ranges).
+//! * `physics_walker_matches_oracle_near_the_poles`, `..._on_nearly_flat_cones` (4 000
+//!   each): theta edges 1e-7 to 1e-2 rad from a pole with rays aimed near the axis, and
+//!   theta edges 1e-14.5 to 1e-4 rad off the equator (they found the two cone regressions
+//!   at the end of this file).
+//! * `random_cases_are_a_useful_mix` checks the generators: hits and misses, rays
+//!   starting inside, walks with gaps, long walks.
+//!
+//! Set `PROPTEST_CASES` for a deeper search (a million cases per property take about 25 s
+//! on two cores).
+//!
+//! # What is compared
+//! * the voxel sequence, exactly;
+//! * every `t_enter` / `t_exit`, to within [`time_agreement`];
+//! * watertightness: where the oracle's visits touch, the walker's `t_exit` equals the next
+//!   `t_enter` bit for bit; where the oracle has a gap, the walker has one too;
+//! * `t_exit > t_enter`, and `t_begin` / a finite `t_end` reported bit for bit when the ray
+//!   starts / ends inside the grid.
+//!
+//! # Time tolerance
+//! Times must agree to `TIME_AGREEMENT * (r_max / |d| + |t|)`, `TIME_AGREEMENT = 1e-9`:
+//! relative to the time the ray takes to cross the grid and to the magnitude of `t` itself,
+//! since every crossing time carries an absolute error of a few ulps of both. The walker
+//! claims a few ulps (its own event tolerance is `32 eps` of the same scale), so the slack
+//! is for the oracle, which solves the surface equations in the original frame: for an
+//! origin at distance `D` from the centre its roots lose up to a factor `(D / r_max)^2` to
+//! cancellation (`D <= 31 r_max` here), more for grazing or nearly tangent crossings, whose
+//! conditioning is inherently poor. Over 800 000 cases of the two main properties the
+//! largest disagreement seen was `1.6e-12` of that scale, so `1e-9` leaves a wide margin,
+//! while a real error (a wrong root, a missed or extra crossing) shows up at the scale of a
+//! bin, `>= 1e-3` of the grid.
+
+mod reference;
+
+use glam::DVec3;
+use proptest::collection::vec;
+use proptest::prelude::*;
+use proptest::strategy::ValueTree;
+use proptest::test_runner::{Config, TestRunner};
+use spherical_traversal::{Convention, Edges, Ray, SphericalGrid, Visit};
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
+
+/// See the module documentation.
+const TIME_AGREEMENT: f64 = 1e-9;
+
+/// The largest difference allowed between the walker's and the oracle's time `t`.
+fn time_agreement(grid: &SphericalGrid, ray: &Ray, t: f64) -> f64 {
+    TIME_AGREEMENT * (grid.r_max() / ray.direction.length() + t.abs())
+}
+
+/// Compares the walker with the oracle on one ray; the error describes the first mismatch.
+fn compare(grid: &SphericalGrid, ray: &Ray) -> Result<(), String> {
+    let expected = reference::walk(grid, ray);
+    let got = grid
+        .walk_vec(ray)
+        .map_err(|e| format!("walker error {e:?}"))?;
+    let describe = || format!("\n  oracle: {}\n  walker: {}", show(&expected), show(&got));
+    let e_idx: Vec<_> = expected.iter().map(|v| v.index.to_array()).collect();
+    let g_idx: Vec<_> = got.iter().map(|v| v.index.to_array()).collect();
+    if e_idx != g_idx {
+        return Err(format!("voxel sequences differ{}", describe()));
+    }
+    for (i, (e, g)) in expected.iter().zip(&got).enumerate() {
+        if g.t_exit <= g.t_enter {
+            return Err(format!("visit {i} has t_exit <= t_enter{}", describe()));
+        }
+        for (name, te, tg) in [
+            ("t_enter", e.t_enter, g.t_enter),
+            ("t_exit", e.t_exit, g.t_exit),
+        ] {
+            let allowed = time_agreement(grid, ray, te);
+            if (te - tg).abs() > allowed {
+                return Err(format!(
+                    "visit {i}: {name} {tg:?} differs from the oracle's {te:?} by {:e} > {allowed:e}{}",
+                    (te - tg).abs(),
+                    describe()
+                ));
+            }
+        }
+    }
+    for i in 1..got.len() {
+        let (e0, e1) = (&expected[i - 1], &expected[i]);
+        let (g0, g1) = (&got[i - 1], &got[i]);
+        if e0.t_exit == e1.t_enter {
+            if g0.t_exit.to_bits() != g1.t_enter.to_bits() {
+                return Err(format!(
+                    "visits {} and {i} are not watertight{}",
+                    i - 1,
+                    describe()
+                ));
+            }
+        } else if g0.t_exit >= g1.t_enter {
+            return Err(format!(
+                "no gap between visits {} and {i}{}",
+                i - 1,
+                describe()
+            ));
+        }
+    }
+    if let (Some(e), Some(g)) = (expected.first(), got.first())
+        && e.t_enter == ray.t_begin
+        && g.t_enter.to_bits() != ray.t_begin.to_bits()
+    {
+        return Err(format!("the walk does not start at t_begin{}", describe()));
+    }
+    if let (Some(e), Some(g)) = (expected.last(), got.last())
+        && e.t_exit == ray.t_end
+        && g.t_exit.to_bits() != ray.t_end.to_bits()
+    {
+        return Err(format!("the walk does not end at t_end{}", describe()));
+    }
+    Ok(())
+}
+
+fn show(visits: &[Visit]) -> String {
+    let parts: Vec<String> = visits
+        .iter()
+        .map(|v| {
+            let [i, j, k] = v.index.to_array();
+            format!("({i},{j},{k}) [{:?}, {:?}]", v.t_enter, v.t_exit)
+        })
+        .collect();
+    if parts.is_empty() {
+        "(no visits)".into()
+    } else {
+        parts.join("\n          ")
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// The seed document's examples, through the oracle.
+
+fn seed_grid() -> SphericalGrid {
+    SphericalGrid::builder(Convention::Seed)
+        .radial(Edges::uniform(0.0, 10.0, 4))
+        .polar(Edges::uniform(0.0, TAU, 4))
+        .azimuthal(Edges::uniform(0.0, TAU, 4))
+        .build()
+        .unwrap()
+}
+
+#[test]
+fn oracle_reproduces_first_seed_example() {
+    let grid = seed_grid();
+    let ray = Ray::with_range(DVec3::splat(-13.0), DVec3::ONE, 0.0, 30.0);
+    let visits = reference::walk(&grid, &ray);
+    let seed: Vec<[u32; 3]> = visits.iter().map(|v| v.index.to_seed(4)).collect();
+    assert_eq!(
+        seed,
+        [
+            [1, 2, 2],
+            [2, 2, 2],
+            [3, 2, 2],
+            [4, 2, 2],
+            [4, 0, 0],
+            [3, 0, 0],
+            [2, 0, 0],
+            [1, 0, 0]
+        ]
+    );
+    // Shell r is crossed at 13 -/+ r / sqrt(3), the centre at 13.
+    let s3 = 3f64.sqrt();
+    let crossings = [-10.0, -7.5, -5.0, -2.5, 0.0, 2.5, 5.0, 7.5, 10.0].map(|r| 13.0 + r / s3);
+    for (i, v) in visits.iter().enumerate() {
+        approx::assert_relative_eq!(v.t_enter, crossings[i], max_relative = 1e-14);
+        approx::assert_relative_eq!(v.t_exit, crossings[i + 1], max_relative = 1e-14);
+    }
+    compare(&grid, &ray).unwrap();
+}
+
+#[test]
+fn oracle_reproduces_second_seed_example() {
+    let grid = seed_grid();
+    let ray = Ray::with_range(
+        DVec3::new(-15.0, 15.0, 15.0),
+        DVec3::new(1.0, -1.0, -1.0),
+        0.01,
+        30.0,
+    );
+    let visits = reference::walk(&grid, &ray);
+    let seed: Vec<[u32; 3]> = visits.iter().map(|v| v.index.to_seed(4)).collect();
+    assert_eq!(
+        seed,
+        [
+            [1, 1, 1],
+            [2, 1, 1],
+            [3, 1, 1],
+            [4, 1, 1],
+            [4, 3, 3],
+            [3, 3, 3],
+            [2, 3, 3],
+            [1, 3, 3]
+        ]
+    );
+    compare(&grid, &ray).unwrap();
+}
+
+/// The oracle's classification on a few points whose voxels are obvious.
+#[test]
+fn oracle_classifies_by_coordinates() {
+    let grid = SphericalGrid::builder(Convention::Physics)
+        .center(DVec3::new(1.0, 2.0, 3.0))
+        .radial(Edges::explicit([0.5, 1.0, 2.0]))
+        .polar(Edges::uniform(0.0, PI, 4))
+        .azimuthal(Edges::uniform(-FRAC_PI_2, FRAC_PI_2, 2))
+        .build()
+        .unwrap();
+    let at = |x: f64, y: f64, z: f64| {
+        reference::classify(&grid, grid.center() + DVec3::new(x, y, z)).map(|v| v.to_array())
+    };
+    assert_eq!(at(0.1, 0.1, 0.1), None); // hollow core
+    assert_eq!(at(1.5, 0.1, 0.1), Some([1, 1, 1])); // theta just below pi/2, phi > 0
+    assert_eq!(at(0.7, -0.1, -0.3), Some([0, 2, 0])); // theta > pi/2, phi < 0
+    assert_eq!(at(-0.7, 0.1, 0.1), None); // phi outside the sector
+    assert_eq!(at(0.1, 0.1, 0.7), Some([0, 0, 1])); // near the north pole
+    assert_eq!(at(3.0, 0.0, 0.0), None); // outside the outer sphere
+}
+
+// ---------------------------------------------------------------------------------------
+// Random grids.
+
+/// A grid, kept as its builder inputs so failures print something reproducible.
+#[derive(Clone, Debug)]
+struct GridSpec {
+    convention: Convention,
+    center: DVec3,
+    radial: Edges,
+    polar: Edges,
+    azimuthal: Edges,
+}
+
+impl GridSpec {
+    fn build(&self) -> SphericalGrid {
+        SphericalGrid::builder(self.convention)
+            .center(self.center)
+            .radial(self.radial.clone())
+            .polar(self.polar.clone())
+            .azimuthal(self.azimuthal.clone())
+            .build()
+            .unwrap_or_else(|e| panic!("valid grid {self:?} rejected: {e}"))
+    }
+}
+
+fn vec3(lo: f64, hi: f64) -> impl Strategy<Value = DVec3> {
+    (lo..hi, lo..hi, lo..hi).prop_map(|(x, y, z)| DVec3::new(x, y, z))
+}
+
+/// Strictly increasing edges from `lo` to `hi` (both exact) with gaps in proportion to
+/// `weights[..n]` (each in `[0.05, 1]`, so no gap is below `0.05 / n` of the range).
+fn weighted_edges(lo: f64, hi: f64, weights: &[f64]) -> Vec<f64> {
+    let total: f64 = weights.iter().sum();
+    let mut edges = vec![lo];
+    let mut acc = 0.0;
+    for w in &weights[..weights.len() - 1] {
+        acc += w;
+        edges.push(lo + (hi - lo) * acc / total);
+    }
+    edges.push(hi);
+    edges
+}
+
+/// Radial edges with outer radius `r_max`: solid or hollow, uniform, log-spaced or
+/// irregular, 1 to 20 shells.
+fn radial_edges(r_max: f64) -> impl Strategy<Value = Edges> {
+    let n = 1usize..=20;
+    prop_oneof![
+        n.clone().prop_map(move |n| Edges::uniform(0.0, r_max, n)),
+        (n.clone(), 0.01..0.8f64).prop_map(move |(n, f)| Edges::uniform(f * r_max, r_max, n)),
+        (n.clone(), -3.0..-0.3f64).prop_map(move |(n, e)| Edges::log_spaced(
+            10f64.powf(e) * r_max,
+            r_max,
+            n
+        )),
+        (
+            n,
+            prop_oneof![Just(0.0), 0.01..0.5f64],
+            vec(0.05..1.0f64, 20)
+        )
+            .prop_map(move |(n, f, w)| Edges::explicit(weighted_edges(
+                f * r_max,
+                r_max,
+                &w[..n]
+            ))),
+    ]
+}
+
+/// Uniform or irregular edges over `[lo, hi]`, at most 20 bins and none narrower than
+/// 1e-3 rad.
+fn angular_edges(range: impl Strategy<Value = (f64, f64)>) -> impl Strategy<Value = Edges> {
+    (range, 1usize..=20, any::<bool>(), vec(0.05..1.0f64, 20)).prop_map(
+        |((lo, hi), n, uniform, w)| {
+            let n = n.min(((hi - lo) * 50.0).floor().max(1.0) as usize);
+            if uniform {
+                Edges::uniform(lo, hi, n)
+            } else {
+                Edges::explicit(weighted_edges(lo, hi, &w[..n]))
+            }
+        },
+    )
+}
+
+/// A sector of width `w` placed at `u` in `[0, 1]` of the allowed span `[-4 pi, 4 pi]`.
+fn place(w: f64, u: f64) -> (f64, f64) {
+    let span = 4.0 * PI - 1e-9;
+    let lo = -span + u * (2.0 * span - w);
+    (lo, lo + w)
+}
+
+/// Ranges of a fan angle: full circles (at 0 or shifted), narrow sectors, sectors wider
+/// than pi, arbitrary ones, and ones straddling angle 0.
+fn fan_range() -> impl Strategy<Value = (f64, f64)> {
+    prop_oneof![
+        Just((0.0, TAU)),
+        (-4.0 * PI + 1e-9..2.0 * PI - 1e-9).prop_map(|lo| (lo, lo + TAU)),
+        (0.01..0.3f64, 0.0..1.0f64).prop_map(|(w, u)| place(w, u)),
+        (PI + 0.01..TAU - 0.01, 0.0..1.0f64).prop_map(|(w, u)| place(w, u)),
+        (0.01..TAU - 0.01, 0.0..1.0f64).prop_map(|(w, u)| place(w, u)),
+        (0.01..TAU - 0.01, 0.02..0.98f64).prop_map(|(w, f)| (-f * w, -f * w + w)),
+    ]
+}
+
+/// Ranges of physics theta: the whole sphere, hemispheres, caps and bands.
+fn theta_range() -> impl Strategy<Value = (f64, f64)> {
+    prop_oneof![
+        Just((0.0, PI)),
+        Just((0.0, FRAC_PI_2)),
+        Just((FRAC_PI_2, PI)),
+        (0.01..PI).prop_map(|hi| (0.0, hi)),
+        (0.0..PI - 0.01).prop_map(|lo| (lo, PI)),
+        (0.0..PI - 0.01, 0.0..1.0f64)
+            .prop_map(|(lo, u)| (lo, (lo + 0.01 + u * (PI - lo - 0.01)).min(PI))),
+    ]
+}
+
+/// Theta edges one of which is a hair (`1e-14.5` to `1e-4` rad, either side) off the
+/// equator: a nearly flat cone, as the range's top or bottom edge or inside it.
+fn nearly_flat_theta_edges() -> impl Strategy<Value = Edges> {
+    let hair = (-14.5..-4.0f64, any::<bool>()).prop_map(|(e, up)| {
+        let delta = 10f64.powf(e);
+        if up { delta } else { -delta }
+    });
+    (hair, 0usize..3, 1usize..=10, 1usize..=10).prop_map(|(delta, kind, n1, n2)| {
+        let flat = FRAC_PI_2 + delta;
+        match kind {
+            0 => Edges::uniform(0.0, flat, n1),
+            1 => Edges::uniform(flat, PI, n2),
+            _ => {
+                let mut edges: Vec<f64> = (0..n1).map(|j| flat * j as f64 / n1 as f64).collect();
+                edges.extend((0..=n2).map(|j| flat + (PI - flat) * j as f64 / n2 as f64));
+                *edges.last_mut().unwrap() = PI;
+                Edges::explicit(edges)
+            }
+        }
+    })
+}
+
+/// Theta edges whose lowest edge lies `1e-7` to `1e-2` rad from the north pole or whose
+/// highest edge lies that close to the south pole: a narrow cone (others >= 0.01 apart).
+fn near_pole_theta_edges() -> impl Strategy<Value = Edges> {
+    (
+        -7.0..-2.0f64,
+        any::<bool>(),
+        0.05..PI - 0.1,
+        1usize..=10,
+        any::<bool>(),
+    )
+        .prop_map(|(e, north, far, n, uniform)| {
+            let narrow = 10f64.powf(e);
+            let (lo, hi) = if north {
+                (narrow, narrow + far)
+            } else {
+                (PI - narrow - far, PI - narrow)
+            };
+            // Quadratic spacing: the narrowest bin, (hi - lo) / n^2, stays above 3e-3.
+            let n = n.min((far * 10.0) as usize).max(1);
+            if uniform {
+                Edges::uniform(lo, hi, n)
+            } else {
+                let mut edges: Vec<f64> = (0..=n)
+                    .map(|j| lo + (hi - lo) * (j as f64 / n as f64).powi(2))
+                    .collect();
+                edges[n] = hi;
+                Edges::explicit(edges)
+            }
+        })
+}
+
+/// Random grids of `convention` (polar edges as in [`fan_range`] / [`theta_range`]).
+fn grid_spec(convention: Convention) -> impl Strategy<Value = GridSpec> {
+    let polar = match convention {
+        Convention::Seed => angular_edges(fan_range()).boxed(),
+        Convention::Physics => angular_edges(theta_range()).boxed(),
+    };
+    grid_spec_with(convention, polar)
+}
+
+/// Random grids of `convention` with polar edges from `polar`.
+fn grid_spec_with(
+    convention: Convention,
+    polar: BoxedStrategy<Edges>,
+) -> impl Strategy<Value = GridSpec> {
+    (-3.0..3.0f64, vec3(-10.0, 10.0))
+        .prop_flat_map(move |(e, c)| {
+            let r_max = 10f64.powf(e);
+            (
+                Just(c * r_max),
+                radial_edges(r_max),
+                polar.clone(),
+                angular_edges(fan_range()),
+            )
+        })
+        .prop_map(move |(center, radial, polar, azimuthal)| GridSpec {
+            convention,
+            center,
+            radial,
+            polar,
+            azimuthal,
+        })
+}
+
+// ---------------------------------------------------------------------------------------
+// Random rays.
+
+/// A ray in units of the grid (positions in `r_max` around the centre, times in the
+/// ray's crossing scale), turned into a concrete [`Ray`] by [`RaySpec::ray`].
+#[derive(Clone, Debug)]
+struct RaySpec {
+    origin: DVec3,
+    aim: Aim,
+    /// Direction magnitude: `10^log_speed` times the unit-scale direction.
+    log_speed: f64,
+    range: TimeRange,
+}
+
+#[derive(Clone, Debug)]
+enum Aim {
+    /// Along this direction (mostly misses from outside).
+    Along(DVec3),
+    /// Through this point (in `r_max` around the centre; hits the ball if inside it, and
+    /// a hollow core or a sector's opening if near the centre).
+    Through(DVec3),
+    /// Through a point of the grid: the first of a pseudo-random sequence (from this seed)
+    /// of points of the cube `[-1, 1]^3` that lies in a voxel.
+    IntoGrid(u64),
+    /// Through the point at `|z| = height` (times `r_max`) on the side of the pole
+    /// nearest to a theta edge, at `spread` times that cone's radius from the z axis.
+    NearAxis { height: f64, spread: f64, phi: f64 },
+}
+
+#[derive(Clone, Debug)]
+enum TimeRange {
+    /// `[0, inf)`.
+    FromZero,
+    /// `[b T, inf)`.
+    From(f64),
+    /// `[b T, (b + l) T]`.
+    Between(f64, f64),
+}
+
+/// Random rays: from inside, near or far, aimed at the grid or not, any speed and range.
+fn ray_spec() -> impl Strategy<Value = RaySpec> {
+    let aim = prop_oneof![
+        1 => vec3(-1.0, 1.0).prop_map(Aim::Along),
+        1 => vec3(-1.2, 1.2).prop_map(Aim::Through),
+        1 => vec3(-0.3, 0.3).prop_map(Aim::Through),
+        2 => any::<u64>().prop_map(Aim::IntoGrid),
+    ];
+    ray_spec_with(aim.boxed())
+}
+
+/// Random rays aimed at a point near the z axis, inside or just outside the theta cone
+/// closest to a pole.
+fn ray_spec_near_axis() -> impl Strategy<Value = RaySpec> {
+    let aim =
+        (0.05..0.95f64, 0.0..2.0f64, -PI..PI).prop_map(|(height, spread, phi)| Aim::NearAxis {
+            height,
+            spread,
+            phi,
+        });
+    ray_spec_with(aim.boxed())
+}
+
+/// Random rays with the given aim.
+fn ray_spec_with(aim: BoxedStrategy<Aim>) -> impl Strategy<Value = RaySpec> {
+    let unit = || {
+        vec3(-1.0, 1.0)
+            .prop_filter("direction away from 0", |v| v.length() > 0.1)
+            .prop_map(|v| v.normalize())
+    };
+    let origin = prop_oneof![
+        vec3(-1.0, 1.0),
+        (unit(), 1.0..3.0f64).prop_map(|(u, s)| u * s),
+        (unit(), 3.0..30.0f64).prop_map(|(u, s)| u * s),
+    ];
+    let range = prop_oneof![
+        Just(TimeRange::FromZero),
+        (-1.0..1.2f64).prop_map(TimeRange::From),
+        (-1.0..1.2f64, 0.01..2.0f64).prop_map(|(b, l)| TimeRange::Between(b, l)),
+        (0.01..2.0f64).prop_map(|l| TimeRange::Between(0.0, l)),
+    ];
+    (origin, aim, -4.0..4.0f64, range).prop_map(|(origin, aim, log_speed, range)| RaySpec {
+        origin,
+        aim,
+        log_speed,
+        range,
+    })
+}
+
+/// A pseudo-random number in `[-1, 1)` (splitmix64).
+fn next_unit(state: &mut u64) -> f64 {
+    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+}
+
+impl RaySpec {
+    /// The concrete ray for `grid`, or `None` for a (rare) degenerate direction.
+    fn ray(&self, grid: &SphericalGrid) -> Option<Ray> {
+        let r = grid.r_max();
+        let unit_dir = match self.aim {
+            Aim::Along(v) => v,
+            Aim::Through(p) => p - self.origin,
+            Aim::IntoGrid(seed) => {
+                // Falls back to the last point tried (not the centre: rays through the
+                // centre are degenerate) if no point lies in the grid.
+                let mut state = seed;
+                let mut target = DVec3::ZERO;
+                for _ in 0..2000 {
+                    let x = next_unit(&mut state);
+                    let y = next_unit(&mut state);
+                    let z = next_unit(&mut state);
+                    target = DVec3::new(x, y, z);
+                    if reference::classify(grid, grid.center() + target * r).is_some() {
+                        break;
+                    }
+                }
+                target - self.origin
+            }
+            Aim::NearAxis {
+                height,
+                spread,
+                phi,
+            } => {
+                let e = grid.polar_edges();
+                let (lo, hi) = (e[0], e[e.len() - 1]);
+                let (theta, z) = if lo < PI - hi {
+                    (lo, height)
+                } else {
+                    (PI - hi, -height)
+                };
+                let rho = theta.tan() * height * spread;
+                DVec3::new(rho * phi.cos(), rho * phi.sin(), z) - self.origin
+            }
+        };
+        if unit_dir.length() < 1e-3 {
+            return None;
+        }
+        let direction = unit_dir * 10f64.powf(self.log_speed);
+        let origin = grid.center() + self.origin * r;
+        // Time to cross the grid, plus the time to reach it.
+        let scale = (self.origin.length() + 1.0) * r / direction.length();
+        let (t_begin, t_end) = match self.range {
+            TimeRange::FromZero => (0.0, f64::INFINITY),
+            TimeRange::From(b) => (b * scale, f64::INFINITY),
+            TimeRange::Between(b, l) => (b * scale, (b + l) * scale),
+        };
+        Some(Ray::with_range(origin, direction, t_begin, t_end))
+    }
+}
+
+fn check(spec: &GridSpec, ray_spec: &RaySpec) -> Result<(), TestCaseError> {
+    let grid = spec.build();
+    let Some(ray) = ray_spec.ray(&grid) else {
+        return Err(TestCaseError::reject("degenerate direction"));
+    };
+    compare(&grid, &ray).map_err(|msg| {
+        TestCaseError::fail(format!(
+            "{msg}\n  grid: {spec:?}\n  ray: {ray:?}\n  tolerance: {:?}",
+            grid.time_tolerance(&ray)
+        ))
+    })
+}
+
+/// `cases` random cases per property, or `PROPTEST_CASES` if set (for deeper searches).
+fn config(cases: u32) -> Config {
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(cases);
+    Config {
+        cases,
+        // Failures are turned into named regression tests by hand.
+        failure_persistence: None,
+        ..Config::default()
+    }
+}
+
+proptest! {
+    #![proptest_config(config(10_000))]
+
+    #[test]
+    fn seed_walker_matches_oracle(spec in grid_spec(Convention::Seed), ray in ray_spec()) {
+        check(&spec, &ray)?;
+    }
+
+    #[test]
+    fn physics_walker_matches_oracle(spec in grid_spec(Convention::Physics), ray in ray_spec()) {
+        check(&spec, &ray)?;
+    }
+}
+
+proptest! {
+    #![proptest_config(config(4000))]
+
+    /// Fails: the walker's crossing times of narrow theta cones (edges near a pole) are
+    /// off by up to ~1e-8 of the crossing time, see [`narrow_cone_crossing_is_accurate`].
+    #[test]
+    fn physics_walker_matches_oracle_near_the_poles(
+        spec in grid_spec_with(Convention::Physics, near_pole_theta_edges().boxed()),
+        ray in ray_spec_near_axis(),
+    ) {
+        check(&spec, &ray)?;
+    }
+
+    /// Fails: the walker misses crossings of theta cones within about 3e-9 rad of the
+    /// equator, see [`nearly_flat_cone_is_crossed`].
+    #[test]
+    fn physics_walker_matches_oracle_on_nearly_flat_cones(
+        spec in grid_spec_with(Convention::Physics, nearly_flat_theta_edges().boxed()),
+        ray in ray_spec(),
+    ) {
+        check(&spec, &ray)?;
+    }
+}
+
+/// The random cases are a mix: hits and misses, rays starting inside, walks with gaps
+/// (leaving the grid and coming back), and walks through many voxels.
+#[test]
+fn random_cases_are_a_useful_mix() {
+    for convention in [Convention::Seed, Convention::Physics] {
+        let mut runner = TestRunner::deterministic();
+        let strategy = (grid_spec(convention), ray_spec());
+        let (mut total, mut hits, mut inside, mut gaps, mut long) = (0, 0, 0, 0, 0);
+        while total < 2000 {
+            let (spec, ray_spec) = strategy.new_tree(&mut runner).unwrap().current();
+            let grid = spec.build();
+            let Some(ray) = ray_spec.ray(&grid) else {
+                continue;
+            };
+            total += 1;
+            let visits = reference::walk(&grid, &ray);
+            if visits.is_empty() {
+                continue;
+            }
+            hits += 1;
+            if visits[0].t_enter == ray.t_begin {
+                inside += 1;
+            }
+            if visits.windows(2).any(|w| w[0].t_exit < w[1].t_enter) {
+                gaps += 1;
+            }
+            if visits.len() >= 10 {
+                long += 1;
+            }
+        }
+        println!(
+            "{convention:?}: {total} rays, {hits} hits, {inside} start inside, \
+             {gaps} with gaps, {long} with >= 10 visits"
+        );
+        assert!(hits > total / 4 && hits < total * 9 / 10, "{hits} hits");
+        assert!(inside > total / 20, "{inside} start inside");
+        assert!(gaps > total / 40, "{gaps} with gaps");
+        assert!(long > total / 20, "{long} with >= 10 visits");
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Walker bugs found by the properties above.
+
+/// Regression: a theta cone a hair (here 1e-9 rad) below the equator, `theta = pi/2 + 1e-9`,
+/// crossed by a plain ray from below at `t = 0.5 - 5.15e-10` (where `z = cos(theta) r`).
+/// A discriminant formed as `qb^2 - qa qc` from rounded coefficients (of order
+/// `cos^2 theta`, below the rounding of `qb^2`) lost this crossing for about half of all
+/// rays; the walker now expands the discriminant analytically.
+#[test]
+fn nearly_flat_cone_is_crossed() {
+    let flat = FRAC_PI_2 + 1e-9;
+    assert_eq!(flat, 1.5707963277948966);
+    let grid = SphericalGrid::builder(Convention::Physics)
+        .radial(Edges::uniform(0.0, 1.0, 1))
+        .polar(Edges::explicit([0.0, flat, PI]))
+        .build()
+        .unwrap();
+    let ray = Ray::new(DVec3::new(0.25, 0.125, -0.5), DVec3::new(0.5, 0.0, 1.0));
+    // The crossing, from z = cos(theta) r at t = 0.5 + dt, to first order in cos(theta).
+    let r = DVec3::new(0.5, 0.125, 0.0).length();
+    let exact = 0.5 + flat.cos() * r;
+    let oracle = reference::walk(&grid, &ray);
+    assert_eq!(oracle.len(), 2);
+    approx::assert_relative_eq!(oracle[0].t_exit, exact, max_relative = 1e-14);
+
+    let visits = grid.walk_vec(&ray).unwrap();
+    let idx: Vec<[u32; 3]> = visits.iter().map(|v| v.index.to_array()).collect();
+    assert_eq!(idx, [[0, 1, 0], [0, 0, 0]], "{}", show(&visits));
+    approx::assert_relative_eq!(visits[0].t_exit, exact, max_relative = 1e-14);
+    compare(&grid, &ray).unwrap();
+}
+
+/// Regression: a narrow theta cone around the north pole, `theta = 1e-7` (the grid is
+/// everything outside it), crossed by a ray parallel to x at height `z = 0.5` and `4.5e-8`
+/// from the z axis: it leaves the grid at `0.5 - h` and comes back at `0.5 + h`,
+/// `h = sqrt((0.5 tan theta)^2 - y^2) = 2.18e-8`. With `1 - cos^2` standing in for
+/// `sin^2` and a cancelling discriminant the times were off by 5.6e-10 (2.6% of `h`).
+#[test]
+fn narrow_cone_crossing_is_accurate() {
+    let theta = 1e-7f64;
+    let y = 4.5e-8;
+    let grid = SphericalGrid::builder(Convention::Physics)
+        .radial(Edges::uniform(0.0, 1.0, 1))
+        .polar(Edges::explicit([theta, PI]))
+        .build()
+        .unwrap();
+    let ray = Ray::new(DVec3::new(-0.5, y, 0.5), DVec3::X);
+    // x^2 + y^2 = (z tan theta)^2 at z = 0.5; accurate to a few ulps of h.
+    let h = ((0.5 * theta.tan()).powi(2) - y * y).sqrt();
+    let exact = [0.5 - h, 0.5 + h];
+    let oracle = reference::walk(&grid, &ray);
+    assert_eq!(oracle.len(), 2);
+    approx::assert_abs_diff_eq!(oracle[0].t_exit, exact[0], epsilon = 1e-15);
+    approx::assert_abs_diff_eq!(oracle[1].t_enter, exact[1], epsilon = 1e-15);
+
+    let visits = grid.walk_vec(&ray).unwrap();
+    assert_eq!(visits.len(), 2, "{}", show(&visits));
+    approx::assert_abs_diff_eq!(visits[0].t_exit, exact[0], epsilon = 1e-12);
+    approx::assert_abs_diff_eq!(visits[1].t_enter, exact[1], epsilon = 1e-12);
+}
