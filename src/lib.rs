@@ -67,7 +67,7 @@ pub use grid::{Axis, Convention, Edges, GridBuilder, GridError, SphericalGrid};
 pub use ray::{Ray, WalkError};
 pub use seed::{SeedError, walk_spherical_volume};
 pub use voxel::{Indexing, Visit, VoxelIndex};
-pub use walk::EVENT_TOLERANCE;
+pub use walk::{EVENT_TOLERANCE, TIME_RESOLUTION};
 
 #[doc = include_str!("../README.md")]
 #[cfg(doctest)]

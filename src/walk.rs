@@ -14,9 +14,12 @@
 //! # Tolerance
 //! All crossing times are computed in grid-local time `s` (see [`crate::families`]) where
 //! the outer radius is about 1. Two crossings are simultaneous when they differ by at most
-//! `EVENT_TOLERANCE * (r_max / |d| + |t_closest|)` in the ray's own time units, with
-//! `t_closest` the time of closest approach to the centre: a few ulps of the grid's
-//! crossing time and of `t` itself. [`SphericalGrid::time_tolerance`] returns it.
+//! `EVENT_TOLERANCE * r_max / |d| + TIME_RESOLUTION * |t_closest|` in the ray's own time
+//! units, with `t_closest` the time of closest approach to the centre: 32 ulps of the time
+//! the ray takes to cross the grid's radius, plus two ulps of `t` itself (so that distinct
+//! crossings stay distinct once rounded to f64 times). [`SphericalGrid::time_tolerance`]
+//! returns it. Far along a ray (`|t|` large against `r_max / |d|`) the second term
+//! dominates: visits shorter than it cannot be represented in f64 times and are merged.
 //!
 //! # Numerics
 //! * Everything is relative to the centre and scaled by powers of two (exact), so any
@@ -38,8 +41,14 @@ use crate::voxel::{Visit, VoxelIndex};
 use glam::DVec3;
 
 /// Relative event tolerance: crossings closer than
-/// `EVENT_TOLERANCE * (r_max / |d| + |t_closest|)` are one transition.
+/// `EVENT_TOLERANCE * r_max / |d| + TIME_RESOLUTION * |t_closest|` are one transition.
 pub const EVENT_TOLERANCE: f64 = 32.0 * f64::EPSILON;
+
+/// Relative resolution of ray times: `TIME_RESOLUTION * |t|` is about two ulps of `t`, so
+/// crossings farther apart than that stay distinct once rounded to f64 times. A ray whose
+/// whole chord through the grid is below `TIME_RESOLUTION * |t_closest|` cannot be resolved
+/// and is an error ([`WalkError::OutOfRange`]), not a miss.
+pub const TIME_RESOLUTION: f64 = 4.0 * f64::EPSILON;
 
 /// A ray prepared for the families: local frame, time conversion, clipped range.
 #[derive(Clone, Copy, Debug)]
@@ -76,10 +85,15 @@ pub(crate) fn prepare(grid: &SphericalGrid, ray: &Ray) -> Result<Option<Prepared
     };
     let tau_begin = scale_pow2(ray.t_begin, -exponent(time_scale));
     let tau_end = scale_pow2(ray.t_end, -exponent(time_scale));
+    if s_out - s_in <= TIME_RESOLUTION * tau_closest.abs() {
+        // The grid's chord is below the resolution of f64 times this far along the ray.
+        return Err(WalkError::OutOfRange);
+    }
     let s_begin = tau_begin - tau_closest;
     let s_end = tau_end - tau_closest;
-    let starts_at_begin = s_begin > s_in;
-    let s_start = if starts_at_begin { s_begin } else { s_in };
+    // An entry within the tolerance after t_begin counts as at t_begin.
+    let starts_at_begin = s_begin + tol >= s_in;
+    let s_start = max(s_begin, s_in);
     if s_start + tol >= s_out || s_end - tol <= s_start {
         return Ok(None);
     }
@@ -136,7 +150,7 @@ fn local_frame(grid: &SphericalGrid, ray: &Ray) -> Result<(LocalRay, f64, f64, f
         s_closest: -b / a,
         h: foot.length(),
     };
-    let tol = EVENT_TOLERANCE * (grid.shells.outer() * inv_len + tau_closest.abs());
+    let tol = EVENT_TOLERANCE * grid.shells.outer() * inv_len + TIME_RESOLUTION * tau_closest.abs();
     Ok((local, tau_closest, time_scale, tol))
 }
 

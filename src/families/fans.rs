@@ -91,15 +91,6 @@ impl FanAxis {
     pub fn new(plane: FanPlane, edges: &[f64], axis: Axis) -> Result<Self, GridError> {
         let lo = edges[0];
         let hi = edges[edges.len() - 1];
-        let limit = 4.0 * std::f64::consts::PI;
-        if lo < -limit || hi > limit {
-            return Err(GridError::AngleRange {
-                axis,
-                lo,
-                hi,
-                reason: "edges must lie within [-4 pi, 4 pi]",
-            });
-        }
         let periodic = is_full_circle(lo, hi);
         if !periodic && hi - lo > TAU {
             return Err(GridError::AngleRange {
