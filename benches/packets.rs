@@ -3,14 +3,15 @@
 //! Seed convention, centre (0,0,0), radius 100000, bounds (0,0,0)..(100000, 2pi, 2pi),
 //! `Y` sections on every axis; `X * X` rays with direction (0,0,1) from
 //! (-1000 + i*s, -1000 + j*s, -100001), `s = 2000 / X`, walked to the sphere's exit with
-//! every voxel index and time written to memory. Ids: `packets/{kernel}/{threads}/{X}x{Y}`,
-//! throughput in visited voxels.
+//! every voxel index and time written to memory. Ids: `packets/{kernel}/{threads}/{X}x{Y}`
+//! (`1t` = one thread, `all` = every core), throughput in visited voxels.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::DVec3;
-use spherical_traversal::{Convention, Edges, Ray, SphericalGrid, Visit};
+use spherical_traversal::{Convention, Edges, Kernel, Ray, SphericalGrid};
 use std::f64::consts::TAU;
 use std::hint::black_box;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
 
 const RADIUS: f64 = 100_000.0;
@@ -36,16 +37,19 @@ fn rays(per_side: usize) -> Vec<Ray> {
     out
 }
 
-/// Walks every ray, keeping its visits in a reused buffer; returns the voxel count.
-fn walk_all(grid: &SphericalGrid, rays: &[Ray], buf: &mut Vec<Visit>) -> usize {
-    let mut total = 0;
-    for ray in rays {
-        buf.clear();
-        grid.walk_into(ray, buf).expect("benchmark rays are valid");
-        total += buf.len();
-        black_box(&buf[..]);
-    }
-    total
+/// Walks every ray with `kernel` on `threads` threads (0 = all), each ray's visits
+/// written to a per-thread buffer and kept from being optimised away; returns the voxel
+/// count.
+fn walk_all(grid: &SphericalGrid, rays: &[Ray], kernel: Kernel, threads: usize) -> usize {
+    let total = AtomicUsize::new(0);
+    grid.batch()
+        .kernel(kernel)
+        .threads(threads)
+        .for_each_ray(rays, |_, visits| {
+            let visits = visits.expect("benchmark rays are valid");
+            total.fetch_add(black_box(visits).len(), Ordering::Relaxed);
+        });
+    total.into_inner()
 }
 
 fn packets(c: &mut Criterion) {
@@ -53,18 +57,26 @@ fn packets(c: &mut Criterion) {
     group.sample_size(10);
     group.warm_up_time(Duration::from_secs(1));
     group.measurement_time(Duration::from_secs(5));
+    let all = rayon::current_num_threads();
     for sections in [64, 128] {
         let grid = grid(sections);
         for per_side in [128, 256, 512] {
             let rays = rays(per_side);
-            let mut buf = Vec::with_capacity(4 * sections);
-            let voxels = walk_all(&grid, &rays, &mut buf);
-            println!("packets/scalar/1t/{per_side}x{sections}: {voxels} voxels visited");
+            let voxels = walk_all(&grid, &rays, Kernel::Scalar, 1);
+            println!("packets/*/*/{per_side}x{sections}: {voxels} voxels visited");
             group.throughput(Throughput::Elements(voxels as u64));
-            group.bench_function(
-                BenchmarkId::new("scalar/1t", format!("{per_side}x{sections}")),
-                |b| b.iter(|| walk_all(&grid, &rays, &mut buf)),
-            );
+            for kernel in [Kernel::Scalar] {
+                for (label, threads) in [("1t", 1), ("all", all)] {
+                    assert_eq!(walk_all(&grid, &rays, kernel, threads), voxels);
+                    group.bench_function(
+                        BenchmarkId::new(
+                            format!("{}/{label}", kernel.name()),
+                            format!("{per_side}x{sections}"),
+                        ),
+                        |b| b.iter(|| walk_all(&grid, &rays, kernel, threads)),
+                    );
+                }
+            }
         }
     }
     group.finish();

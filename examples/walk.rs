@@ -19,16 +19,14 @@
 //! invalid ray. A bad option prints the reason on standard error and exits with status 2.
 
 use glam::DVec3;
-use spherical_traversal::{Convention, Edges, Indexing, Ray, SphericalGrid};
+use spherical_traversal::{Convention, Edges, Indexing, Kernel, Ray, SphericalGrid, Visit};
 use std::io::{self, BufRead, BufWriter, Write};
 use std::process::ExitCode;
-
-/// Kernels this build provides.
-const KERNELS: &[&str] = &["scalar"];
 
 struct Options {
     grid: SphericalGrid,
     indexing: Indexing,
+    kernel: Kernel,
 }
 
 enum Parsed {
@@ -71,6 +69,7 @@ fn parse_args(args: &[String]) -> Result<Parsed, String> {
     let mut convention = Convention::Seed;
     let mut indexing = Indexing::Native;
     let mut list = false;
+    let mut kernel = Kernel::Scalar;
     let mut i = 0;
     while i < args.len() {
         let arg = &args[i];
@@ -125,12 +124,10 @@ fn parse_args(args: &[String]) -> Result<Parsed, String> {
                 }
             }
             "--kernel" => {
-                if !KERNELS.contains(&value.as_str()) {
-                    return Err(format!(
-                        "unknown kernel '{value}' (available: {})",
-                        KERNELS.join(", ")
-                    ));
-                }
+                kernel = Kernel::from_name(&value).ok_or_else(|| {
+                    let names: Vec<&str> = Kernel::ALL.iter().map(|k| k.name()).collect();
+                    format!("unknown kernel '{value}' (available: {})", names.join(", "))
+                })?;
             }
             _ => return Err(format!("unknown option '{arg}'")),
         }
@@ -150,52 +147,48 @@ fn parse_args(args: &[String]) -> Result<Parsed, String> {
         builder = builder.azimuthal(a);
     }
     let grid = builder.build().map_err(|e| format!("bad grid: {e}"))?;
-    Ok(Parsed::Run(Box::new(Options { grid, indexing })))
+    Ok(Parsed::Run(Box::new(Options {
+        grid,
+        indexing,
+        kernel,
+    })))
 }
 
-/// The output line for one input line.
-fn walk_line(opts: &Options, line: &str, out: &mut String) {
-    out.clear();
+/// The ray of one input line, or the reason it is not one.
+fn parse_ray(line: &str) -> Result<Ray, String> {
     let fields: Vec<&str> = line.split_whitespace().collect();
     if fields.len() != 8 {
-        out.push_str(&format!(
-            "error: expected 8 numbers (ox oy oz dx dy dz t_begin t_end), got {}",
+        return Err(format!(
+            "expected 8 numbers (ox oy oz dx dy dz t_begin t_end), got {}",
             fields.len()
         ));
-        return;
     }
     let mut v = [0.0; 8];
     for (slot, field) in v.iter_mut().zip(&fields) {
-        match field.parse::<f64>() {
-            Ok(x) => *slot = x,
-            Err(_) => {
-                out.push_str(&format!("error: cannot parse '{field}' as a number"));
-                return;
-            }
-        }
+        *slot = field
+            .parse::<f64>()
+            .map_err(|_| format!("cannot parse '{field}' as a number"))?;
     }
-    let ray = Ray::with_range(
+    Ok(Ray::with_range(
         DVec3::new(v[0], v[1], v[2]),
         DVec3::new(v[3], v[4], v[5]),
         v[6],
         v[7],
-    );
+    ))
+}
+
+/// Writes one ray's visits as `i,j,k,t_enter,t_exit` groups.
+fn format_visits(opts: &Options, visits: &[Visit], out: &mut String) {
     let n = opts.grid.radial_bins();
-    let mut first = true;
-    let result = opts.grid.walk(&ray, |visit| {
-        let [i, j, k] = match opts.indexing {
+    for (k, visit) in visits.iter().enumerate() {
+        let [i, j, k2] = match opts.indexing {
             Indexing::Native => visit.index.to_array(),
             Indexing::Seed => visit.index.to_seed(n),
         };
-        if !first {
+        if k > 0 {
             out.push(' ');
         }
-        first = false;
-        out.push_str(&format!("{i},{j},{k},{},{}", visit.t_enter, visit.t_exit));
-    });
-    if let Err(e) = result {
-        out.clear();
-        out.push_str(&format!("error: {e}"));
+        out.push_str(&format!("{i},{j},{k2},{},{}", visit.t_enter, visit.t_exit));
     }
 }
 
@@ -203,8 +196,8 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let opts = match parse_args(&args) {
         Ok(Parsed::ListKernels) => {
-            for k in KERNELS {
-                println!("{k}");
+            for k in Kernel::ALL {
+                println!("{}", k.name());
             }
             return ExitCode::SUCCESS;
         }
@@ -214,19 +207,39 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let stdin = io::stdin();
-    let mut out = BufWriter::new(io::stdout().lock());
-    let mut line_out = String::new();
-    for line in stdin.lock().lines() {
-        let line = match line {
-            Ok(l) => l,
+    let mut lines = Vec::new();
+    for line in io::stdin().lock().lines() {
+        match line {
+            Ok(l) => lines.push(parse_ray(&l)),
             Err(e) => {
                 eprintln!("walk: reading standard input: {e}");
                 return ExitCode::FAILURE;
             }
-        };
-        walk_line(&opts, &line, &mut line_out);
-        if writeln!(out, "{line_out}").is_err() {
+        }
+    }
+    // Walk the valid rays as one batch with the chosen kernel; print in input order.
+    let rays: Vec<Ray> = lines
+        .iter()
+        .filter_map(|l| l.as_ref().ok().copied())
+        .collect();
+    let csr = opts.grid.batch().kernel(opts.kernel).walk_csr(&rays[..]);
+    let mut errors = csr.errors.iter().peekable();
+    let mut out = BufWriter::new(io::stdout().lock());
+    let mut text = String::new();
+    let mut ray_index = 0;
+    for line in &lines {
+        text.clear();
+        match line {
+            Err(reason) => text.push_str(&format!("error: {reason}")),
+            Ok(_) => {
+                match errors.next_if(|e| e.0 == ray_index) {
+                    Some((_, e)) => text.push_str(&format!("error: {e}")),
+                    None => format_visits(&opts, csr.visits_of(ray_index), &mut text),
+                }
+                ray_index += 1;
+            }
+        }
+        if writeln!(out, "{text}").is_err() {
             return ExitCode::SUCCESS; // downstream closed the pipe
         }
     }

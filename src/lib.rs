@@ -55,6 +55,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod batch;
 pub(crate) mod families;
 pub mod grid;
 mod numeric;
@@ -63,6 +64,7 @@ mod seed;
 mod voxel;
 pub mod walk;
 
+pub use batch::{Batch, Csr, Kernel, Rays, RaysSoa};
 pub use grid::{Axis, Convention, Edges, GridBuilder, GridError, SphericalGrid};
 pub use ray::{Ray, WalkError};
 pub use seed::{SeedError, walk_spherical_volume};

@@ -2,7 +2,9 @@
 
 /// A voxel in native indexing: radial shell `0` is the innermost, angular bins count from
 /// the lowest edge, all 0-based, so `field[[radial, polar, azimuthal]]` addresses a data cube.
+/// `#[repr(C)]`: three `u32`, for hosts that read the batch output directly.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[repr(C)]
 pub struct VoxelIndex {
     /// Radial shell, 0 = innermost.
     pub radial: u32,
@@ -48,8 +50,10 @@ pub enum Indexing {
     Seed,
 }
 
-/// One maximal interval of the ray inside one voxel.
+/// One maximal interval of the ray inside one voxel. `#[repr(C)]`: the index (12 bytes),
+/// 4 bytes of padding, then `t_enter` and `t_exit` (32 bytes in all).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
 pub struct Visit {
     /// The voxel (native indexing).
     pub index: VoxelIndex,

@@ -242,3 +242,23 @@ fn list_kernels_names_scalar() {
     );
     assert!(out.status.success());
 }
+
+#[test]
+fn every_listed_kernel_gives_the_same_output() {
+    let out = run(&["--list-kernels"], "");
+    let kernels: Vec<String> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(str::to_owned)
+        .collect();
+    assert!(kernels.len() >= 2, "{kernels:?}");
+    let input = "-13 -13 -13 1 1 1 0 30\n-15 15 15 1 -1 -1 0.01 30\n0 0 50 1 0 0 0 inf\nbad\n-9 0.5 0.25 1 0.01 0.02 0 inf\n";
+    let reference = run(SEED_GRID, input).stdout;
+    for k in &kernels {
+        let mut args = SEED_GRID.to_vec();
+        args.extend(["--kernel", k.as_str()]);
+        let out = run(&args, input);
+        assert!(out.status.success(), "{k}");
+        assert_eq!(out.stdout, reference, "kernel {k}");
+    }
+}

@@ -1,0 +1,394 @@
+//! Many rays at once, for host renderers: flat inputs, CSR output, per-ray callbacks and a
+//! streaming sampler, multi-threaded with rayon.
+//!
+//! Rays are split into fixed chunks of consecutive rays; threads take chunks as they free
+//! up, so uneven rays do not leave a thread idle. Every ray is walked by exactly the same
+//! code whatever the thread count, so the CSR output and every callback's arguments are
+//! bit for bit the same for 1 thread or many; only the order in which rays reach a
+//! callback, and which accumulator of [`Batch::sample`] they land in, depend on scheduling.
+//!
+//! ```
+//! use spherical_traversal::{Convention, Edges, Ray, SphericalGrid};
+//! use glam::DVec3;
+//!
+//! let grid = SphericalGrid::builder(Convention::Seed)
+//!     .radial(Edges::uniform(0.0, 1.0, 8))
+//!     .build()?;
+//! let rays: Vec<Ray> = (0..100)
+//!     .map(|i| Ray::new(DVec3::new(-2.0, i as f64 / 100.0 - 0.5, 0.1), DVec3::X))
+//!     .collect();
+//! let csr = grid.batch().threads(2).walk_csr(&rays[..]);
+//! assert_eq!(csr.offsets.len(), rays.len() + 1);
+//! let first = csr.visits_of(0); // visits of ray 0
+//! assert_eq!(first, &grid.walk_vec(&rays[0])?[..]);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use crate::grid::SphericalGrid;
+use crate::ray::{Ray, WalkError};
+use crate::voxel::{Visit, VoxelIndex};
+use glam::DVec3;
+use rayon::prelude::*;
+use std::fmt;
+
+/// Which walker a batch runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Kernel {
+    /// The scalar reference walker, one ray at a time.
+    Scalar,
+    /// The fastest kernel of this build.
+    Auto,
+}
+
+impl Kernel {
+    /// Every kernel this build provides, by name.
+    pub const ALL: &'static [Kernel] = &[Kernel::Scalar, Kernel::Auto];
+
+    /// The kernel's name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kernel::Scalar => "scalar",
+            Kernel::Auto => "auto",
+        }
+    }
+
+    /// The kernel called `name`, if this build has it.
+    pub fn from_name(name: &str) -> Option<Kernel> {
+        Kernel::ALL.iter().copied().find(|k| k.name() == name)
+    }
+}
+
+/// A source of rays: a slice of [`Ray`] or structure-of-arrays slices ([`RaysSoa`]).
+pub trait Rays: Sync {
+    /// Number of rays.
+    fn len(&self) -> usize;
+    /// Whether there are no rays.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Ray `i`.
+    fn ray(&self, i: usize) -> Ray;
+}
+
+impl Rays for [Ray] {
+    fn len(&self) -> usize {
+        <[Ray]>::len(self)
+    }
+    fn ray(&self, i: usize) -> Ray {
+        self[i]
+    }
+}
+
+/// Rays as structure-of-arrays slices, one slice per component, all of one length.
+#[derive(Clone, Copy, Debug)]
+pub struct RaysSoa<'a> {
+    ox: &'a [f64],
+    oy: &'a [f64],
+    oz: &'a [f64],
+    dx: &'a [f64],
+    dy: &'a [f64],
+    dz: &'a [f64],
+    t_begin: &'a [f64],
+    t_end: &'a [f64],
+}
+
+/// The slices of a [`RaysSoa`] differ in length.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LengthMismatch {
+    /// Length of the first slice (`ox`).
+    pub expected: usize,
+    /// Position of the first slice of another length (0 = `ox`, ..., 7 = `t_end`).
+    pub slice: usize,
+    /// Its length.
+    pub found: usize,
+}
+
+impl fmt::Display for LengthMismatch {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        const NAMES: [&str; 8] = ["ox", "oy", "oz", "dx", "dy", "dz", "t_begin", "t_end"];
+        write!(
+            f,
+            "ray slice {} has {} elements, ox has {}",
+            NAMES[self.slice], self.found, self.expected
+        )
+    }
+}
+
+impl std::error::Error for LengthMismatch {}
+
+impl<'a> RaysSoa<'a> {
+    /// Rays from component slices; all must have the same length.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        ox: &'a [f64],
+        oy: &'a [f64],
+        oz: &'a [f64],
+        dx: &'a [f64],
+        dy: &'a [f64],
+        dz: &'a [f64],
+        t_begin: &'a [f64],
+        t_end: &'a [f64],
+    ) -> Result<Self, LengthMismatch> {
+        let lens = [
+            ox.len(),
+            oy.len(),
+            oz.len(),
+            dx.len(),
+            dy.len(),
+            dz.len(),
+            t_begin.len(),
+            t_end.len(),
+        ];
+        if let Some(slice) = lens.iter().position(|&l| l != lens[0]) {
+            return Err(LengthMismatch {
+                expected: lens[0],
+                slice,
+                found: lens[slice],
+            });
+        }
+        Ok(RaysSoa {
+            ox,
+            oy,
+            oz,
+            dx,
+            dy,
+            dz,
+            t_begin,
+            t_end,
+        })
+    }
+}
+
+impl Rays for RaysSoa<'_> {
+    fn len(&self) -> usize {
+        self.ox.len()
+    }
+    fn ray(&self, i: usize) -> Ray {
+        Ray::with_range(
+            DVec3::new(self.ox[i], self.oy[i], self.oz[i]),
+            DVec3::new(self.dx[i], self.dy[i], self.dz[i]),
+            self.t_begin[i],
+            self.t_end[i],
+        )
+    }
+}
+
+/// Visits of many rays in compressed sparse rows: the visits of ray `i` are
+/// `visits[offsets[i]..offsets[i + 1]]`. A ray that fails has no visits and an entry in
+/// `errors`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Csr {
+    /// `rays + 1` offsets into `visits`, starting at 0.
+    pub offsets: Vec<usize>,
+    /// All visits, ray after ray.
+    pub visits: Vec<Visit>,
+    /// `(ray, error)` for every invalid ray, in ray order.
+    pub errors: Vec<(usize, WalkError)>,
+}
+
+impl Csr {
+    /// The visits of ray `i`.
+    pub fn visits_of(&self, i: usize) -> &[Visit] {
+        &self.visits[self.offsets[i]..self.offsets[i + 1]]
+    }
+}
+
+/// One chunk's visits, per-ray visit counts and errors.
+type ChunkOutput = (Vec<Visit>, Vec<usize>, Vec<(usize, WalkError)>);
+
+/// Rays per chunk: enough to amortise scheduling, small enough to balance two cores even
+/// on a few thousand rays.
+const DEFAULT_CHUNK: usize = 256;
+
+/// A configured batch walk; see the [module documentation](self).
+#[derive(Clone, Copy, Debug)]
+pub struct Batch<'g> {
+    grid: &'g SphericalGrid,
+    kernel: Kernel,
+    threads: usize,
+    chunk: usize,
+}
+
+impl SphericalGrid {
+    /// A batch walk over this grid (scalar-or-best kernel, all of rayon's threads).
+    pub fn batch(&self) -> Batch<'_> {
+        Batch {
+            grid: self,
+            kernel: Kernel::Auto,
+            threads: 0,
+            chunk: DEFAULT_CHUNK,
+        }
+    }
+}
+
+impl<'g> Batch<'g> {
+    /// Chooses the kernel (default [`Kernel::Auto`]).
+    pub fn kernel(mut self, kernel: Kernel) -> Self {
+        self.kernel = kernel;
+        self
+    }
+
+    /// Number of threads: 1 walks on the calling thread, 0 (the default) uses rayon's
+    /// global pool, any other number a pool of that size built for the call.
+    pub fn threads(mut self, threads: usize) -> Self {
+        self.threads = threads;
+        self
+    }
+
+    /// Rays per scheduling chunk (default 256; at least 1).
+    pub fn chunk(mut self, rays: usize) -> Self {
+        self.chunk = rays.max(1);
+        self
+    }
+
+    /// Runs `job` with the configured parallelism.
+    fn run<R: Send>(&self, job: impl FnOnce() -> R + Send) -> R {
+        match self.threads {
+            0 | 1 => job(),
+            n => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
+                Ok(pool) => pool.install(job),
+                Err(_) => job(), // no threads to be had: walk on this one
+            },
+        }
+    }
+
+    fn parallel(&self) -> bool {
+        self.threads != 1
+    }
+
+    /// Walks ray `i` with the chosen kernel.
+    fn walk_one<F: FnMut(Visit)>(
+        &self,
+        rays: &(impl Rays + ?Sized),
+        i: usize,
+        visit: F,
+    ) -> Result<(), WalkError> {
+        match self.kernel {
+            Kernel::Scalar | Kernel::Auto => self.grid.walk(&rays.ray(i), visit),
+        }
+    }
+
+    /// Walks every ray and returns the visits in CSR form.
+    pub fn walk_csr(&self, rays: &(impl Rays + ?Sized)) -> Csr {
+        let n = rays.len();
+        let chunk_out = |start: usize| {
+            let end = (start + self.chunk).min(n);
+            let mut visits = Vec::new();
+            let mut counts = Vec::with_capacity(end - start);
+            let mut errors = Vec::new();
+            for i in start..end {
+                let before = visits.len();
+                if let Err(e) = self.walk_one(rays, i, |v| visits.push(v)) {
+                    visits.truncate(before);
+                    errors.push((i, e));
+                }
+                counts.push(visits.len() - before);
+            }
+            (visits, counts, errors)
+        };
+        let starts: Vec<usize> = (0..n).step_by(self.chunk).collect();
+        let parts: Vec<ChunkOutput> = if self.parallel() {
+            self.run(|| starts.par_iter().map(|&s| chunk_out(s)).collect())
+        } else {
+            starts.iter().map(|&s| chunk_out(s)).collect()
+        };
+        let total = parts.iter().map(|p| p.0.len()).sum();
+        let mut csr = Csr {
+            offsets: Vec::with_capacity(n + 1),
+            visits: Vec::with_capacity(total),
+            errors: Vec::new(),
+        };
+        csr.offsets.push(0);
+        for (visits, counts, errors) in parts {
+            for c in counts {
+                let last = *csr.offsets.last().unwrap_or(&0);
+                csr.offsets.push(last + c);
+            }
+            csr.visits.extend_from_slice(&visits);
+            csr.errors.extend(errors);
+        }
+        csr
+    }
+
+    /// Walks every ray and calls `per_ray(i, visits)` with ray `i`'s visits (or its error),
+    /// from whichever thread walked it, in no particular order across rays.
+    pub fn for_each_ray<F>(&self, rays: &(impl Rays + ?Sized), per_ray: F)
+    where
+        F: Fn(usize, Result<&[Visit], WalkError>) + Sync,
+    {
+        let n = rays.len();
+        let chunk = |start: usize, buf: &mut Vec<Visit>| {
+            for i in start..(start + self.chunk).min(n) {
+                buf.clear();
+                match self.walk_one(rays, i, |v| buf.push(v)) {
+                    Ok(()) => per_ray(i, Ok(&buf[..])),
+                    Err(e) => per_ray(i, Err(e)),
+                }
+            }
+        };
+        let starts: Vec<usize> = (0..n).step_by(self.chunk).collect();
+        if self.parallel() {
+            self.run(|| {
+                starts
+                    .par_iter()
+                    .for_each_init(Vec::new, |buf, &s| chunk(s, buf))
+            });
+        } else {
+            let mut buf = Vec::new();
+            for &s in &starts {
+                chunk(s, &mut buf);
+            }
+        }
+    }
+
+    /// The yt-style sampler: streams every visit into `cell(acc, ray, voxel, t_enter,
+    /// t_exit)` without storing visits, with one accumulator per worker made by `init`.
+    /// Returns the accumulators (at least one) for the caller to combine, and the errors of
+    /// invalid rays in ray order. A ray's visits all reach the same accumulator, in order.
+    pub fn sample<A, I, C>(
+        &self,
+        rays: &(impl Rays + ?Sized),
+        init: I,
+        cell: C,
+    ) -> (Vec<A>, Vec<(usize, WalkError)>)
+    where
+        A: Send,
+        I: Fn() -> A + Sync,
+        C: Fn(&mut A, usize, VoxelIndex, f64, f64) + Sync,
+    {
+        let n = rays.len();
+        let chunk = |mut state: (A, Vec<(usize, WalkError)>), start: usize| {
+            for i in start..(start + self.chunk).min(n) {
+                let acc = &mut state.0;
+                if let Err(e) =
+                    self.walk_one(rays, i, |v| cell(acc, i, v.index, v.t_enter, v.t_exit))
+                {
+                    state.1.push((i, e));
+                }
+            }
+            state
+        };
+        let starts: Vec<usize> = (0..n).step_by(self.chunk).collect();
+        let mut parts: Vec<(A, Vec<(usize, WalkError)>)> = if self.parallel() {
+            self.run(|| {
+                starts
+                    .par_iter()
+                    .fold(|| (init(), Vec::new()), |st, &s| chunk(st, s))
+                    .collect()
+            })
+        } else {
+            vec![
+                starts
+                    .iter()
+                    .fold((init(), Vec::new()), |st, &s| chunk(st, s)),
+            ]
+        };
+        if parts.is_empty() {
+            parts.push((init(), Vec::new()));
+        }
+        let mut errors: Vec<(usize, WalkError)> =
+            parts.iter_mut().flat_map(|p| p.1.drain(..)).collect();
+        errors.sort_by_key(|e| e.0);
+        (parts.into_iter().map(|p| p.0).collect(), errors)
+    }
+}

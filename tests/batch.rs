@@ -1,0 +1,270 @@
+//! The batch API: CSR, per-ray callback and sampler forms agree with each other and with
+//! one-by-one scalar walks, bit for bit, whatever the thread count and chunk size.
+
+use glam::DVec3;
+use spherical_traversal::{
+    Convention, Csr, Edges, Kernel, Ray, RaysSoa, SphericalGrid, Visit, VoxelIndex, WalkError,
+};
+use std::f64::consts::{PI, TAU};
+use std::sync::Mutex;
+
+/// A small deterministic generator (xorshift), so the rays are the same on every run.
+struct Rng(u64);
+
+impl Rng {
+    fn unit(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+    fn vec(&mut self, s: f64) -> DVec3 {
+        DVec3::new(self.range(-s, s), self.range(-s, s), self.range(-s, s))
+    }
+}
+
+fn grids() -> Vec<SphericalGrid> {
+    vec![
+        SphericalGrid::builder(Convention::Seed)
+            .center(DVec3::new(0.5, -0.25, 1.0))
+            .radial(Edges::uniform(0.0, 10.0, 12))
+            .polar(Edges::uniform(0.0, TAU, 9))
+            .azimuthal(Edges::uniform(0.0, TAU, 7))
+            .build()
+            .unwrap(),
+        SphericalGrid::builder(Convention::Physics)
+            .radial(Edges::log_spaced(0.5, 10.0, 10))
+            .polar(Edges::uniform(0.2, PI - 0.3, 6))
+            .azimuthal(Edges::uniform(-1.0, 2.5, 5))
+            .build()
+            .unwrap(),
+    ]
+}
+
+/// Hits, misses, rays starting inside, clipped ranges, and a few invalid rays.
+fn rays(n: usize, seed: u64) -> Vec<Ray> {
+    let mut rng = Rng(seed);
+    (0..n)
+        .map(|i| match i % 17 {
+            5 => Ray::new(DVec3::ZERO, DVec3::ZERO),
+            11 => Ray::with_range(DVec3::ONE, DVec3::X, 2.0, 1.0),
+            _ => {
+                let o = rng.vec(20.0);
+                let target = rng.vec(8.0);
+                let d = (target - o) * rng.range(0.1, 3.0);
+                let t_end = if i % 3 == 0 {
+                    rng.range(0.2, 1.5)
+                } else {
+                    f64::INFINITY
+                };
+                Ray::with_range(o, d, rng.range(-0.5, 0.5), t_end)
+            }
+        })
+        .collect()
+}
+
+/// One ray's walk.
+type Walked = Result<Vec<Visit>, WalkError>;
+
+fn one_by_one(grid: &SphericalGrid, rays: &[Ray]) -> Vec<Walked> {
+    rays.iter().map(|r| grid.walk_vec(r)).collect()
+}
+
+fn assert_csr_matches(csr: &Csr, expected: &[Walked], ctx: &str) {
+    assert_eq!(csr.offsets.len(), expected.len() + 1, "{ctx}");
+    assert_eq!(csr.offsets[0], 0, "{ctx}");
+    let mut errors = Vec::new();
+    for (i, e) in expected.iter().enumerate() {
+        match e {
+            Ok(v) => assert_eq!(csr.visits_of(i), &v[..], "{ctx}: ray {i}"),
+            Err(err) => {
+                assert!(csr.visits_of(i).is_empty(), "{ctx}: ray {i}");
+                errors.push((i, *err));
+            }
+        }
+    }
+    assert_eq!(csr.errors, errors, "{ctx}");
+    assert_eq!(*csr.offsets.last().unwrap(), csr.visits.len(), "{ctx}");
+}
+
+#[test]
+fn csr_equals_one_by_one_for_any_threads_and_chunks() {
+    for grid in grids() {
+        let rays = rays(1500, 0x5eed);
+        let expected = one_by_one(&grid, &rays);
+        assert!(
+            expected
+                .iter()
+                .filter(|e| e.as_ref().is_ok_and(|v| !v.is_empty()))
+                .count()
+                > 300
+        );
+        for threads in [1, 2, 3, 0] {
+            for chunk in [1, 7, 256, 5000] {
+                let csr = grid
+                    .batch()
+                    .kernel(Kernel::Scalar)
+                    .threads(threads)
+                    .chunk(chunk)
+                    .walk_csr(&rays[..]);
+                assert_csr_matches(&csr, &expected, &format!("threads {threads} chunk {chunk}"));
+            }
+        }
+        // Auto is a valid choice and gives the same answer.
+        let csr = grid.batch().kernel(Kernel::Auto).walk_csr(&rays[..]);
+        assert_csr_matches(&csr, &expected, "auto");
+    }
+}
+
+#[test]
+fn structure_of_arrays_input_equals_ray_slices() {
+    let grid = &grids()[0];
+    let rays = rays(700, 42);
+    let col = |f: fn(&Ray) -> f64| rays.iter().map(f).collect::<Vec<f64>>();
+    let (ox, oy, oz) = (
+        col(|r| r.origin.x),
+        col(|r| r.origin.y),
+        col(|r| r.origin.z),
+    );
+    let (dx, dy, dz) = (
+        col(|r| r.direction.x),
+        col(|r| r.direction.y),
+        col(|r| r.direction.z),
+    );
+    let (tb, te) = (col(|r| r.t_begin), col(|r| r.t_end));
+    let soa = RaysSoa::new(&ox, &oy, &oz, &dx, &dy, &dz, &tb, &te).unwrap();
+    let from_soa = grid.batch().threads(2).walk_csr(&soa);
+    assert_csr_matches(&from_soa, &one_by_one(grid, &rays), "soa");
+    let short = &te[..10];
+    let err = RaysSoa::new(&ox, &oy, &oz, &dx, &dy, &dz, &tb, short).unwrap_err();
+    assert_eq!((err.slice, err.expected, err.found), (7, 700, 10));
+}
+
+#[test]
+fn per_ray_callback_equals_csr() {
+    for grid in grids() {
+        let rays = rays(900, 7);
+        let expected = one_by_one(&grid, &rays);
+        for threads in [1, 2] {
+            let seen: Mutex<Vec<Option<Walked>>> = Mutex::new(vec![None; rays.len()]);
+            grid.batch()
+                .threads(threads)
+                .chunk(13)
+                .for_each_ray(&rays[..], |i, r| {
+                    let mut s = seen.lock().unwrap();
+                    assert!(s[i].is_none(), "ray {i} delivered twice");
+                    s[i] = Some(r.map(|v| v.to_vec()));
+                });
+            let seen: Vec<_> = seen
+                .into_inner()
+                .unwrap()
+                .into_iter()
+                .map(Option::unwrap)
+                .collect();
+            assert_eq!(seen, expected, "threads {threads}");
+        }
+    }
+}
+
+#[test]
+fn sampler_streams_every_visit_once_in_order() {
+    for grid in grids() {
+        let rays = rays(1200, 99);
+        let expected = one_by_one(&grid, &rays);
+        for threads in [1, 2, 3] {
+            type Acc = Vec<(usize, VoxelIndex, f64, f64)>;
+            let (accs, errors) = grid.batch().threads(threads).chunk(5).sample(
+                &rays[..],
+                Acc::new,
+                |acc: &mut Acc, ray, voxel, t0, t1| acc.push((ray, voxel, t0, t1)),
+            );
+            assert!(!accs.is_empty());
+            // Each ray's visits land in one accumulator, contiguous and in order.
+            let mut per_ray: Vec<Vec<Visit>> = vec![Vec::new(); rays.len()];
+            for acc in &accs {
+                let mut last_ray = None;
+                for &(ray, index, t_enter, t_exit) in acc {
+                    if last_ray != Some(ray) {
+                        assert!(
+                            per_ray[ray].is_empty(),
+                            "ray {ray} split across accumulators"
+                        );
+                    }
+                    last_ray = Some(ray);
+                    per_ray[ray].push(Visit {
+                        index,
+                        t_enter,
+                        t_exit,
+                    });
+                }
+            }
+            let mut want_errors = Vec::new();
+            for (i, e) in expected.iter().enumerate() {
+                match e {
+                    Ok(v) => assert_eq!(per_ray[i], *v, "threads {threads} ray {i}"),
+                    Err(err) => {
+                        assert!(per_ray[i].is_empty());
+                        want_errors.push((i, *err));
+                    }
+                }
+            }
+            assert_eq!(errors, want_errors);
+        }
+    }
+}
+
+#[test]
+fn integrating_a_field_does_not_depend_on_threads() {
+    // Column density of a field f(i, j, k) along each ray, one value per ray.
+    let grid = &grids()[1];
+    let rays = rays(2000, 3);
+    let field =
+        |v: VoxelIndex| 1.0 + v.radial as f64 + 0.1 * v.polar as f64 + 0.01 * v.azimuthal as f64;
+    let columns = |threads: usize| {
+        let (accs, _) = grid.batch().threads(threads).sample(
+            &rays[..],
+            || vec![0.0; rays.len()],
+            |acc: &mut Vec<f64>, ray, voxel, t0, t1| acc[ray] += field(voxel) * (t1 - t0),
+        );
+        // Each ray lives in exactly one accumulator: adding zeros is exact.
+        let mut total = vec![0.0; rays.len()];
+        for acc in accs {
+            for (t, a) in total.iter_mut().zip(acc) {
+                *t += a;
+            }
+        }
+        total
+    };
+    let one = columns(1);
+    assert!(one.iter().filter(|&&c| c > 0.0).count() > 500);
+    for threads in [2, 3, 0] {
+        assert_eq!(
+            columns(threads)
+                .iter()
+                .map(|c| c.to_bits())
+                .collect::<Vec<_>>(),
+            one.iter().map(|c| c.to_bits()).collect::<Vec<_>>(),
+            "threads {threads}"
+        );
+    }
+}
+
+#[test]
+fn empty_input_and_kernel_names() {
+    let grid = &grids()[0];
+    let none: [Ray; 0] = [];
+    let csr = grid.batch().walk_csr(&none[..]);
+    assert_eq!(csr.offsets, [0]);
+    assert!(csr.visits.is_empty() && csr.errors.is_empty());
+    let (accs, errors) = grid
+        .batch()
+        .sample(&none[..], || 0u32, |a, _, _, _, _| *a += 1);
+    assert!(errors.is_empty() && !accs.is_empty() && accs.iter().all(|&a| a == 0));
+    for k in Kernel::ALL {
+        assert_eq!(Kernel::from_name(k.name()), Some(*k));
+    }
+    assert_eq!(Kernel::from_name("nonsense"), None);
+}
