@@ -65,7 +65,13 @@ fn packets(c: &mut Criterion) {
             let voxels = walk_all(&grid, &rays, Kernel::Scalar, 1);
             println!("packets/*/*/{per_side}x{sections}: {voxels} voxels visited");
             group.throughput(Throughput::Elements(voxels as u64));
-            for kernel in [Kernel::Scalar] {
+            for kernel in [
+                Kernel::Scalar,
+                Kernel::F64x4,
+                Kernel::F32x8,
+                Kernel::F64x8,
+                Kernel::F32x16,
+            ] {
                 for (label, threads) in [("1t", 1), ("all", all)] {
                     assert_eq!(walk_all(&grid, &rays, kernel, threads), voxels);
                     group.bench_function(

@@ -25,29 +25,51 @@
 //! ```
 
 use crate::grid::SphericalGrid;
+use crate::packet::lanes::{Lanes, MAX_LANES};
+use crate::packet::walker::walk_packet;
 use crate::ray::{Ray, WalkError};
 use crate::voxel::{Visit, VoxelIndex};
 use glam::DVec3;
 use rayon::prelude::*;
 use std::fmt;
+use wide::{f32x8, f32x16, f64x4, f64x8};
 
 /// Which walker a batch runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Kernel {
     /// The scalar reference walker, one ray at a time.
     Scalar,
+    /// Packets of 4 rays in `f64` lanes.
+    F64x4,
+    /// Packets of 8 rays in `f32` lanes.
+    F32x8,
+    /// Packets of 8 rays in `f64` lanes (one AVX-512 register, two halves elsewhere).
+    F64x8,
+    /// Packets of 16 rays in `f32` lanes (one AVX-512 register, two halves elsewhere).
+    F32x16,
     /// The fastest kernel of this build.
     Auto,
 }
 
 impl Kernel {
     /// Every kernel this build provides, by name.
-    pub const ALL: &'static [Kernel] = &[Kernel::Scalar, Kernel::Auto];
+    pub const ALL: &'static [Kernel] = &[
+        Kernel::Scalar,
+        Kernel::F64x4,
+        Kernel::F32x8,
+        Kernel::F64x8,
+        Kernel::F32x16,
+        Kernel::Auto,
+    ];
 
     /// The kernel's name on the command line.
     pub fn name(self) -> &'static str {
         match self {
             Kernel::Scalar => "scalar",
+            Kernel::F64x4 => "f64x4",
+            Kernel::F32x8 => "f32x8",
+            Kernel::F64x8 => "f64x8",
+            Kernel::F32x16 => "f32x16",
             Kernel::Auto => "auto",
         }
     }
@@ -55,6 +77,20 @@ impl Kernel {
     /// The kernel called `name`, if this build has it.
     pub fn from_name(name: &str) -> Option<Kernel> {
         Kernel::ALL.iter().copied().find(|k| k.name() == name)
+    }
+
+    /// The concrete kernel `Auto` stands for in this build; others are themselves.
+    pub fn resolve(self) -> Kernel {
+        match self {
+            Kernel::Auto => Kernel::Scalar,
+            k => k,
+        }
+    }
+
+    /// Whether the kernel computes in double precision (and so reproduces the scalar
+    /// walker bit for bit).
+    pub fn is_double(self) -> bool {
+        !matches!(self.resolve(), Kernel::F32x8 | Kernel::F32x16)
     }
 }
 
@@ -256,15 +292,51 @@ impl<'g> Batch<'g> {
         self.threads != 1
     }
 
-    /// Walks ray `i` with the chosen kernel.
-    fn walk_one<F: FnMut(Visit)>(
+    /// Walks rays `range` with the chosen kernel: `sink.visit(i, v)` for every visit of
+    /// ray `i`, in order for each ray, then `sink.done(i, result)` for every ray, in ray
+    /// order. Packet kernels interleave the visits of the (at most 16 consecutive) rays of
+    /// a packet.
+    fn walk_range(
         &self,
         rays: &(impl Rays + ?Sized),
-        i: usize,
-        visit: F,
-    ) -> Result<(), WalkError> {
-        match self.kernel {
-            Kernel::Scalar | Kernel::Auto => self.grid.walk(&rays.ray(i), visit),
+        range: std::ops::Range<usize>,
+        sink: &mut impl Sink,
+    ) {
+        match self.kernel.resolve() {
+            Kernel::F64x4 => self.walk_packets::<f64x4>(rays, range, sink),
+            Kernel::F32x8 => self.walk_packets::<f32x8>(rays, range, sink),
+            Kernel::F64x8 => self.walk_packets::<f64x8>(rays, range, sink),
+            Kernel::F32x16 => self.walk_packets::<f32x16>(rays, range, sink),
+            Kernel::Scalar | Kernel::Auto => {
+                for i in range {
+                    let r = self.grid.walk(&rays.ray(i), |v| sink.visit(i, v));
+                    sink.done(i, r);
+                }
+            }
+        }
+    }
+
+    fn walk_packets<L: Lanes>(
+        &self,
+        rays: &(impl Rays + ?Sized),
+        range: std::ops::Range<usize>,
+        sink: &mut impl Sink,
+    ) {
+        let mut packet = [Ray::new(DVec3::ZERO, DVec3::X); MAX_LANES];
+        let mut status = [Ok(()); MAX_LANES];
+        let mut base = range.start;
+        while base < range.end {
+            let n = (range.end - base).min(L::WIDTH);
+            for (lane, slot) in packet[..n].iter_mut().enumerate() {
+                *slot = rays.ray(base + lane);
+            }
+            walk_packet::<L, _>(self.grid, &packet[..n], &mut status, &mut |lane, v| {
+                sink.visit(base + lane, v)
+            });
+            for (lane, st) in status[..n].iter().enumerate() {
+                sink.done(base + lane, *st);
+            }
+            base += n;
         }
     }
 
@@ -273,18 +345,12 @@ impl<'g> Batch<'g> {
         let n = rays.len();
         let chunk_out = |start: usize| {
             let end = (start + self.chunk).min(n);
-            let mut visits = Vec::new();
-            let mut counts = Vec::with_capacity(end - start);
-            let mut errors = Vec::new();
-            for i in start..end {
-                let before = visits.len();
-                if let Err(e) = self.walk_one(rays, i, |v| visits.push(v)) {
-                    visits.truncate(before);
-                    errors.push((i, e));
-                }
-                counts.push(visits.len() - before);
-            }
-            (visits, counts, errors)
+            let mut sink = CsrSink {
+                lanes: Default::default(),
+                out: (Vec::new(), Vec::with_capacity(end - start), Vec::new()),
+            };
+            self.walk_range(rays, start..end, &mut sink);
+            sink.out
         };
         let starts: Vec<usize> = (0..n).step_by(self.chunk).collect();
         let parts: Vec<ChunkOutput> = if self.parallel() {
@@ -317,26 +383,24 @@ impl<'g> Batch<'g> {
         F: Fn(usize, Result<&[Visit], WalkError>) + Sync,
     {
         let n = rays.len();
-        let chunk = |start: usize, buf: &mut Vec<Visit>| {
-            for i in start..(start + self.chunk).min(n) {
-                buf.clear();
-                match self.walk_one(rays, i, |v| buf.push(v)) {
-                    Ok(()) => per_ray(i, Ok(&buf[..])),
-                    Err(e) => per_ray(i, Err(e)),
-                }
-            }
+        let chunk = |start: usize, lanes: &mut [Vec<Visit>; MAX_LANES]| {
+            let mut sink = RaySink {
+                lanes,
+                per_ray: &per_ray,
+            };
+            self.walk_range(rays, start..(start + self.chunk).min(n), &mut sink);
         };
         let starts: Vec<usize> = (0..n).step_by(self.chunk).collect();
         if self.parallel() {
             self.run(|| {
                 starts
                     .par_iter()
-                    .for_each_init(Vec::new, |buf, &s| chunk(s, buf))
+                    .for_each_init(Default::default, |bufs, &s| chunk(s, bufs))
             });
         } else {
-            let mut buf = Vec::new();
+            let mut bufs = Default::default();
             for &s in &starts {
-                chunk(s, &mut buf);
+                chunk(s, &mut bufs);
             }
         }
     }
@@ -358,14 +422,12 @@ impl<'g> Batch<'g> {
     {
         let n = rays.len();
         let chunk = |mut state: (A, Vec<(usize, WalkError)>), start: usize| {
-            for i in start..(start + self.chunk).min(n) {
-                let acc = &mut state.0;
-                if let Err(e) =
-                    self.walk_one(rays, i, |v| cell(acc, i, v.index, v.t_enter, v.t_exit))
-                {
-                    state.1.push((i, e));
-                }
-            }
+            let mut sink = SampleSink {
+                acc: &mut state.0,
+                errors: &mut state.1,
+                cell: &cell,
+            };
+            self.walk_range(rays, start..(start + self.chunk).min(n), &mut sink);
             state
         };
         let starts: Vec<usize> = (0..n).step_by(self.chunk).collect();
@@ -390,5 +452,80 @@ impl<'g> Batch<'g> {
             parts.iter_mut().flat_map(|p| p.1.drain(..)).collect();
         errors.sort_by_key(|e| e.0);
         (parts.into_iter().map(|p| p.0).collect(), errors)
+    }
+}
+
+/// Where a batch walk delivers its results.
+trait Sink {
+    /// A visit of ray `ray` (in order for each ray).
+    fn visit(&mut self, ray: usize, visit: Visit);
+    /// Ray `ray` is finished (called in ray order).
+    fn done(&mut self, ray: usize, result: Result<(), WalkError>);
+}
+
+/// Collects one chunk's CSR rows: per-lane buffers until a ray is done.
+struct CsrSink {
+    lanes: [Vec<Visit>; MAX_LANES],
+    out: ChunkOutput,
+}
+
+impl Sink for CsrSink {
+    #[inline(always)]
+    fn visit(&mut self, ray: usize, visit: Visit) {
+        self.lanes[ray % MAX_LANES].push(visit);
+    }
+
+    fn done(&mut self, ray: usize, result: Result<(), WalkError>) {
+        let buf = &mut self.lanes[ray % MAX_LANES];
+        match result {
+            Ok(()) => {
+                self.out.1.push(buf.len());
+                self.out.0.append(buf);
+            }
+            Err(e) => {
+                self.out.1.push(0);
+                self.out.2.push((ray, e));
+                buf.clear();
+            }
+        }
+    }
+}
+
+/// Hands each finished ray's visits to a callback.
+struct RaySink<'a, F> {
+    lanes: &'a mut [Vec<Visit>; MAX_LANES],
+    per_ray: &'a F,
+}
+
+impl<F: Fn(usize, Result<&[Visit], WalkError>)> Sink for RaySink<'_, F> {
+    #[inline(always)]
+    fn visit(&mut self, ray: usize, visit: Visit) {
+        self.lanes[ray % MAX_LANES].push(visit);
+    }
+
+    fn done(&mut self, ray: usize, result: Result<(), WalkError>) {
+        let buf = &mut self.lanes[ray % MAX_LANES];
+        (self.per_ray)(ray, result.map(|()| &buf[..]));
+        buf.clear();
+    }
+}
+
+/// Streams visits into an accumulator.
+struct SampleSink<'a, A, C> {
+    acc: &'a mut A,
+    errors: &'a mut Vec<(usize, WalkError)>,
+    cell: &'a C,
+}
+
+impl<A, C: Fn(&mut A, usize, VoxelIndex, f64, f64)> Sink for SampleSink<'_, A, C> {
+    #[inline(always)]
+    fn visit(&mut self, ray: usize, v: Visit) {
+        (self.cell)(self.acc, ray, v.index, v.t_enter, v.t_exit);
+    }
+
+    fn done(&mut self, ray: usize, result: Result<(), WalkError>) {
+        if let Err(e) = result {
+            self.errors.push((ray, e));
+        }
     }
 }

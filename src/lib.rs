@@ -59,6 +59,7 @@ pub mod batch;
 pub(crate) mod families;
 pub mod grid;
 mod numeric;
+pub mod packet;
 mod ray;
 mod seed;
 mod voxel;

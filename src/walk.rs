@@ -227,7 +227,7 @@ impl SphericalGrid {
 
     /// Bound on boundary crossings of one walk (SPEC section 3): each family crosses each
     /// of its edges at most twice.
-    fn step_limit(&self) -> usize {
+    pub(crate) fn step_limit(&self) -> usize {
         let [nr, np, na] = self.shape();
         2 * (nr + np + na) + 16
     }
@@ -240,6 +240,30 @@ fn settle<T: Family>(f: &mut T, lim: f64, steps: &mut usize) {
         f.advance();
         *steps += 1;
     }
+}
+
+/// Brings freshly made families to the start of the walk: crossings within the tolerance
+/// of the start count as at the start. Returns the first interval's `t_enter`, its voxel
+/// and whether that voxel is inside the grid. Shared by the scalar and packet walkers.
+#[inline(always)]
+pub(crate) fn start<S: Family, P: Family, A: Family>(
+    p: &Prepared,
+    sh: &mut S,
+    po: &mut P,
+    az: &mut A,
+    steps: &mut usize,
+) -> (f64, (i32, i32, i32), bool) {
+    let lim = p.s_start + p.tol;
+    settle(sh, lim, steps);
+    settle(po, lim, steps);
+    settle(az, lim, steps);
+    let t_enter = if p.starts_at_begin {
+        p.t_begin
+    } else {
+        p.time(p.s_start)
+    };
+    let cur = (sh.bin(), po.bin(), az.bin());
+    (t_enter, cur, sh.inside() & po.inside() & az.inside())
 }
 
 /// The walk loop, generic over the polar and azimuthal families.
@@ -255,17 +279,7 @@ fn run<P: Family, A: Family, F: FnMut(Visit)>(
     let tol = p.tol;
     let mut steps = 0usize;
     let mut s_cur = p.s_start;
-    let lim = s_cur + tol;
-    settle(&mut sh, lim, &mut steps);
-    settle(&mut po, lim, &mut steps);
-    settle(&mut az, lim, &mut steps);
-    let mut t_enter = if p.starts_at_begin {
-        p.t_begin
-    } else {
-        p.time(s_cur)
-    };
-    let mut cur = (sh.bin(), po.bin(), az.bin());
-    let mut inside = sh.inside() & po.inside() & az.inside();
+    let (mut t_enter, mut cur, mut inside) = start(p, &mut sh, &mut po, &mut az, &mut steps);
     let s_stop = p.s_end - tol;
     loop {
         if !inside && (sh.gone() || po.gone() || az.gone()) {
@@ -306,7 +320,7 @@ fn run<P: Family, A: Family, F: FnMut(Visit)>(
 }
 
 #[inline(always)]
-fn make_visit(b: (i32, i32, i32), t_enter: f64, t_exit: f64) -> Visit {
+pub(crate) fn make_visit(b: (i32, i32, i32), t_enter: f64, t_exit: f64) -> Visit {
     Visit {
         index: VoxelIndex::new(b.0 as u32, b.1 as u32, b.2 as u32),
         t_enter,

@@ -1,5 +1,6 @@
 //! The batch API: CSR, per-ray callback and sampler forms agree with each other and with
-//! one-by-one scalar walks, bit for bit, whatever the thread count and chunk size.
+//! one-by-one scalar walks, bit for bit, whatever the thread count, chunk size and
+//! double-precision kernel.
 
 use glam::DVec3;
 use spherical_traversal::{
@@ -25,6 +26,9 @@ impl Rng {
         DVec3::new(self.range(-s, s), self.range(-s, s), self.range(-s, s))
     }
 }
+
+/// The kernels that reproduce the scalar walker bit for bit.
+const DOUBLE_KERNELS: [Kernel; 4] = [Kernel::Scalar, Kernel::F64x4, Kernel::F64x8, Kernel::Auto];
 
 fn grids() -> Vec<SphericalGrid> {
     vec![
@@ -102,20 +106,20 @@ fn csr_equals_one_by_one_for_any_threads_and_chunks() {
                 .count()
                 > 300
         );
-        for threads in [1, 2, 3, 0] {
-            for chunk in [1, 7, 256, 5000] {
-                let csr = grid
-                    .batch()
-                    .kernel(Kernel::Scalar)
-                    .threads(threads)
-                    .chunk(chunk)
-                    .walk_csr(&rays[..]);
-                assert_csr_matches(&csr, &expected, &format!("threads {threads} chunk {chunk}"));
+        for kernel in DOUBLE_KERNELS {
+            for threads in [1, 2, 3, 0] {
+                for chunk in [1, 7, 256, 5000] {
+                    let csr = grid
+                        .batch()
+                        .kernel(kernel)
+                        .threads(threads)
+                        .chunk(chunk)
+                        .walk_csr(&rays[..]);
+                    let ctx = format!("{kernel:?} threads {threads} chunk {chunk}");
+                    assert_csr_matches(&csr, &expected, &ctx);
+                }
             }
         }
-        // Auto is a valid choice and gives the same answer.
-        let csr = grid.batch().kernel(Kernel::Auto).walk_csr(&rays[..]);
-        assert_csr_matches(&csr, &expected, "auto");
     }
 }
 
@@ -148,9 +152,10 @@ fn per_ray_callback_equals_csr() {
     for grid in grids() {
         let rays = rays(900, 7);
         let expected = one_by_one(&grid, &rays);
-        for threads in [1, 2] {
+        for (kernel, threads) in DOUBLE_KERNELS.iter().flat_map(|&k| [(k, 1), (k, 2)]) {
             let seen: Mutex<Vec<Option<Walked>>> = Mutex::new(vec![None; rays.len()]);
             grid.batch()
+                .kernel(kernel)
                 .threads(threads)
                 .chunk(13)
                 .for_each_ray(&rays[..], |i, r| {
@@ -164,7 +169,7 @@ fn per_ray_callback_equals_csr() {
                 .into_iter()
                 .map(Option::unwrap)
                 .collect();
-            assert_eq!(seen, expected, "threads {threads}");
+            assert_eq!(seen, expected, "{kernel:?} threads {threads}");
         }
     }
 }
@@ -174,26 +179,31 @@ fn sampler_streams_every_visit_once_in_order() {
     for grid in grids() {
         let rays = rays(1200, 99);
         let expected = one_by_one(&grid, &rays);
-        for threads in [1, 2, 3] {
+        for (kernel, threads) in DOUBLE_KERNELS
+            .iter()
+            .flat_map(|&k| [(k, 1), (k, 2), (k, 3)])
+        {
             type Acc = Vec<(usize, VoxelIndex, f64, f64)>;
-            let (accs, errors) = grid.batch().threads(threads).chunk(5).sample(
-                &rays[..],
-                Acc::new,
-                |acc: &mut Acc, ray, voxel, t0, t1| acc.push((ray, voxel, t0, t1)),
-            );
+            let (accs, errors) = grid
+                .batch()
+                .kernel(kernel)
+                .threads(threads)
+                .chunk(5)
+                .sample(&rays[..], Acc::new, |acc: &mut Acc, ray, voxel, t0, t1| {
+                    acc.push((ray, voxel, t0, t1))
+                });
             assert!(!accs.is_empty());
-            // Each ray's visits land in one accumulator, contiguous and in order.
+            // Each ray's visits land in one accumulator, in order (packet kernels
+            // interleave the rays of a packet).
             let mut per_ray: Vec<Vec<Visit>> = vec![Vec::new(); rays.len()];
-            for acc in &accs {
-                let mut last_ray = None;
+            let mut home: Vec<Option<usize>> = vec![None; rays.len()];
+            for (a, acc) in accs.iter().enumerate() {
                 for &(ray, index, t_enter, t_exit) in acc {
-                    if last_ray != Some(ray) {
-                        assert!(
-                            per_ray[ray].is_empty(),
-                            "ray {ray} split across accumulators"
-                        );
-                    }
-                    last_ray = Some(ray);
+                    assert_eq!(
+                        *home[ray].get_or_insert(a),
+                        a,
+                        "{kernel:?}: ray {ray} split across accumulators"
+                    );
                     per_ray[ray].push(Visit {
                         index,
                         t_enter,
@@ -204,7 +214,7 @@ fn sampler_streams_every_visit_once_in_order() {
             let mut want_errors = Vec::new();
             for (i, e) in expected.iter().enumerate() {
                 match e {
-                    Ok(v) => assert_eq!(per_ray[i], *v, "threads {threads} ray {i}"),
+                    Ok(v) => assert_eq!(per_ray[i], *v, "{kernel:?} threads {threads} ray {i}"),
                     Err(err) => {
                         assert!(per_ray[i].is_empty());
                         want_errors.push((i, *err));
@@ -223,8 +233,8 @@ fn integrating_a_field_does_not_depend_on_threads() {
     let rays = rays(2000, 3);
     let field =
         |v: VoxelIndex| 1.0 + v.radial as f64 + 0.1 * v.polar as f64 + 0.01 * v.azimuthal as f64;
-    let columns = |threads: usize| {
-        let (accs, _) = grid.batch().threads(threads).sample(
+    let columns = |kernel: Kernel, threads: usize| {
+        let (accs, _) = grid.batch().kernel(kernel).threads(threads).sample(
             &rays[..],
             || vec![0.0; rays.len()],
             |acc: &mut Vec<f64>, ray, voxel, t0, t1| acc[ray] += field(voxel) * (t1 - t0),
@@ -238,17 +248,19 @@ fn integrating_a_field_does_not_depend_on_threads() {
         }
         total
     };
-    let one = columns(1);
+    let one = columns(Kernel::Scalar, 1);
     assert!(one.iter().filter(|&&c| c > 0.0).count() > 500);
-    for threads in [2, 3, 0] {
-        assert_eq!(
-            columns(threads)
-                .iter()
-                .map(|c| c.to_bits())
-                .collect::<Vec<_>>(),
-            one.iter().map(|c| c.to_bits()).collect::<Vec<_>>(),
-            "threads {threads}"
-        );
+    for kernel in DOUBLE_KERNELS {
+        for threads in [1, 2, 3, 0] {
+            assert_eq!(
+                columns(kernel, threads)
+                    .iter()
+                    .map(|c| c.to_bits())
+                    .collect::<Vec<_>>(),
+                one.iter().map(|c| c.to_bits()).collect::<Vec<_>>(),
+                "{kernel:?} threads {threads}"
+            );
+        }
     }
 }
 

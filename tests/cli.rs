@@ -254,11 +254,30 @@ fn every_listed_kernel_gives_the_same_output() {
     assert!(kernels.len() >= 2, "{kernels:?}");
     let input = "-13 -13 -13 1 1 1 0 30\n-15 15 15 1 -1 -1 0.01 30\n0 0 50 1 0 0 0 inf\nbad\n-9 0.5 0.25 1 0.01 0.02 0 inf\n";
     let reference = run(SEED_GRID, input).stdout;
+    let reference = String::from_utf8(reference).unwrap();
     for k in &kernels {
         let mut args = SEED_GRID.to_vec();
         args.extend(["--kernel", k.as_str()]);
         let out = run(&args, input);
         assert!(out.status.success(), "{k}");
-        assert_eq!(out.stdout, reference, "kernel {k}");
+        let text = String::from_utf8(out.stdout).unwrap();
+        if k.starts_with("f32") {
+            // Single precision: the same voxels, times within its error bound.
+            assert_eq!(text.lines().count(), reference.lines().count(), "{k}");
+            for (a, b) in reference.lines().zip(text.lines()) {
+                if a.starts_with("error:") {
+                    assert_eq!(a, b, "{k}");
+                    continue;
+                }
+                let (ga, gb) = (parse_groups(a), parse_groups(b));
+                assert_eq!(ga.len(), gb.len(), "{k}: {a} / {b}");
+                for (x, y) in ga.iter().zip(&gb) {
+                    assert_eq!(x.0, y.0, "{k}");
+                    assert!((x.1 - y.1).abs() < 1e-5 && (x.2 - y.2).abs() < 1e-5, "{k}");
+                }
+            }
+        } else {
+            assert_eq!(text, reference, "kernel {k}");
+        }
     }
 }

@@ -16,9 +16,10 @@
 //! nearly flat cones do not lose it to cancellation; a point's side of a cone is the sign of
 //! `cos theta_k rho - sin theta_k z` (`rho = hypot(x, y)`), exact to an ulp at any theta.
 
-use super::{Family, LocalRay};
+use super::{Family, LaneFamily, LocalRay};
 use crate::grid::error::{Axis, GridError};
 use crate::numeric::diff_of_products;
+use crate::packet::lanes::{Lanes, MAX_LANES, lanes_of};
 use glam::{DVec2, DVec3};
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -313,5 +314,61 @@ impl Family for Cone<'_> {
     #[inline]
     fn bins(&self) -> i32 {
         self.axis.n
+    }
+}
+
+/// The cone family for the lanes of a packet: each lane keeps its scalar state (the
+/// quadratic and phase logic branch per lane); only the next-crossing times are vectors.
+pub(crate) struct ConeLanes<'g, L> {
+    cones: [Option<Cone<'g>>; MAX_LANES],
+    n: i32,
+    next: L,
+}
+
+impl<'g, L: Lanes> ConeLanes<'g, L> {
+    /// Lanes from per-lane scalar states (`None`: an unused lane, never advanced).
+    pub fn new(axis: &'g ConeAxis, lanes: &[Option<Cone<'g>>]) -> Self {
+        let mut cones: [Option<Cone<'g>>; MAX_LANES] = Default::default();
+        let mut next = [f64::INFINITY; MAX_LANES];
+        for (i, c) in lanes.iter().enumerate() {
+            if let Some(c) = c {
+                next[i] = c.next;
+            }
+            cones[i] = c.clone();
+        }
+        ConeLanes {
+            cones,
+            n: axis.n,
+            next: L::load(&next),
+        }
+    }
+}
+
+impl<L: Lanes> LaneFamily<L> for ConeLanes<'_, L> {
+    #[inline(always)]
+    fn next(&self) -> L {
+        self.next
+    }
+
+    fn advance(&mut self, lanes: u32) {
+        let mut next = [0.0; MAX_LANES];
+        self.next.store(&mut next);
+        for i in lanes_of(lanes) {
+            if let Some(c) = &mut self.cones[i] {
+                c.advance();
+                next[i] = c.next;
+            }
+        }
+        self.next = L::load(&next);
+    }
+
+    #[inline(always)]
+    fn bin(&self, i: usize) -> i32 {
+        self.cones[i].as_ref().map_or(-1, |c| c.idx)
+    }
+
+    #[inline(always)]
+    fn bins(&self) -> i32 {
+        self.n
     }
 }

@@ -12,9 +12,10 @@
 //! "the next edge in the sweep" is always within the half-turn test's reach). Each gap
 //! carries its bin, or [`OUTSIDE`] for the part of a sector's circle outside its range.
 
-use super::{Family, LocalRay};
+use super::{Family, LaneFamily, LocalRay};
 use crate::grid::error::{Axis, GridError};
 use crate::numeric::diff_of_products;
+use crate::packet::lanes::{Lanes, MAX_LANES, lanes_of};
 use glam::{DVec2, DVec3};
 use std::f64::consts::{FRAC_PI_2, TAU};
 
@@ -75,13 +76,13 @@ pub(crate) struct FanAxis {
     n: i32,
     lo: f64,
     /// Unit vectors, counter-clockwise from the lowest edge.
-    ring: Vec<DVec2>,
+    pub(crate) ring: Vec<DVec2>,
     /// Angle of each ring entry relative to `lo`, in `[0, 2 pi)`.
     ring_rel: Vec<f64>,
     /// Bin of the gap from ring entry `g` to entry `g + 1` (cyclically).
-    gap_bin: Vec<i32>,
+    pub(crate) gap_bin: Vec<i32>,
     /// Whether crossing ring entry `g` changes the bin.
-    changes: Vec<bool>,
+    pub(crate) changes: Vec<bool>,
     /// Ring position of a sector's top edge (whose own points belong to the last bin).
     top: Option<usize>,
 }
@@ -158,12 +159,12 @@ impl FanAxis {
     }
 
     #[inline(always)]
-    fn next_gap(&self, g: usize) -> usize {
+    pub(crate) fn next_gap(&self, g: usize) -> usize {
         if g + 1 == self.ring.len() { 0 } else { g + 1 }
     }
 
     #[inline(always)]
-    fn prev_gap(&self, g: usize) -> usize {
+    pub(crate) fn prev_gap(&self, g: usize) -> usize {
         if g == 0 { self.ring.len() - 1 } else { g - 1 }
     }
 
@@ -201,17 +202,17 @@ impl FanAxis {
 /// The fan family's state along one ray.
 #[derive(Clone, Debug)]
 pub(crate) struct Fan<'g> {
-    axis: &'g FanAxis,
-    n: i32,
-    p0: DVec2,
-    d: DVec2,
+    pub(crate) axis: &'g FanAxis,
+    pub(crate) n: i32,
+    pub(crate) p0: DVec2,
+    pub(crate) d: DVec2,
     /// +1 counter-clockwise sweep, -1 clockwise, 0 no sweep (jump or constant).
-    sense: i32,
-    gap: usize,
-    bin: i32,
-    next: f64,
+    pub(crate) sense: i32,
+    pub(crate) gap: usize,
+    pub(crate) bin: i32,
+    pub(crate) next: f64,
     /// For a line through the axis: the gap after the jump.
-    jump_gap: usize,
+    pub(crate) jump_gap: usize,
 }
 
 impl<'g> Fan<'g> {
@@ -321,5 +322,149 @@ impl Family for Fan<'_> {
     #[inline(always)]
     fn bins(&self) -> i32 {
         self.n
+    }
+}
+
+/// The fan family for the lanes of a packet, with the scalar family's arithmetic (so
+/// double-precision lanes reproduce it bit for bit). Ring lookups are per lane; the
+/// crossing tests and times are computed for all lanes at once.
+pub(crate) struct FanLanes<'g, L> {
+    axis: &'g FanAxis,
+    p0x: L,
+    p0y: L,
+    dx: L,
+    dy: L,
+    sense: [i32; MAX_LANES],
+    gap: [usize; MAX_LANES],
+    bin: [i32; MAX_LANES],
+    jump_gap: [usize; MAX_LANES],
+    next: L,
+}
+
+impl<'g, L: Lanes> FanLanes<'g, L> {
+    /// Lanes from per-lane scalar states (`None`: an unused lane, never advanced).
+    pub fn new(axis: &'g FanAxis, lanes: &[Option<Fan<'g>>]) -> Self {
+        let mut v = [[0.0; MAX_LANES]; 5];
+        v[4] = [f64::INFINITY; MAX_LANES];
+        let mut fl = FanLanes {
+            axis,
+            p0x: L::splat(0.0),
+            p0y: L::splat(0.0),
+            dx: L::splat(0.0),
+            dy: L::splat(0.0),
+            sense: [0; MAX_LANES],
+            gap: [0; MAX_LANES],
+            bin: [OUTSIDE; MAX_LANES],
+            jump_gap: [0; MAX_LANES],
+            next: L::splat(f64::INFINITY),
+        };
+        for (i, fan) in lanes.iter().enumerate() {
+            if let Some(f) = fan {
+                v[0][i] = f.p0.x;
+                v[1][i] = f.p0.y;
+                v[2][i] = f.d.x;
+                v[3][i] = f.d.y;
+                v[4][i] = f.next;
+                fl.sense[i] = f.sense;
+                fl.gap[i] = f.gap;
+                fl.bin[i] = f.bin;
+                fl.jump_gap[i] = f.jump_gap;
+            }
+        }
+        fl.p0x = L::load(&v[0]);
+        fl.p0y = L::load(&v[1]);
+        fl.dx = L::load(&v[2]);
+        fl.dy = L::load(&v[3]);
+        fl.next = L::load(&v[4]);
+        fl
+    }
+}
+
+impl<L: Lanes> LaneFamily<L> for FanLanes<'_, L> {
+    #[inline(always)]
+    fn next(&self) -> L {
+        self.next
+    }
+
+    #[inline(always)]
+    fn advance(&mut self, lanes: u32) {
+        let ax = self.axis;
+        let mut next = [0.0; MAX_LANES];
+        self.next.store(&mut next);
+        // Step every lane across its edge; sweeping lanes then look for their next one.
+        let mut pending = 0u32;
+        for i in lanes_of(lanes) {
+            match self.sense[i] {
+                0 => {
+                    self.gap[i] = self.jump_gap[i];
+                    next[i] = f64::INFINITY;
+                }
+                s => {
+                    self.gap[i] = if s > 0 {
+                        ax.next_gap(self.gap[i])
+                    } else {
+                        ax.prev_gap(self.gap[i])
+                    };
+                    pending |= 1 << i;
+                }
+            }
+        }
+        let mut ex = [0.0; MAX_LANES];
+        let mut ey = [0.0; MAX_LANES];
+        let mut ed_out = [0.0; MAX_LANES];
+        let mut t_out = [0.0; MAX_LANES];
+        while pending != 0 {
+            for i in lanes_of(pending) {
+                let e_idx = if self.sense[i] > 0 {
+                    ax.next_gap(self.gap[i])
+                } else {
+                    self.gap[i]
+                };
+                let e = ax.ring[e_idx];
+                ex[i] = e.x;
+                ey[i] = e.y;
+            }
+            let (exl, eyl) = (L::load(&ex), L::load(&ey));
+            let ed = exl * self.dy - eyl * self.dx;
+            let t = -(exl * self.p0y - eyl * self.p0x) / ed;
+            ed.store(&mut ed_out);
+            t.store(&mut t_out);
+            for i in lanes_of(pending) {
+                let sense = self.sense[i];
+                let e_idx = if sense > 0 {
+                    ax.next_gap(self.gap[i])
+                } else {
+                    self.gap[i]
+                };
+                let crossed = if sense > 0 {
+                    ed_out[i] > 0.0
+                } else {
+                    ed_out[i] < 0.0
+                };
+                if !crossed {
+                    next[i] = f64::INFINITY;
+                    pending &= !(1 << i);
+                } else if !ax.changes[e_idx] {
+                    self.gap[i] = if sense > 0 { e_idx } else { ax.prev_gap(e_idx) };
+                } else {
+                    next[i] = t_out[i];
+                    pending &= !(1 << i);
+                }
+            }
+        }
+        for i in lanes_of(lanes) {
+            self.bin[i] = ax.gap_bin[self.gap[i]];
+        }
+        self.next = L::load(&next);
+    }
+
+    #[inline(always)]
+    fn bin(&self, i: usize) -> i32 {
+        self.bin[i]
+    }
+
+    #[inline(always)]
+    fn bins(&self) -> i32 {
+        self.axis.n
     }
 }

@@ -64,3 +64,21 @@ pub(crate) trait Family {
         !self.inside() && self.next() == f64::INFINITY
     }
 }
+
+/// One boundary family's state for the lanes of a packet (see [`crate::packet`]): the
+/// same crossings as [`Family`], for every lane at once.
+pub(crate) trait LaneFamily<L: crate::packet::Lanes> {
+    /// Local time of each lane's next crossing (`+inf` if none).
+    fn next(&self) -> L;
+    /// Crosses the next boundary in every lane of the bit set `lanes`.
+    fn advance(&mut self, lanes: u32);
+    /// Lane `i`'s current bin.
+    fn bin(&self, i: usize) -> i32;
+    /// Number of bins.
+    fn bins(&self) -> i32;
+    /// Whether lane `i` is inside the family's range.
+    #[inline(always)]
+    fn inside(&self, i: usize) -> bool {
+        (self.bin(i) as u32) < self.bins() as u32
+    }
+}

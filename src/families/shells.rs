@@ -6,8 +6,9 @@
 //! (the factored form keeps full relative accuracy for nearly tangent rays). A shell with
 //! `r <= h` is never crossed: a tangent touch is not a crossing.
 
-use super::{Family, LocalRay};
+use super::{Family, LaneFamily, LocalRay};
 use crate::grid::edges::search;
+use crate::packet::lanes::{Lanes, MAX_LANES, lanes_of};
 
 /// Radial edges in grid-local units.
 #[derive(Clone, Debug)]
@@ -47,16 +48,16 @@ impl ShellAxis {
 /// The shell family's state along one ray.
 #[derive(Clone, Debug)]
 pub(crate) struct Shells<'g> {
-    radii: &'g [f64],
-    h: f64,
-    inv_len: f64,
-    s_closest: f64,
-    n: i32,
+    pub(crate) radii: &'g [f64],
+    pub(crate) h: f64,
+    pub(crate) inv_len: f64,
+    pub(crate) s_closest: f64,
+    pub(crate) n: i32,
     /// Innermost shell the ray reaches (the bin of `h`; `-1` for the core).
-    innermost: i32,
-    idx: i32,
-    outbound: bool,
-    next: f64,
+    pub(crate) innermost: i32,
+    pub(crate) idx: i32,
+    pub(crate) outbound: bool,
+    pub(crate) next: f64,
 }
 
 impl<'g> Shells<'g> {
@@ -129,6 +130,106 @@ impl Family for Shells<'_> {
     #[inline(always)]
     fn bin(&self) -> i32 {
         self.idx
+    }
+
+    #[inline(always)]
+    fn bins(&self) -> i32 {
+        self.n
+    }
+}
+
+/// The shell family for the lanes of a packet, with the scalar family's arithmetic (so
+/// double-precision lanes reproduce it bit for bit).
+pub(crate) struct ShellLanes<'g, L> {
+    radii: &'g [f64],
+    n: i32,
+    h: L,
+    inv_len: L,
+    s_closest: L,
+    innermost: [i32; MAX_LANES],
+    idx: [i32; MAX_LANES],
+    outbound: u32,
+    next: L,
+}
+
+impl<'g, L: Lanes> ShellLanes<'g, L> {
+    /// Lanes from per-lane scalar states (`None`: an unused lane, never advanced).
+    pub fn new(axis: &'g ShellAxis, lanes: &[Option<Shells<'g>>]) -> Self {
+        let mut h = [0.0; MAX_LANES];
+        let mut inv_len = [1.0; MAX_LANES];
+        let mut s_c = [0.0; MAX_LANES];
+        let mut next = [f64::INFINITY; MAX_LANES];
+        let mut innermost = [0; MAX_LANES];
+        let mut idx = [axis.bins(); MAX_LANES];
+        let mut outbound = 0;
+        for (i, sh) in lanes.iter().enumerate() {
+            if let Some(sh) = sh {
+                h[i] = sh.h;
+                inv_len[i] = sh.inv_len;
+                s_c[i] = sh.s_closest;
+                next[i] = sh.next;
+                innermost[i] = sh.innermost;
+                idx[i] = sh.idx;
+                outbound |= (sh.outbound as u32) << i;
+            }
+        }
+        ShellLanes {
+            radii: &axis.radii,
+            n: axis.bins(),
+            h: L::load(&h),
+            inv_len: L::load(&inv_len),
+            s_closest: L::load(&s_c),
+            innermost,
+            idx,
+            outbound,
+            next: L::load(&next),
+        }
+    }
+}
+
+impl<L: Lanes> LaneFamily<L> for ShellLanes<'_, L> {
+    #[inline(always)]
+    fn next(&self) -> L {
+        self.next
+    }
+
+    #[inline(always)]
+    fn advance(&mut self, lanes: u32) {
+        let mut r = [0.0; MAX_LANES];
+        let mut gone = 0u32;
+        for i in lanes_of(lanes) {
+            let bit = 1 << i;
+            if self.outbound & bit != 0 {
+                self.idx[i] += 1;
+            } else {
+                self.idx[i] -= 1;
+                if self.idx[i] == self.innermost[i] {
+                    self.outbound |= bit;
+                }
+            }
+            let k = if self.outbound & bit != 0 {
+                if self.idx[i] >= self.n {
+                    gone |= bit;
+                    self.n
+                } else {
+                    self.idx[i] + 1
+                }
+            } else {
+                self.idx[i]
+            };
+            r[i] = self.radii[k as usize];
+        }
+        let r = L::load(&r);
+        let half = ((r - self.h) * (r + self.h)).sqrt() * self.inv_len;
+        let out = L::mask(self.outbound);
+        let crossing = L::select(out, self.s_closest + half, self.s_closest - half);
+        let crossing = L::select(L::mask(gone), L::splat(f64::INFINITY), crossing);
+        self.next = L::select(L::mask(lanes), crossing, self.next);
+    }
+
+    #[inline(always)]
+    fn bin(&self, i: usize) -> i32 {
+        self.idx[i]
     }
 
     #[inline(always)]

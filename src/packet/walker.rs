@@ -1,0 +1,246 @@
+//! The packet walker: up to `L::WIDTH` rays walked together, one lane each.
+//!
+//! Each family's next-crossing times are lane vectors; each step takes the per-lane
+//! minimum, lets every family whose next crossing is within the tolerance cross in the
+//! lanes that need it (a bit mask per family, updates by `select`), and emits the finished
+//! interval of every lane whose voxel changed. A lane retires when it leaves the grid for
+//! good or reaches `t_end`; the packet ends when every lane has.
+//!
+//! Set-up (validation, local frame, first bins) is the scalar walker's own, per lane, and
+//! the step arithmetic mirrors the scalar families operation for operation: with `f64`
+//! lanes a packet reports exactly what the scalar walker reports for each of its rays.
+//! With `f32` lanes the local times are single precision (see [`crate::packet`] for the
+//! error bound); times are converted to ray time in `f64`.
+
+use super::lanes::{Lanes, MAX_LANES, lanes_of};
+use crate::families::cones::{Cone, ConeLanes};
+use crate::families::fans::{Fan, FanLanes};
+use crate::families::shells::{ShellLanes, Shells};
+use crate::families::{Family, LaneFamily};
+use crate::grid::{PolarAxis, SphericalGrid};
+use crate::ray::{Ray, WalkError};
+use crate::voxel::Visit;
+use crate::walk::{Prepared, make_visit, prepare, start};
+
+/// Per-lane bookkeeping that is not a family's.
+struct LaneState {
+    tau_closest: [f64; MAX_LANES],
+    time_scale: [f64; MAX_LANES],
+    t_end: [f64; MAX_LANES],
+    t_enter: [f64; MAX_LANES],
+    cur: [(i32, i32, i32); MAX_LANES],
+    /// Lanes still walking.
+    active: u32,
+    /// Lanes whose current voxel is inside the grid.
+    inside: u32,
+}
+
+/// Walks `rays` (at most `L::WIDTH`) as one packet. `emit(lane, visit)` receives every
+/// lane's visits in order; `status[lane]` is set to the lane's result.
+pub(crate) fn walk_packet<L: Lanes, E: FnMut(usize, Visit)>(
+    grid: &SphericalGrid,
+    rays: &[Ray],
+    status: &mut [Result<(), WalkError>],
+    emit: &mut E,
+) {
+    debug_assert!(rays.len() <= L::WIDTH);
+    let mut prepared: [Option<Prepared>; MAX_LANES] = [None; MAX_LANES];
+    for (i, ray) in rays.iter().enumerate() {
+        status[i] = match prepare(grid, ray) {
+            Ok(p) => {
+                prepared[i] = p;
+                Ok(())
+            }
+            Err(e) => Err(e),
+        };
+    }
+    let preps = &prepared[..rays.len()];
+    let shells: Vec<Option<Shells>> = preps
+        .iter()
+        .map(|p| {
+            p.as_ref()
+                .map(|p| Shells::new(&grid.shells, &p.local, p.s_start))
+        })
+        .collect();
+    let azimuthal: Vec<Option<Fan>> = preps
+        .iter()
+        .map(|p| {
+            p.as_ref()
+                .map(|p| Fan::new(&grid.azimuthal, &p.local, p.s_start))
+        })
+        .collect();
+    match &grid.polar {
+        PolarAxis::Fan(axis) => {
+            let polar: Vec<Option<Fan>> = preps
+                .iter()
+                .map(|p| p.as_ref().map(|p| Fan::new(axis, &p.local, p.s_start)))
+                .collect();
+            let (sh, po, az, lanes) = begin(preps, shells, polar, azimuthal);
+            let sh = ShellLanes::<L>::new(&grid.shells, &sh);
+            let po = FanLanes::<L>::new(axis, &po);
+            let az = FanLanes::<L>::new(&grid.azimuthal, &az);
+            run(grid, preps, lanes, sh, po, az, status, emit);
+        }
+        PolarAxis::Cone(axis) => {
+            let polar: Vec<Option<Cone>> = preps
+                .iter()
+                .map(|p| p.as_ref().map(|p| Cone::new(axis, &p.local, p.s_start)))
+                .collect();
+            let (sh, po, az, lanes) = begin(preps, shells, polar, azimuthal);
+            let sh = ShellLanes::<L>::new(&grid.shells, &sh);
+            let po = ConeLanes::<L>::new(axis, &po);
+            let az = FanLanes::<L>::new(&grid.azimuthal, &az);
+            run(grid, preps, lanes, sh, po, az, status, emit);
+        }
+    }
+}
+
+/// Each lane's scalar start ([`start`]), and the lane bookkeeping.
+#[allow(clippy::type_complexity)]
+fn begin<'g, P: Family, A: Family>(
+    preps: &[Option<Prepared>],
+    mut shells: Vec<Option<Shells<'g>>>,
+    mut polar: Vec<Option<P>>,
+    mut azimuthal: Vec<Option<A>>,
+) -> (
+    Vec<Option<Shells<'g>>>,
+    Vec<Option<P>>,
+    Vec<Option<A>>,
+    LaneState,
+) {
+    let mut lanes = LaneState {
+        tau_closest: [0.0; MAX_LANES],
+        time_scale: [1.0; MAX_LANES],
+        t_end: [0.0; MAX_LANES],
+        t_enter: [0.0; MAX_LANES],
+        cur: [(0, 0, 0); MAX_LANES],
+        active: 0,
+        inside: 0,
+    };
+    for (i, p) in preps.iter().enumerate() {
+        let (Some(p), Some(sh), Some(po), Some(az)) =
+            (p, &mut shells[i], &mut polar[i], &mut azimuthal[i])
+        else {
+            continue;
+        };
+        let mut steps = 0;
+        let (t_enter, cur, inside) = start(p, sh, po, az, &mut steps);
+        lanes.tau_closest[i] = p.tau_closest;
+        lanes.time_scale[i] = p.time_scale;
+        lanes.t_end[i] = p.t_end;
+        lanes.t_enter[i] = t_enter;
+        lanes.cur[i] = cur;
+        lanes.active |= 1 << i;
+        lanes.inside |= (inside as u32) << i;
+    }
+    (shells, polar, azimuthal, lanes)
+}
+
+/// Lanes of `f` that are outside its range with no crossing left.
+#[inline(always)]
+fn gone<L: Lanes, F: LaneFamily<L>>(f: &F, lanes: u32) -> u32 {
+    let finite = L::bits(f.next().lt(L::splat(f64::INFINITY)));
+    let mut out = 0;
+    for i in lanes_of(lanes & !finite) {
+        if !f.inside(i) {
+            out |= 1 << i;
+        }
+    }
+    out
+}
+
+/// Crosses every boundary of `f` up to `lim` in the lanes `active`; returns the crossings.
+#[inline(always)]
+fn settle<L: Lanes, F: LaneFamily<L>>(f: &mut F, lim: L, active: u32) -> usize {
+    let mut steps = 0;
+    loop {
+        let m = L::bits(f.next().le(lim)) & active;
+        if m == 0 {
+            return steps;
+        }
+        f.advance(m);
+        steps += m.count_ones() as usize;
+    }
+}
+
+/// The packet loop.
+#[allow(clippy::too_many_arguments)]
+fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>, E: FnMut(usize, Visit)>(
+    grid: &SphericalGrid,
+    preps: &[Option<Prepared>],
+    mut lanes: LaneState,
+    mut sh: S,
+    mut po: P,
+    mut az: A,
+    status: &mut [Result<(), WalkError>],
+    emit: &mut E,
+) {
+    let mut arr = [[0.0; MAX_LANES]; 3];
+    for (i, p) in preps.iter().enumerate() {
+        if let Some(p) = p {
+            arr[0][i] = p.tol;
+            arr[1][i] = p.s_start;
+            arr[2][i] = p.s_end - p.tol;
+        }
+    }
+    let tol = L::load(&arr[0]);
+    let mut s_cur = L::load(&arr[1]);
+    let s_stop = L::load(&arr[2]);
+    let limit = grid.step_limit() * L::WIDTH;
+    let mut steps = 0usize;
+    let mut s_e_arr = [0.0; MAX_LANES];
+    while lanes.active != 0 {
+        let outside = lanes.active & !lanes.inside;
+        if outside != 0 {
+            let done = gone(&sh, outside) | gone(&po, outside) | gone(&az, outside);
+            lanes.active &= !done;
+        }
+        let s_next = sh.next().min(po.next()).min(az.next());
+        let stop = L::bits(s_stop.le(s_next)) & lanes.active;
+        for i in lanes_of(stop) {
+            if lanes.inside & (1 << i) != 0 {
+                let t_end = lanes.t_end[i];
+                if !t_end.is_finite() {
+                    status[i] = Err(WalkError::StepLimit);
+                } else if t_end > lanes.t_enter[i] {
+                    emit(i, make_visit(lanes.cur[i], lanes.t_enter[i], t_end));
+                }
+            }
+        }
+        lanes.active &= !stop;
+        if lanes.active == 0 {
+            break;
+        }
+        let s_e = s_next.max(s_cur);
+        let lim = s_e + tol;
+        steps += settle(&mut sh, lim, lanes.active);
+        steps += settle(&mut po, lim, lanes.active);
+        steps += settle(&mut az, lim, lanes.active);
+        if steps > limit {
+            for i in lanes_of(lanes.active) {
+                status[i] = Err(WalkError::StepLimit);
+            }
+            return;
+        }
+        let active = L::mask(lanes.active);
+        s_cur = L::select(active, s_e, s_cur);
+        s_e.store(&mut s_e_arr);
+        for i in lanes_of(lanes.active) {
+            let new = (sh.bin(i), po.bin(i), az.bin(i));
+            if new != lanes.cur[i] {
+                let t_e = (lanes.tau_closest[i] + s_e_arr[i]) * lanes.time_scale[i];
+                let bit = 1 << i;
+                if lanes.inside & bit != 0 && t_e > lanes.t_enter[i] {
+                    emit(i, make_visit(lanes.cur[i], lanes.t_enter[i], t_e));
+                }
+                lanes.t_enter[i] = t_e;
+                lanes.cur[i] = new;
+                if sh.inside(i) & po.inside(i) & az.inside(i) {
+                    lanes.inside |= bit;
+                } else {
+                    lanes.inside &= !bit;
+                }
+            }
+        }
+    }
+}

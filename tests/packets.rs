@@ -1,0 +1,360 @@
+//! Packet kernels against the scalar walker, lane by lane: the f64 kernels reproduce it
+//! bit for bit; the f32 kernels agree except where their documented error allows, and the
+//! differences are counted and bounded.
+
+use glam::DVec3;
+use spherical_traversal::{Convention, Csr, Edges, Kernel, Ray, SphericalGrid, Visit};
+use std::f64::consts::{PI, TAU};
+
+struct Rng(u64);
+
+impl Rng {
+    fn unit(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+    fn vec(&mut self, s: f64) -> DVec3 {
+        DVec3::new(self.range(-s, s), self.range(-s, s), self.range(-s, s))
+    }
+}
+
+fn grids() -> Vec<(&'static str, SphericalGrid)> {
+    let b = SphericalGrid::builder;
+    vec![
+        (
+            "seed uniform",
+            b(Convention::Seed)
+                .radial(Edges::uniform(0.0, 10.0, 16))
+                .polar(Edges::uniform(0.0, TAU, 12))
+                .azimuthal(Edges::uniform(0.0, TAU, 10))
+                .build()
+                .unwrap(),
+        ),
+        (
+            "seed hollow sectors",
+            b(Convention::Seed)
+                .center(DVec3::new(1.0, -2.0, 0.5))
+                .radial(Edges::log_spaced(0.5, 10.0, 9))
+                .polar(Edges::uniform(-0.7, 2.9, 5))
+                .azimuthal(Edges::explicit([0.3, 0.5, 1.0, 1.1]))
+                .build()
+                .unwrap(),
+        ),
+        (
+            "physics uniform",
+            b(Convention::Physics)
+                .radial(Edges::uniform(0.0, 10.0, 12))
+                .polar(Edges::uniform(0.0, PI, 9))
+                .azimuthal(Edges::uniform(0.0, TAU, 11))
+                .build()
+                .unwrap(),
+        ),
+        (
+            "physics hollow cap sector",
+            b(Convention::Physics)
+                .center(DVec3::new(-3.0, 0.0, 2.0))
+                .radial(Edges::explicit([1.0, 2.0, 2.5, 6.0, 10.0]))
+                .polar(Edges::uniform(0.3, 2.5, 4))
+                .azimuthal(Edges::uniform(-1.0, 4.0, 6))
+                .build()
+                .unwrap(),
+        ),
+    ]
+}
+
+/// Random rays: hits and misses, inside starts, clipped ranges, invalid rays, and a few
+/// special ones (through the centre, along axes, in coordinate planes).
+fn rays(grid: &SphericalGrid, n: usize, seed: u64) -> Vec<Ray> {
+    let c = grid.center();
+    let mut rng = Rng(seed);
+    (0..n)
+        .map(|i| match i % 23 {
+            3 => Ray::new(c + DVec3::ZERO, DVec3::ZERO),
+            7 => Ray::new(c - DVec3::new(20.0, 0.0, 0.0), DVec3::X),
+            9 => Ray::new(c + DVec3::new(0.0, 0.0, -15.0), DVec3::new(0.0, 0.0, 2.0)),
+            13 => Ray::new(c + DVec3::new(-12.0, 0.0, 1.5), DVec3::new(1.0, 0.0, 0.1)),
+            17 => Ray::new(c - DVec3::new(9.0, 7.0, 5.0), DVec3::new(9.0, 7.0, 5.0)),
+            _ => {
+                let o = c + rng.vec(if i % 5 == 0 { 6.0 } else { 25.0 });
+                let d = (c + rng.vec(9.0) - o) * rng.range(0.01, 10.0);
+                let t_begin = rng.range(-0.3, 0.3);
+                let t_end = if i % 4 == 0 {
+                    t_begin + rng.range(0.1, 2.0)
+                } else {
+                    f64::INFINITY
+                };
+                Ray::with_range(o, d, t_begin, t_end)
+            }
+        })
+        .collect()
+}
+
+fn csr(grid: &SphericalGrid, rays: &[Ray], kernel: Kernel, threads: usize) -> Csr {
+    grid.batch()
+        .kernel(kernel)
+        .threads(threads)
+        .chunk(37)
+        .walk_csr(rays)
+}
+
+#[test]
+fn double_precision_kernels_reproduce_the_scalar_walker_bit_for_bit() {
+    for (name, grid) in grids() {
+        // A ragged count: the last packet is partly empty for every width.
+        let rays = rays(&grid, 3001, 0xfeed);
+        let scalar = csr(&grid, &rays, Kernel::Scalar, 1);
+        let hits = (0..rays.len())
+            .filter(|&i| !scalar.visits_of(i).is_empty())
+            .count();
+        assert!(hits > 800, "{name}: only {hits} hits");
+        for kernel in [Kernel::F64x4, Kernel::F64x8] {
+            for threads in [1, 2] {
+                let packet = csr(&grid, &rays, kernel, threads);
+                assert_eq!(packet.errors, scalar.errors, "{name} {kernel:?}");
+                for (i, ray) in rays.iter().enumerate() {
+                    assert_eq!(
+                        packet.visits_of(i),
+                        scalar.visits_of(i),
+                        "{name} {kernel:?} threads {threads} ray {i}: {ray:?}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// Single-precision kernels: local times carry a relative error of a few f32 ulps of the
+/// grid's crossing time. A voxel boundary crossed within that error of another may be
+/// crossed in the other order or merged, so voxel sequences may differ on such rays; the
+/// test bounds how many do, and every time of the rays that agree.
+#[test]
+fn single_precision_kernels_agree_within_their_error_bound() {
+    for (name, grid) in grids() {
+        let rays = rays(&grid, 3001, 0xbeef);
+        let scalar = csr(&grid, &rays, Kernel::Scalar, 1);
+        for kernel in [Kernel::F32x8, Kernel::F32x16] {
+            let packet = csr(&grid, &rays, kernel, 2);
+            assert_eq!(packet.errors, scalar.errors, "{name} {kernel:?}");
+            let mut differing = 0;
+            let mut worst: f64 = 0.0;
+            for (i, ray) in rays.iter().enumerate() {
+                let (a, b) = (scalar.visits_of(i), packet.visits_of(i));
+                let same = a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.index == y.index);
+                if !same {
+                    differing += 1;
+                    continue;
+                }
+                let scale = grid.r_max() / ray.direction.length();
+                for (x, y) in a.iter().zip(b) {
+                    for (p, q) in [(x.t_enter, y.t_enter), (x.t_exit, y.t_exit)] {
+                        let tc = -(ray.origin - grid.center()).dot(ray.direction)
+                            / ray.direction.length_squared();
+                        let err = (p - q).abs() / (scale + tc.abs());
+                        worst = worst.max(err);
+                    }
+                }
+            }
+            eprintln!(
+                "{name} {kernel:?}: {differing} of {} rays differ, worst relative time error {worst:e}",
+                rays.len()
+            );
+            assert!(
+                differing * 100 <= rays.len(),
+                "{name} {kernel:?}: {differing} of {} rays differ",
+                rays.len()
+            );
+            assert!(
+                worst < 4e-6,
+                "{name} {kernel:?}: worst relative time error {worst:e}"
+            );
+        }
+    }
+}
+
+/// The stiff and extreme rays of the scalar suite's categories, for one grid, each with
+/// whether single precision can resolve it (rays tangent to a shell to within 1e-10 of
+/// its radius cannot: f32 rounds the impact distance onto the shell or past it).
+fn stiff_rays(grid: &SphericalGrid) -> Vec<(Ray, bool)> {
+    let c = grid.center();
+    let r = grid.r_max();
+    let radii = grid.radial_edges().to_vec();
+    let mut out: Vec<(Ray, bool)> = Vec::new();
+    let push = |ray: Ray| (ray, true);
+    // Through the centre from many directions, axis-aligned and generic.
+    for d in [
+        DVec3::X,
+        DVec3::Y,
+        DVec3::Z,
+        -DVec3::Z,
+        DVec3::ONE,
+        DVec3::new(1.0, -1.0, -1.0),
+        DVec3::new(0.3, 0.9, -0.2),
+        DVec3::new(1.0, 1.0, 0.0),
+        DVec3::new(0.0, 1.0, 1.0),
+    ] {
+        out.push(push(Ray::new(c - d * (2.0 * r), d)));
+    }
+    // Tangent and nearly tangent to every shell, from both sides.
+    let every = radii.len().div_ceil(16);
+    for &rk in radii.iter().step_by(every).filter(|&&x| x > 0.0) {
+        for rel in [0.0, 1e-6, -1e-6, 1e-10, -1e-10, 1e-14, -1e-14] {
+            let h = rk * (1.0 + rel);
+            let resolvable = rel.abs() > 1e-8;
+            out.push((
+                Ray::new(c + DVec3::new(-2.0 * r, h, 0.0), DVec3::X),
+                resolvable,
+            ));
+            out.push((
+                Ray::new(c + DVec3::new(0.0, -2.0 * r, h), DVec3::new(0.0, 1.0, 0.0)),
+                resolvable,
+            ));
+        }
+    }
+    // Far origins, and direction magnitudes over 60 decades.
+    let d = DVec3::new(0.6, 0.7, -0.38).normalize();
+    let p = c + DVec3::new(0.1, -0.2, 0.15) * r;
+    for far in [1e4, 1e8, 1e12] {
+        out.push(push(Ray::new(p - d * (far * r), d)));
+    }
+    for m in [1e-30, 1e-10, 1e10, 1e30] {
+        out.push(push(Ray::new(p - d * (3.0 * r), d * m)));
+    }
+    // Starting and ending on boundaries and at crossing times; axis-parallel rays; rays
+    // in the coordinate planes and grazing them.
+    let q = c + DVec3::new(0.0, 0.0, radii[radii.len() / 2]);
+    out.push(push(Ray::new(q, DVec3::new(1.0, 0.0, -1.0))));
+    out.push(push(Ray::with_range(
+        c - DVec3::X * (2.0 * r),
+        DVec3::X,
+        0.0,
+        2.0 * r,
+    )));
+    out.push(push(Ray::with_range(
+        c - DVec3::X * (2.0 * r),
+        DVec3::X,
+        r,
+        2.5 * r,
+    )));
+    for (o, d) in [
+        (DVec3::new(-2.0, 0.3, 0.2), DVec3::X),
+        (DVec3::new(0.3, -2.0, 0.2), DVec3::Y),
+        (DVec3::new(0.3, 0.2, -2.0), DVec3::Z),
+        (DVec3::new(-2.0, 0.0, 0.4), DVec3::X),
+        (DVec3::new(-2.0, 0.4, 0.0), DVec3::X),
+        (DVec3::new(0.0, -2.0, 0.4), DVec3::Y),
+        (DVec3::new(-2.0, 1e-14, 0.4), DVec3::X),
+        (DVec3::new(-2.0, -1e-14, 0.4), DVec3::new(1.0, 1e-14, 0.0)),
+        (DVec3::new(1e-10, 0.0, -2.0), DVec3::Z),
+        (DVec3::new(0.0, 0.0, -2.0), DVec3::Z),
+    ] {
+        out.push(push(Ray::new(c + o * r, d)));
+    }
+    out
+}
+
+fn stiff_grids() -> Vec<(&'static str, SphericalGrid)> {
+    let mut g = grids();
+    let b = SphericalGrid::builder;
+    g.push((
+        "unit sphere at 1e7",
+        b(Convention::Seed)
+            .center(DVec3::new(1e7, -1e7, 3e6))
+            .radial(Edges::uniform(0.0, 1.0, 8))
+            .polar(Edges::uniform(0.0, TAU, 8))
+            .azimuthal(Edges::uniform(0.0, TAU, 8))
+            .build()
+            .unwrap(),
+    ));
+    g.push((
+        "radius 1e-9",
+        b(Convention::Physics)
+            .radial(Edges::uniform(0.0, 1e-9, 6))
+            .polar(Edges::uniform(0.0, PI, 6))
+            .azimuthal(Edges::uniform(0.0, TAU, 6))
+            .build()
+            .unwrap(),
+    ));
+    g.push((
+        "1024 bins",
+        b(Convention::Seed)
+            .radial(Edges::uniform(0.0, 1.0, 1024))
+            .polar(Edges::uniform(0.0, TAU, 1024))
+            .azimuthal(Edges::uniform(0.0, TAU, 1024))
+            .build()
+            .unwrap(),
+    ));
+    g.push((
+        "physics 1024 bins",
+        b(Convention::Physics)
+            .radial(Edges::uniform(0.0, 1.0, 1024))
+            .polar(Edges::uniform(0.0, PI, 1024))
+            .azimuthal(Edges::uniform(0.0, TAU, 1024))
+            .build()
+            .unwrap(),
+    ));
+    g
+}
+
+/// Relative resolution of the single-precision kernels' local times (64 f32 ulps of the
+/// grid's crossing time).
+const F32_RESOLUTION: f64 = 64.0 * f32::EPSILON as f64;
+
+#[test]
+fn stiff_and_extreme_rays_through_every_kernel() {
+    for (name, grid) in stiff_grids() {
+        let tagged = stiff_rays(&grid);
+        let rays: Vec<Ray> = tagged.iter().map(|t| t.0).collect();
+        let scalar = csr(&grid, &rays, Kernel::Scalar, 1);
+        assert!(scalar.visits.len() > 20, "{name}: too few hits");
+        for kernel in [Kernel::F64x4, Kernel::F64x8] {
+            let packet = csr(&grid, &rays, kernel, 1);
+            assert_eq!(packet, scalar, "{name} {kernel:?}");
+        }
+        for kernel in [Kernel::F32x8, Kernel::F32x16] {
+            let packet = csr(&grid, &rays, kernel, 1);
+            assert_eq!(packet.errors, scalar.errors, "{name} {kernel:?}");
+            let mut unresolvable_differing = 0;
+            let mut near_tie_differing = 0;
+            for (i, &(ray, resolvable)) in tagged.iter().enumerate() {
+                let (a, b) = (scalar.visits_of(i), packet.visits_of(i));
+                let tc = -(ray.origin - grid.center()).dot(ray.direction)
+                    / ray.direction.length_squared();
+                let scale = grid.r_max() / ray.direction.length() + tc.abs();
+                // Whatever the sequence, the time spent inside the grid agrees.
+                let len = |v: &[Visit]| v.iter().map(|x| x.dt()).sum::<f64>();
+                assert!(
+                    (len(a) - len(b)).abs() <= 1e-5 * scale,
+                    "{name} {kernel:?} ray {i} {ray:?}: chord {} vs {}",
+                    len(a),
+                    len(b)
+                );
+                let same = a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.index == y.index);
+                // Two crossings closer than single precision resolves may swap or merge.
+                let near_tie = a.iter().any(|v| v.dt() < F32_RESOLUTION * scale);
+                if !same {
+                    assert!(
+                        !resolvable || near_tie,
+                        "{name} {kernel:?} ray {i} {ray:?}: {} vs {} visits",
+                        a.len(),
+                        b.len()
+                    );
+                    if resolvable {
+                        near_tie_differing += 1;
+                    } else {
+                        unresolvable_differing += 1;
+                    }
+                }
+            }
+            eprintln!(
+                "{name} {kernel:?}: {unresolvable_differing} of {} rays tangent within 1e-10 \
+                 and {near_tie_differing} rays with near-simultaneous crossings differ",
+                tagged.iter().filter(|t| !t.1).count()
+            );
+        }
+    }
+}
