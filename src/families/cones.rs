@@ -350,10 +350,10 @@ impl<L: Lanes> LaneFamily<L> for ConeLanes<'_, L> {
         self.next
     }
 
-    fn advance(&mut self, lanes: u32) {
+    fn advance(&mut self, _mask: L, bits: u32) {
         let mut next = [0.0; MAX_LANES];
         self.next.store(&mut next);
-        for i in lanes_of(lanes) {
+        for i in lanes_of(bits) {
             if let Some(c) = &mut self.cones[i] {
                 c.advance();
                 next[i] = c.next;
@@ -363,12 +363,18 @@ impl<L: Lanes> LaneFamily<L> for ConeLanes<'_, L> {
     }
 
     #[inline(always)]
-    fn bin(&self, i: usize) -> i32 {
-        self.cones[i].as_ref().map_or(-1, |c| c.idx)
+    fn bins(&self) -> L {
+        let mut b = [-1.0; MAX_LANES];
+        for (d, c) in b.iter_mut().zip(&self.cones) {
+            if let Some(c) = c {
+                *d = c.idx as f64;
+            }
+        }
+        L::load(&b)
     }
 
     #[inline(always)]
-    fn bins(&self) -> i32 {
-        self.n
+    fn count(&self) -> f64 {
+        self.n as f64
     }
 }

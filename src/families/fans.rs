@@ -85,6 +85,12 @@ pub(crate) struct FanAxis {
     pub(crate) changes: Vec<bool>,
     /// Ring position of a sector's top edge (whose own points belong to the last bin).
     top: Option<usize>,
+    /// The ring's unit vectors and gap bins as flat tables, for packet lanes.
+    ring_x: Vec<f64>,
+    ring_y: Vec<f64>,
+    gap_bin_f: Vec<f64>,
+    /// Whether every ring entry is a bin boundary (no extra entries to skip).
+    simple: bool,
 }
 
 impl FanAxis {
@@ -146,10 +152,15 @@ impl FanAxis {
         let changes = (0..len)
             .map(|g| gap_bin[(g + len - 1) % len] != gap_bin[g])
             .collect();
+        let changes: Vec<bool> = changes;
         Ok(FanAxis {
             plane,
             n: n as i32,
             lo,
+            ring_x: ring.iter().map(|e| e.x).collect(),
+            ring_y: ring.iter().map(|e| e.y).collect(),
+            gap_bin_f: gap_bin.iter().map(|&b| b as f64).collect(),
+            simple: changes.iter().all(|&c| c),
             ring,
             ring_rel,
             gap_bin,
@@ -326,38 +337,30 @@ impl Family for Fan<'_> {
 }
 
 /// The fan family for the lanes of a packet, with the scalar family's arithmetic (so
-/// double-precision lanes reproduce it bit for bit). Ring lookups are per lane; the
-/// crossing tests and times are computed for all lanes at once.
+/// double-precision lanes reproduce it bit for bit). Gaps, senses and bins are whole
+/// numbers in lanes; ring entries are gathered per lane. Rings whose every entry is a bin
+/// boundary step in lanes throughout; others skip their extra entries lane by lane.
 pub(crate) struct FanLanes<'g, L> {
     axis: &'g FanAxis,
+    len: L,
     p0x: L,
     p0y: L,
     dx: L,
     dy: L,
-    sense: [i32; MAX_LANES],
-    gap: [usize; MAX_LANES],
-    bin: [i32; MAX_LANES],
-    jump_gap: [usize; MAX_LANES],
+    /// +1, -1 or 0 per lane.
+    sense: L,
+    gap: L,
+    bin: L,
+    jump_gap: L,
     next: L,
 }
 
 impl<'g, L: Lanes> FanLanes<'g, L> {
     /// Lanes from per-lane scalar states (`None`: an unused lane, never advanced).
     pub fn new(axis: &'g FanAxis, lanes: &[Option<Fan<'g>>]) -> Self {
-        let mut v = [[0.0; MAX_LANES]; 5];
+        let mut v = [[0.0; MAX_LANES]; 9];
         v[4] = [f64::INFINITY; MAX_LANES];
-        let mut fl = FanLanes {
-            axis,
-            p0x: L::splat(0.0),
-            p0y: L::splat(0.0),
-            dx: L::splat(0.0),
-            dy: L::splat(0.0),
-            sense: [0; MAX_LANES],
-            gap: [0; MAX_LANES],
-            bin: [OUTSIDE; MAX_LANES],
-            jump_gap: [0; MAX_LANES],
-            next: L::splat(f64::INFINITY),
-        };
+        v[7] = [OUTSIDE as f64; MAX_LANES];
         for (i, fan) in lanes.iter().enumerate() {
             if let Some(f) = fan {
                 v[0][i] = f.p0.x;
@@ -365,18 +368,94 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
                 v[2][i] = f.d.x;
                 v[3][i] = f.d.y;
                 v[4][i] = f.next;
-                fl.sense[i] = f.sense;
-                fl.gap[i] = f.gap;
-                fl.bin[i] = f.bin;
-                fl.jump_gap[i] = f.jump_gap;
+                v[5][i] = f.sense as f64;
+                v[6][i] = f.gap as f64;
+                v[7][i] = f.bin as f64;
+                v[8][i] = f.jump_gap as f64;
             }
         }
-        fl.p0x = L::load(&v[0]);
-        fl.p0y = L::load(&v[1]);
-        fl.dx = L::load(&v[2]);
-        fl.dy = L::load(&v[3]);
-        fl.next = L::load(&v[4]);
-        fl
+        FanLanes {
+            axis,
+            len: L::splat(axis.ring.len() as f64),
+            p0x: L::load(&v[0]),
+            p0y: L::load(&v[1]),
+            dx: L::load(&v[2]),
+            dy: L::load(&v[3]),
+            next: L::load(&v[4]),
+            sense: L::load(&v[5]),
+            gap: L::load(&v[6]),
+            bin: L::load(&v[7]),
+            jump_gap: L::load(&v[8]),
+        }
+    }
+
+    /// `g` taken modulo the ring length, for `g` in `-1..=len`.
+    #[inline(always)]
+    fn wrap(&self, g: L) -> L {
+        let g = L::select(g.lt(L::splat(0.0)), g + self.len, g);
+        L::select(g.lt(self.len), g, g - self.len)
+    }
+
+    /// Every ring entry is a boundary: one pass for all lanes.
+    #[inline(always)]
+    fn advance_simple(&mut self, mask: L) {
+        let zero = L::splat(0.0);
+        let sweeping = !self.sense.eq(zero);
+        let stepped = L::select(sweeping, self.wrap(self.gap + self.sense), self.jump_gap);
+        self.gap = L::select(mask, stepped, self.gap);
+        let ccw = zero.lt(self.sense);
+        let e_idx = L::select(ccw, self.wrap(self.gap + L::splat(1.0)), self.gap);
+        let ex = L::gather(&self.axis.ring_x, e_idx);
+        let ey = L::gather(&self.axis.ring_y, e_idx);
+        let ed = ex * self.dy - ey * self.dx;
+        let crossed = (ccw & zero.lt(ed)) | (self.sense.lt(zero) & ed.lt(zero));
+        let t = -(ex * self.p0y - ey * self.p0x) / ed;
+        let crossing = L::select(crossed, t, L::splat(f64::INFINITY));
+        self.next = L::select(mask, crossing, self.next);
+        self.bin = L::select(mask, L::gather(&self.axis.gap_bin_f, self.gap), self.bin);
+    }
+
+    /// The general ring: lanes step one by one, skipping non-boundary entries.
+    fn advance_general(&mut self, bits: u32) {
+        let ax = self.axis;
+        let mut v = [[0.0; MAX_LANES]; 9];
+        for (k, x) in [
+            self.p0x,
+            self.p0y,
+            self.dx,
+            self.dy,
+            self.next,
+            self.sense,
+            self.gap,
+            self.bin,
+            self.jump_gap,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            x.store(&mut v[k]);
+        }
+        for i in lanes_of(bits) {
+            // The scalar family's step, on this lane's values.
+            let mut fan = Fan {
+                axis: ax,
+                n: ax.n,
+                p0: DVec2::new(v[0][i], v[1][i]),
+                d: DVec2::new(v[2][i], v[3][i]),
+                sense: v[5][i] as i32,
+                gap: v[6][i] as usize,
+                bin: v[7][i] as i32,
+                next: v[4][i],
+                jump_gap: v[8][i] as usize,
+            };
+            fan.advance();
+            v[4][i] = fan.next;
+            v[6][i] = fan.gap as f64;
+            v[7][i] = fan.bin as f64;
+        }
+        self.next = L::load(&v[4]);
+        self.gap = L::load(&v[6]);
+        self.bin = L::load(&v[7]);
     }
 }
 
@@ -387,84 +466,21 @@ impl<L: Lanes> LaneFamily<L> for FanLanes<'_, L> {
     }
 
     #[inline(always)]
-    fn advance(&mut self, lanes: u32) {
-        let ax = self.axis;
-        let mut next = [0.0; MAX_LANES];
-        self.next.store(&mut next);
-        // Step every lane across its edge; sweeping lanes then look for their next one.
-        let mut pending = 0u32;
-        for i in lanes_of(lanes) {
-            match self.sense[i] {
-                0 => {
-                    self.gap[i] = self.jump_gap[i];
-                    next[i] = f64::INFINITY;
-                }
-                s => {
-                    self.gap[i] = if s > 0 {
-                        ax.next_gap(self.gap[i])
-                    } else {
-                        ax.prev_gap(self.gap[i])
-                    };
-                    pending |= 1 << i;
-                }
-            }
+    fn advance(&mut self, mask: L, bits: u32) {
+        if self.axis.simple {
+            self.advance_simple(mask);
+        } else {
+            self.advance_general(bits);
         }
-        let mut ex = [0.0; MAX_LANES];
-        let mut ey = [0.0; MAX_LANES];
-        let mut ed_out = [0.0; MAX_LANES];
-        let mut t_out = [0.0; MAX_LANES];
-        while pending != 0 {
-            for i in lanes_of(pending) {
-                let e_idx = if self.sense[i] > 0 {
-                    ax.next_gap(self.gap[i])
-                } else {
-                    self.gap[i]
-                };
-                let e = ax.ring[e_idx];
-                ex[i] = e.x;
-                ey[i] = e.y;
-            }
-            let (exl, eyl) = (L::load(&ex), L::load(&ey));
-            let ed = exl * self.dy - eyl * self.dx;
-            let t = -(exl * self.p0y - eyl * self.p0x) / ed;
-            ed.store(&mut ed_out);
-            t.store(&mut t_out);
-            for i in lanes_of(pending) {
-                let sense = self.sense[i];
-                let e_idx = if sense > 0 {
-                    ax.next_gap(self.gap[i])
-                } else {
-                    self.gap[i]
-                };
-                let crossed = if sense > 0 {
-                    ed_out[i] > 0.0
-                } else {
-                    ed_out[i] < 0.0
-                };
-                if !crossed {
-                    next[i] = f64::INFINITY;
-                    pending &= !(1 << i);
-                } else if !ax.changes[e_idx] {
-                    self.gap[i] = if sense > 0 { e_idx } else { ax.prev_gap(e_idx) };
-                } else {
-                    next[i] = t_out[i];
-                    pending &= !(1 << i);
-                }
-            }
-        }
-        for i in lanes_of(lanes) {
-            self.bin[i] = ax.gap_bin[self.gap[i]];
-        }
-        self.next = L::load(&next);
     }
 
     #[inline(always)]
-    fn bin(&self, i: usize) -> i32 {
-        self.bin[i]
+    fn bins(&self) -> L {
+        self.bin
     }
 
     #[inline(always)]
-    fn bins(&self) -> i32 {
-        self.axis.n
+    fn count(&self) -> f64 {
+        self.axis.n as f64
     }
 }

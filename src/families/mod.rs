@@ -70,15 +70,10 @@ pub(crate) trait Family {
 pub(crate) trait LaneFamily<L: crate::packet::Lanes> {
     /// Local time of each lane's next crossing (`+inf` if none).
     fn next(&self) -> L;
-    /// Crosses the next boundary in every lane of the bit set `lanes`.
-    fn advance(&mut self, lanes: u32);
-    /// Lane `i`'s current bin.
-    fn bin(&self, i: usize) -> i32;
+    /// Crosses the next boundary in the lanes of `mask` (`bits`: the same lanes as bits).
+    fn advance(&mut self, mask: L, bits: u32);
+    /// Every lane's current bin (whole numbers; inside the range iff in `0..count`).
+    fn bins(&self) -> L;
     /// Number of bins.
-    fn bins(&self) -> i32;
-    /// Whether lane `i` is inside the family's range.
-    #[inline(always)]
-    fn inside(&self, i: usize) -> bool {
-        (self.bin(i) as u32) < self.bins() as u32
-    }
+    fn count(&self) -> f64;
 }

@@ -8,13 +8,26 @@
 
 use super::{Family, LaneFamily, LocalRay};
 use crate::grid::edges::search;
-use crate::packet::lanes::{Lanes, MAX_LANES, lanes_of};
+use crate::packet::lanes::{Lanes, MAX_LANES};
 
 /// Radial edges in grid-local units.
 #[derive(Clone, Debug)]
 pub(crate) struct ShellAxis {
     /// `r_0 < r_1 < ... < r_N`, scaled.
     pub radii: Vec<f64>,
+    /// For uniform edges: how to recompute `radii[k]` bit for bit without a table.
+    pub uniform: Option<UniformRadii>,
+}
+
+/// Uniform radial edges: `radii[k] = (lo + width * k / n) * scale`, `radii[n] = outer`,
+/// the same expression [`crate::Edges::Uniform`] resolves to.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct UniformRadii {
+    pub lo: f64,
+    pub width: f64,
+    pub n: f64,
+    pub scale: f64,
+    pub outer: f64,
 }
 
 impl ShellAxis {
@@ -139,50 +152,65 @@ impl Family for Shells<'_> {
 }
 
 /// The shell family for the lanes of a packet, with the scalar family's arithmetic (so
-/// double-precision lanes reproduce it bit for bit).
+/// double-precision lanes reproduce it bit for bit). Indices are kept as whole numbers in
+/// lanes; uniform radii are recomputed in lanes, explicit ones gathered from the table.
 pub(crate) struct ShellLanes<'g, L> {
     radii: &'g [f64],
-    n: i32,
+    uniform: Option<UniformRadii>,
+    n: L,
     h: L,
     inv_len: L,
     s_closest: L,
-    innermost: [i32; MAX_LANES],
-    idx: [i32; MAX_LANES],
-    outbound: u32,
+    innermost: L,
+    idx: L,
+    /// Mask of the lanes past their closest approach.
+    outbound: L,
     next: L,
 }
 
 impl<'g, L: Lanes> ShellLanes<'g, L> {
     /// Lanes from per-lane scalar states (`None`: an unused lane, never advanced).
     pub fn new(axis: &'g ShellAxis, lanes: &[Option<Shells<'g>>]) -> Self {
-        let mut h = [0.0; MAX_LANES];
-        let mut inv_len = [1.0; MAX_LANES];
-        let mut s_c = [0.0; MAX_LANES];
-        let mut next = [f64::INFINITY; MAX_LANES];
-        let mut innermost = [0; MAX_LANES];
-        let mut idx = [axis.bins(); MAX_LANES];
+        let mut v = [[0.0; MAX_LANES]; 6];
+        v[1] = [1.0; MAX_LANES];
+        v[3] = [f64::INFINITY; MAX_LANES];
+        v[5] = [axis.bins() as f64; MAX_LANES];
         let mut outbound = 0;
         for (i, sh) in lanes.iter().enumerate() {
             if let Some(sh) = sh {
-                h[i] = sh.h;
-                inv_len[i] = sh.inv_len;
-                s_c[i] = sh.s_closest;
-                next[i] = sh.next;
-                innermost[i] = sh.innermost;
-                idx[i] = sh.idx;
+                v[0][i] = sh.h;
+                v[1][i] = sh.inv_len;
+                v[2][i] = sh.s_closest;
+                v[3][i] = sh.next;
+                v[4][i] = sh.innermost as f64;
+                v[5][i] = sh.idx as f64;
                 outbound |= (sh.outbound as u32) << i;
             }
         }
         ShellLanes {
             radii: &axis.radii,
-            n: axis.bins(),
-            h: L::load(&h),
-            inv_len: L::load(&inv_len),
-            s_closest: L::load(&s_c),
-            innermost,
-            idx,
-            outbound,
-            next: L::load(&next),
+            uniform: axis.uniform,
+            n: L::splat(axis.bins() as f64),
+            h: L::load(&v[0]),
+            inv_len: L::load(&v[1]),
+            s_closest: L::load(&v[2]),
+            next: L::load(&v[3]),
+            innermost: L::load(&v[4]),
+            idx: L::load(&v[5]),
+            outbound: L::mask(outbound),
+        }
+    }
+
+    /// `radii[k]` per lane.
+    #[inline(always)]
+    fn radius(&self, k: L) -> L {
+        match self.uniform {
+            Some(u) => {
+                let r =
+                    (L::splat(u.lo) + L::splat(u.width) * k / L::splat(u.n)) * L::splat(u.scale);
+                L::select(k.eq(self.n), L::splat(u.outer), r)
+            }
+            None => L::gather(self.radii, k),
         }
     }
 }
@@ -194,46 +222,28 @@ impl<L: Lanes> LaneFamily<L> for ShellLanes<'_, L> {
     }
 
     #[inline(always)]
-    fn advance(&mut self, lanes: u32) {
-        let mut r = [0.0; MAX_LANES];
-        let mut gone = 0u32;
-        for i in lanes_of(lanes) {
-            let bit = 1 << i;
-            if self.outbound & bit != 0 {
-                self.idx[i] += 1;
-            } else {
-                self.idx[i] -= 1;
-                if self.idx[i] == self.innermost[i] {
-                    self.outbound |= bit;
-                }
-            }
-            let k = if self.outbound & bit != 0 {
-                if self.idx[i] >= self.n {
-                    gone |= bit;
-                    self.n
-                } else {
-                    self.idx[i] + 1
-                }
-            } else {
-                self.idx[i]
-            };
-            r[i] = self.radii[k as usize];
-        }
-        let r = L::load(&r);
+    fn advance(&mut self, mask: L, _bits: u32) {
+        let one = L::splat(1.0);
+        let step = L::select(self.outbound, one, -one);
+        let idx = L::select(mask, self.idx + step, self.idx);
+        self.outbound = self.outbound | (mask & idx.eq(self.innermost));
+        let gone = self.outbound & !idx.lt(self.n);
+        let k = L::select(self.outbound, idx + one, idx);
+        let r = self.radius(k);
         let half = ((r - self.h) * (r + self.h)).sqrt() * self.inv_len;
-        let out = L::mask(self.outbound);
-        let crossing = L::select(out, self.s_closest + half, self.s_closest - half);
-        let crossing = L::select(L::mask(gone), L::splat(f64::INFINITY), crossing);
-        self.next = L::select(L::mask(lanes), crossing, self.next);
+        let crossing = L::select(self.outbound, self.s_closest + half, self.s_closest - half);
+        let crossing = L::select(gone, L::splat(f64::INFINITY), crossing);
+        self.next = L::select(mask, crossing, self.next);
+        self.idx = idx;
     }
 
     #[inline(always)]
-    fn bin(&self, i: usize) -> i32 {
-        self.idx[i]
+    fn bins(&self) -> L {
+        self.idx
     }
 
     #[inline(always)]
-    fn bins(&self) -> i32 {
-        self.n
+    fn count(&self) -> f64 {
+        self.radii.len() as f64 - 1.0
     }
 }

@@ -8,8 +8,8 @@ pub use error::{Axis, GridError};
 
 use crate::families::cones::ConeAxis;
 use crate::families::fans::{FanAxis, FanPlane};
-use crate::families::shells::ShellAxis;
-use crate::numeric::{exponent, scale_pow2};
+use crate::families::shells::{ShellAxis, UniformRadii};
+use crate::numeric::{exponent, pow2, scale_pow2};
 use glam::DVec3;
 use std::f64::consts::{PI, TAU};
 
@@ -161,10 +161,10 @@ impl GridBuilder {
         if !self.center.is_finite() {
             return Err(GridError::NonFiniteCenter);
         }
-        let radial = self
+        let radial_spec = self
             .radial
-            .ok_or(GridError::NoBins { axis: Axis::Radial })?
-            .resolve(Axis::Radial)?;
+            .ok_or(GridError::NoBins { axis: Axis::Radial })?;
+        let radial = radial_spec.resolve(Axis::Radial)?;
         if radial[0] < 0.0 {
             return Err(GridError::NegativeRadius { value: radial[0] });
         }
@@ -205,7 +205,21 @@ impl GridBuilder {
             polar_edges,
             azimuthal_edges,
             scale_exp,
-            shells: ShellAxis { radii: scaled },
+            shells: ShellAxis {
+                uniform: match radial_spec {
+                    Edges::Uniform { lo, hi, n } if (-1000..=1000).contains(&scale_exp) => {
+                        Some(UniformRadii {
+                            lo,
+                            width: hi - lo,
+                            n: n as f64,
+                            scale: pow2(scale_exp),
+                            outer: scaled[n],
+                        })
+                    }
+                    _ => None,
+                },
+                radii: scaled,
+            },
             polar,
             azimuthal,
         })

@@ -4,7 +4,7 @@
 //!
 //! A mask is a vector of the same type whose lanes are all ones (true) or all zeros.
 
-use std::ops::{Add, Div, Mul, Neg, Sub};
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 use wide::{f32x8, f32x16, f64x4, f64x8};
 
 /// Largest lane count of any lane type.
@@ -26,6 +26,9 @@ pub trait Lanes:
     + Mul<Output = Self>
     + Div<Output = Self>
     + Neg<Output = Self>
+    + BitAnd<Output = Self>
+    + BitOr<Output = Self>
+    + Not<Output = Self>
 {
     /// Number of lanes.
     const WIDTH: usize;
@@ -37,6 +40,8 @@ pub trait Lanes:
     fn load(x: &[f64]) -> Self;
     /// Writes the lanes to the first `WIDTH` values of `out`.
     fn store(self, out: &mut [f64]);
+    /// Writes the lanes, whole numbers within `i32`, to the first `WIDTH` values of `out`.
+    fn store_ints(self, out: &mut [i32]);
     /// Lane-wise square root.
     fn sqrt(self) -> Self;
     /// Lane-wise minimum (for values that are never NaN).
@@ -47,6 +52,11 @@ pub trait Lanes:
     fn lt(self, other: Self) -> Self;
     /// Mask of `self <= other`.
     fn le(self, other: Self) -> Self;
+    /// Mask of `self == other`.
+    fn eq(self, other: Self) -> Self;
+    /// `table[idx]` per lane (`idx` holds whole numbers; out-of-range lanes, such as
+    /// inactive ones, read the nearest end of the table).
+    fn gather(table: &[f64], idx: Self) -> Self;
     /// `if_true` where `mask` is set, `if_false` elsewhere.
     fn select(mask: Self, if_true: Self, if_false: Self) -> Self;
     /// Bit `i` set where lane `i` of `mask` is set.
@@ -80,6 +90,12 @@ macro_rules! impl_lanes {
                 }
             }
             #[inline(always)]
+            fn store_ints(self, out: &mut [i32]) {
+                for (d, s) in out[..$w].iter_mut().zip(self.fast_trunc_int().to_array()) {
+                    *d = s as i32;
+                }
+            }
+            #[inline(always)]
             fn sqrt(self) -> Self {
                 <$t>::sqrt(self)
             }
@@ -100,6 +116,21 @@ macro_rules! impl_lanes {
                 self.simd_le(other)
             }
             #[inline(always)]
+            fn eq(self, other: Self) -> Self {
+                self.simd_eq(other)
+            }
+            #[inline(always)]
+            fn gather(table: &[f64], idx: Self) -> Self {
+                let last = table.len() - 1;
+                let i = idx.to_array();
+                let mut a = [0.0 as $s; $w];
+                for (d, k) in a.iter_mut().zip(i) {
+                    // Float to integer casts saturate: negative and NaN lanes read entry 0.
+                    *d = table[(k as usize).min(last)] as $s;
+                }
+                <$t>::new(a)
+            }
+            #[inline(always)]
             fn select(mask: Self, if_true: Self, if_false: Self) -> Self {
                 wide::Select::select(mask, if_true, if_false)
             }
@@ -109,13 +140,21 @@ macro_rules! impl_lanes {
             }
             #[inline(always)]
             fn mask(bits: u32) -> Self {
-                let mut a = [0.0 as $s; $w];
-                for (i, v) in a.iter_mut().enumerate() {
-                    if bits & (1 << i) != 0 {
-                        *v = 1.0;
+                const LANE: [$s; $w] = {
+                    let mut a = [0.0 as $s; $w];
+                    let mut i = 0;
+                    while i < $w {
+                        a[i] = (1u32 << i) as $s;
+                        i += 1;
                     }
-                }
-                <$t>::new(a).simd_gt(<$t>::splat(0.5))
+                    a
+                };
+                // Lane i is set iff bit i of `bits` is: (bits mod 2^(i+1)) >= 2^i, exact
+                // in floating point for the lane counts used here.
+                let b = <$t>::splat(bits as $s);
+                let lane = <$t>::new(LANE);
+                let modulo = b - (b / (lane + lane)).floor() * (lane + lane);
+                modulo.simd_ge(lane)
             }
         }
     };
@@ -155,10 +194,29 @@ mod tests {
         assert_eq!(neg, 0b11);
         assert_eq!(L::bits(v.le(L::splat(-0.5))), 0b11);
         assert_eq!(L::bits(L::mask(0b101)), 0b101);
+        let all_bits = ((1u64 << L::WIDTH) - 1) as u32;
+        for m in [0, 1, 0b1010, all_bits, all_bits & 0xaaaa, all_bits >> 1] {
+            assert_eq!(L::bits(L::mask(m)), m);
+        }
+        let table = [10.0, 11.0, 12.0];
+        let g = L::gather(
+            &table,
+            L::load(&[
+                2.0, -1.0, 7.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            ]),
+        );
+        g.store(&mut out);
+        assert_eq!(&out[..4], &[12.0, 10.0, 12.0, 11.0]);
+        assert_eq!(L::bits(v.eq(L::splat(0.5))), 0b100);
+        assert_eq!(L::bits(!L::mask(0b1) & L::mask(0b11)), 0b10);
+        assert_eq!(L::bits(L::mask(0b1) | L::mask(0b100)), 0b101);
         let sel = L::select(L::mask(0b1), L::splat(7.0), v);
         sel.store(&mut out);
         assert_eq!(out[0], 7.0);
         assert_eq!(out[1], -0.5);
+        let mut ints = [0; MAX_LANES];
+        L::splat(-3.0).store_ints(&mut ints);
+        assert_eq!(ints[..L::WIDTH].iter().sum::<i32>(), -3 * L::WIDTH as i32);
         (v * v).sqrt().store(&mut out);
         assert_eq!(out[2], 0.5);
         v.min(zero).max(L::splat(-1.0)).store(&mut out);

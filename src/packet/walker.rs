@@ -28,7 +28,6 @@ struct LaneState {
     time_scale: [f64; MAX_LANES],
     t_end: [f64; MAX_LANES],
     t_enter: [f64; MAX_LANES],
-    cur: [(i32, i32, i32); MAX_LANES],
     /// Lanes still walking.
     active: u32,
     /// Lanes whose current voxel is inside the grid.
@@ -113,7 +112,6 @@ fn begin<'g, P: Family, A: Family>(
         time_scale: [1.0; MAX_LANES],
         t_end: [0.0; MAX_LANES],
         t_enter: [0.0; MAX_LANES],
-        cur: [(0, 0, 0); MAX_LANES],
         active: 0,
         inside: 0,
     };
@@ -124,42 +122,42 @@ fn begin<'g, P: Family, A: Family>(
             continue;
         };
         let mut steps = 0;
-        let (t_enter, cur, inside) = start(p, sh, po, az, &mut steps);
+        let (t_enter, _, inside) = start(p, sh, po, az, &mut steps);
         lanes.tau_closest[i] = p.tau_closest;
         lanes.time_scale[i] = p.time_scale;
         lanes.t_end[i] = p.t_end;
         lanes.t_enter[i] = t_enter;
-        lanes.cur[i] = cur;
         lanes.active |= 1 << i;
         lanes.inside |= (inside as u32) << i;
     }
     (shells, polar, azimuthal, lanes)
 }
 
+/// Mask of the lanes whose bins `b` lie in `0..count`.
+#[inline(always)]
+fn inside_of<L: Lanes>(b: L, count: f64) -> L {
+    !b.lt(L::splat(0.0)) & b.lt(L::splat(count))
+}
+
 /// Lanes of `f` that are outside its range with no crossing left.
 #[inline(always)]
-fn gone<L: Lanes, F: LaneFamily<L>>(f: &F, lanes: u32) -> u32 {
-    let finite = L::bits(f.next().lt(L::splat(f64::INFINITY)));
-    let mut out = 0;
-    for i in lanes_of(lanes & !finite) {
-        if !f.inside(i) {
-            out |= 1 << i;
-        }
-    }
-    out
+fn gone<L: Lanes, F: LaneFamily<L>>(f: &F) -> u32 {
+    let outside = !inside_of(f.bins(), f.count());
+    L::bits(outside & f.next().eq(L::splat(f64::INFINITY)))
 }
 
 /// Crosses every boundary of `f` up to `lim` in the lanes `active`; returns the crossings.
 #[inline(always)]
-fn settle<L: Lanes, F: LaneFamily<L>>(f: &mut F, lim: L, active: u32) -> usize {
+fn settle<L: Lanes, F: LaneFamily<L>>(f: &mut F, lim: L, active: L) -> usize {
     let mut steps = 0;
     loop {
-        let m = L::bits(f.next().le(lim)) & active;
-        if m == 0 {
+        let m = f.next().le(lim) & active;
+        let bits = L::bits(m);
+        if bits == 0 {
             return steps;
         }
-        f.advance(m);
-        steps += m.count_ones() as usize;
+        f.advance(m, bits);
+        steps += bits.count_ones() as usize;
     }
 }
 
@@ -186,61 +184,78 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>, E: FnMut(
     let tol = L::load(&arr[0]);
     let mut s_cur = L::load(&arr[1]);
     let s_stop = L::load(&arr[2]);
+    let counts = (sh.count(), po.count(), az.count());
+    let (mut cur_r, mut cur_p, mut cur_a) = (sh.bins(), po.bins(), az.bins());
     let limit = grid.step_limit() * L::WIDTH;
     let mut steps = 0usize;
     let mut s_e_arr = [0.0; MAX_LANES];
+    let mut cur_arr = [[0; MAX_LANES]; 3];
     while lanes.active != 0 {
         let outside = lanes.active & !lanes.inside;
         if outside != 0 {
-            let done = gone(&sh, outside) | gone(&po, outside) | gone(&az, outside);
-            lanes.active &= !done;
+            lanes.active &= !(outside & (gone(&sh) | gone(&po) | gone(&az)));
         }
         let s_next = sh.next().min(po.next()).min(az.next());
         let stop = L::bits(s_stop.le(s_next)) & lanes.active;
-        for i in lanes_of(stop) {
-            if lanes.inside & (1 << i) != 0 {
+        if stop != 0 {
+            cur_r.store_ints(&mut cur_arr[0]);
+            cur_p.store_ints(&mut cur_arr[1]);
+            cur_a.store_ints(&mut cur_arr[2]);
+            for i in lanes_of(stop & lanes.inside) {
                 let t_end = lanes.t_end[i];
                 if !t_end.is_finite() {
                     status[i] = Err(WalkError::StepLimit);
                 } else if t_end > lanes.t_enter[i] {
-                    emit(i, make_visit(lanes.cur[i], lanes.t_enter[i], t_end));
+                    emit(i, visit(&cur_arr, i, lanes.t_enter[i], t_end));
                 }
             }
+            lanes.active &= !stop;
+            if lanes.active == 0 {
+                break;
+            }
         }
-        lanes.active &= !stop;
-        if lanes.active == 0 {
-            break;
-        }
+        let active = L::mask(lanes.active);
         let s_e = s_next.max(s_cur);
         let lim = s_e + tol;
-        steps += settle(&mut sh, lim, lanes.active);
-        steps += settle(&mut po, lim, lanes.active);
-        steps += settle(&mut az, lim, lanes.active);
+        steps += settle(&mut sh, lim, active);
+        steps += settle(&mut po, lim, active);
+        steps += settle(&mut az, lim, active);
         if steps > limit {
             for i in lanes_of(lanes.active) {
                 status[i] = Err(WalkError::StepLimit);
             }
             return;
         }
-        let active = L::mask(lanes.active);
         s_cur = L::select(active, s_e, s_cur);
-        s_e.store(&mut s_e_arr);
-        for i in lanes_of(lanes.active) {
-            let new = (sh.bin(i), po.bin(i), az.bin(i));
-            if new != lanes.cur[i] {
-                let t_e = (lanes.tau_closest[i] + s_e_arr[i]) * lanes.time_scale[i];
-                let bit = 1 << i;
-                if lanes.inside & bit != 0 && t_e > lanes.t_enter[i] {
-                    emit(i, make_visit(lanes.cur[i], lanes.t_enter[i], t_e));
-                }
-                lanes.t_enter[i] = t_e;
-                lanes.cur[i] = new;
-                if sh.inside(i) & po.inside(i) & az.inside(i) {
-                    lanes.inside |= bit;
-                } else {
-                    lanes.inside &= !bit;
-                }
-            }
+        let (rb, pb, ab) = (sh.bins(), po.bins(), az.bins());
+        let same = rb.eq(cur_r) & pb.eq(cur_p) & ab.eq(cur_a);
+        let changed_mask = active & !same;
+        let changed = L::bits(changed_mask);
+        if changed == 0 {
+            continue;
         }
+        s_e.store(&mut s_e_arr);
+        cur_r.store_ints(&mut cur_arr[0]);
+        cur_p.store_ints(&mut cur_arr[1]);
+        cur_a.store_ints(&mut cur_arr[2]);
+        for i in lanes_of(changed) {
+            let t_e = (lanes.tau_closest[i] + s_e_arr[i]) * lanes.time_scale[i];
+            if lanes.inside & (1 << i) != 0 && t_e > lanes.t_enter[i] {
+                emit(i, visit(&cur_arr, i, lanes.t_enter[i], t_e));
+            }
+            lanes.t_enter[i] = t_e;
+        }
+        let now_inside =
+            L::bits(inside_of(rb, counts.0) & inside_of(pb, counts.1) & inside_of(ab, counts.2));
+        lanes.inside = (lanes.inside & !changed) | (now_inside & changed);
+        cur_r = L::select(changed_mask, rb, cur_r);
+        cur_p = L::select(changed_mask, pb, cur_p);
+        cur_a = L::select(changed_mask, ab, cur_a);
     }
+}
+
+/// Lane `i`'s visit of the voxel `bins[..][i]`.
+#[inline(always)]
+fn visit(bins: &[[i32; MAX_LANES]; 3], i: usize, t_enter: f64, t_exit: f64) -> Visit {
+    make_visit((bins[0][i], bins[1][i], bins[2][i]), t_enter, t_exit)
 }
