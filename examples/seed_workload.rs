@@ -2,22 +2,28 @@
 //! walker: prints the voxels visited and the time taken (one thread).
 //!
 //! ```text
-//! cargo run --release --example seed_workload -- [RAYS_PER_SIDE [SECTIONS]]
+//! cargo run --release --example seed_workload -- [RAYS_PER_SIDE [SECTIONS [KERNEL]]]
 //! ```
 //! Without arguments it runs all six rows of the seed's table. The criterion benchmark
 //! (`cargo bench --bench packets`) measures the same workload properly; this example is
 //! for counts and quick profiling.
 
 use glam::DVec3;
-use spherical_traversal::{Convention, Edges, Ray, SphericalGrid, Visit};
+use spherical_traversal::{Convention, Edges, Kernel, Ray, SphericalGrid};
 use std::f64::consts::TAU;
 use std::hint::black_box;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 fn main() {
-    let args: Vec<usize> = std::env::args()
-        .skip(1)
-        .map(|a| a.parse().expect("arguments are integers"))
+    let raw: Vec<String> = std::env::args().skip(1).collect();
+    let kernel = raw.get(2).map_or(Kernel::Scalar, |k| {
+        Kernel::from_name(k).expect("a kernel name")
+    });
+    let args: Vec<usize> = raw
+        .iter()
+        .take(2)
+        .map(|a| a.parse().expect("sizes are integers"))
         .collect();
     let sides: Vec<usize> = args.first().map_or(vec![128, 256, 512], |&x| vec![x]);
     let sections: Vec<usize> = args.get(1).map_or(vec![64, 128], |&y| vec![y]);
@@ -30,22 +36,27 @@ fn main() {
             .expect("valid grid");
         for &x in &sides {
             let s = 2000.0 / x as f64;
-            let mut buf: Vec<Visit> = Vec::with_capacity(4 * y);
-            let mut total = 0usize;
-            let start = Instant::now();
+            let mut rays = Vec::with_capacity(x * x);
             for i in 0..x {
                 for j in 0..x {
                     let o = DVec3::new(-1000.0 + i as f64 * s, -1000.0 + j as f64 * s, -100_001.0);
-                    buf.clear();
-                    grid.walk_into(&Ray::new(o, DVec3::Z), &mut buf)
-                        .expect("valid ray");
-                    total += buf.len();
-                    black_box(&buf[..]);
+                    rays.push(Ray::new(o, DVec3::Z));
                 }
             }
+            let total = AtomicUsize::new(0);
+            let start = Instant::now();
+            grid.batch()
+                .kernel(kernel)
+                .threads(1)
+                .for_each_ray(&rays[..], |_, v| {
+                    let v = v.expect("valid ray");
+                    total.fetch_add(black_box(v).len(), Ordering::Relaxed);
+                });
+            let total = total.into_inner();
             let secs = start.elapsed().as_secs_f64();
             println!(
-                "{x}x{y}: {total} voxels, {:.1} ms, {:.2} ns/voxel",
+                "{} {x}x{y}: {total} voxels, {:.1} ms, {:.2} ns/voxel",
+                kernel.name(),
                 secs * 1e3,
                 secs * 1e9 / total as f64
             );
