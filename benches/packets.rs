@@ -57,7 +57,6 @@ fn packets(c: &mut Criterion) {
     group.sample_size(10);
     group.warm_up_time(Duration::from_secs(1));
     group.measurement_time(Duration::from_secs(5));
-    let all = rayon::current_num_threads();
     for sections in [64, 128] {
         let grid = grid(sections);
         for per_side in [128, 256, 512] {
@@ -72,7 +71,7 @@ fn packets(c: &mut Criterion) {
                 Kernel::F64x8,
                 Kernel::F32x16,
             ] {
-                for (label, threads) in [("1t", 1), ("all", all)] {
+                for (label, threads) in [("1t", 1), ("all", 0)] {
                     assert_eq!(walk_all(&grid, &rays, kernel, threads), voxels);
                     group.bench_function(
                         BenchmarkId::new(

@@ -47,7 +47,8 @@ pub enum Kernel {
     F64x8,
     /// Packets of 16 rays in `f32` lanes (one AVX-512 register, two halves elsewhere).
     F32x16,
-    /// The fastest kernel of this build.
+    /// The fastest kernel of this build, by the seed benchmark: currently the scalar
+    /// walker (the packet kernels do not beat it yet; see the README's tables).
     Auto,
 }
 
@@ -265,7 +266,8 @@ impl<'g> Batch<'g> {
     }
 
     /// Number of threads: 1 walks on the calling thread, 0 (the default) uses rayon's
-    /// global pool, any other number a pool of that size built for the call.
+    /// global pool (as does its own size), any other number a pool of that size built for
+    /// the call (which costs a little: prefer 0 for repeated calls).
     pub fn threads(mut self, threads: usize) -> Self {
         self.threads = threads;
         self
@@ -281,6 +283,7 @@ impl<'g> Batch<'g> {
     fn run<R: Send>(&self, job: impl FnOnce() -> R + Send) -> R {
         match self.threads {
             0 | 1 => job(),
+            n if n == rayon::current_num_threads() => job(),
             n => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
                 Ok(pool) => pool.install(job),
                 Err(_) => job(), // no threads to be had: walk on this one

@@ -52,6 +52,44 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+//!
+//! ## Packets and batches
+//! Host renderers hand over many rays at once. [`SphericalGrid::batch`] walks them on all
+//! cores, with the scalar walker or a packet kernel ([`Kernel`]: 4 or 8 rays per packet in
+//! `f64` lanes, which report exactly what the scalar walker reports, or 8 or 16 in `f32`
+//! lanes, within a documented error), and returns CSR arrays, calls back per ray, or
+//! streams every visit into per-thread accumulators:
+//! ```
+//! use spherical_traversal::{Convention, Edges, Kernel, Ray, SphericalGrid};
+//! use glam::DVec3;
+//!
+//! let grid = SphericalGrid::builder(Convention::Seed)
+//!     .radial(Edges::uniform(0.0, 1.0, 32))
+//!     .polar(Edges::uniform(0.0, std::f64::consts::TAU, 32))
+//!     .azimuthal(Edges::uniform(0.0, std::f64::consts::TAU, 32))
+//!     .build()?;
+//! // An orthographic 64 x 64 image plane looking along +z.
+//! let rays: Vec<Ray> = (0..64 * 64)
+//!     .map(|p| {
+//!         let (x, y) = ((p % 64) as f64 / 32.0 - 1.0, (p / 64) as f64 / 32.0 - 1.0);
+//!         Ray::new(DVec3::new(x, y, -2.0), DVec3::Z)
+//!     })
+//!     .collect();
+//! let csr = grid.batch().kernel(Kernel::F64x4).walk_csr(&rays[..]);
+//! assert_eq!(csr.visits_of(2080), &grid.walk_vec(&rays[2080])?[..]); // bit for bit
+//!
+//! // Integrate a field along every ray without storing visits: one image per thread.
+//! let (images, errors) = grid.batch().kernel(Kernel::F32x16).sample(
+//!     &rays[..],
+//!     || vec![0.0f64; rays.len()],
+//!     |image, ray, voxel, t0, t1| image[ray] += (1 + voxel.radial) as f64 * (t1 - t0),
+//! );
+//! assert!(errors.is_empty());
+//! let image: Vec<f64> = (0..rays.len()).map(|p| images.iter().map(|i| i[p]).sum()).collect();
+//! assert!(image[2080] > 0.0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
