@@ -10,22 +10,8 @@ use std::f64::consts::{PI, TAU};
 use std::sync::Mutex;
 
 /// A small deterministic generator (xorshift), so the rays are the same on every run.
-struct Rng(u64);
-
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-    fn vec(&mut self, s: f64) -> DVec3 {
-        DVec3::new(self.range(-s, s), self.range(-s, s), self.range(-s, s))
-    }
-}
+mod common;
+use common::Rng;
 
 /// The kernels that reproduce the scalar walker bit for bit.
 const DOUBLE_KERNELS: [Kernel; 4] = [Kernel::Scalar, Kernel::F64x4, Kernel::F64x8, Kernel::Auto];
@@ -56,8 +42,8 @@ fn rays(n: usize, seed: u64) -> Vec<Ray> {
             5 => Ray::new(DVec3::ZERO, DVec3::ZERO),
             11 => Ray::with_range(DVec3::ONE, DVec3::X, 2.0, 1.0),
             _ => {
-                let o = rng.vec(20.0);
-                let target = rng.vec(8.0);
+                let o = rng.in_cube(20.0);
+                let target = rng.in_cube(8.0);
                 let d = (target - o) * rng.range(0.1, 3.0);
                 let t_end = if i % 3 == 0 {
                     rng.range(0.2, 1.5)

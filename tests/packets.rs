@@ -6,22 +6,8 @@ use glam::DVec3;
 use spherical_traversal::{Convention, Csr, Edges, Kernel, Ray, SphericalGrid, Visit};
 use std::f64::consts::{PI, TAU};
 
-struct Rng(u64);
-
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-    fn vec(&mut self, s: f64) -> DVec3 {
-        DVec3::new(self.range(-s, s), self.range(-s, s), self.range(-s, s))
-    }
-}
+mod common;
+use common::Rng;
 
 fn grids() -> Vec<(&'static str, SphericalGrid)> {
     let b = SphericalGrid::builder;
@@ -80,8 +66,8 @@ fn rays(grid: &SphericalGrid, n: usize, seed: u64) -> Vec<Ray> {
             13 => Ray::new(c + DVec3::new(-12.0, 0.0, 1.5), DVec3::new(1.0, 0.0, 0.1)),
             17 => Ray::new(c - DVec3::new(9.0, 7.0, 5.0), DVec3::new(9.0, 7.0, 5.0)),
             _ => {
-                let o = c + rng.vec(if i % 5 == 0 { 6.0 } else { 25.0 });
-                let d = (c + rng.vec(9.0) - o) * rng.range(0.01, 10.0);
+                let o = c + rng.in_cube(if i % 5 == 0 { 6.0 } else { 25.0 });
+                let d = (c + rng.in_cube(9.0) - o) * rng.range(0.01, 10.0);
                 let t_begin = rng.range(-0.3, 0.3);
                 let t_end = if i % 4 == 0 {
                     t_begin + rng.range(0.1, 2.0)

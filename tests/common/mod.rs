@@ -1011,6 +1011,11 @@ impl Rng {
         }
     }
 
+    /// Uniform in the cube `[-s, s]^3`.
+    pub fn in_cube(&mut self, s: f64) -> DVec3 {
+        DVec3::new(self.range(-s, s), self.range(-s, s), self.range(-s, s))
+    }
+
     /// Uniform in the ball of radius `r`.
     pub fn in_ball(&mut self, r: f64) -> DVec3 {
         loop {
