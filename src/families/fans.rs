@@ -91,6 +91,8 @@ pub(crate) struct FanAxis {
     gap_bin_f: Vec<f64>,
     /// Whether every ring entry is a bin boundary (no extra entries to skip).
     simple: bool,
+    /// Whether every ring gap's bin is its own position (a full circle, no extra entries).
+    bin_is_gap: bool,
 }
 
 impl FanAxis {
@@ -161,6 +163,7 @@ impl FanAxis {
             ring_y: ring.iter().map(|e| e.y).collect(),
             gap_bin_f: gap_bin.iter().map(|&b| b as f64).collect(),
             simple: changes.iter().all(|&c| c),
+            bin_is_gap: gap_bin.iter().enumerate().all(|(g, &b)| b == g as i32),
             ring,
             ring_rel,
             gap_bin,
@@ -412,7 +415,11 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
         let t = -(ex * self.p0y - ey * self.p0x) / ed;
         let crossing = L::select(crossed, t, L::splat(f64::INFINITY));
         self.next = L::select(mask, crossing, self.next);
-        self.bin = L::select(mask, L::gather(&self.axis.gap_bin_f, self.gap), self.bin);
+        self.bin = if self.axis.bin_is_gap {
+            self.gap
+        } else {
+            L::select(mask, L::gather(&self.axis.gap_bin_f, self.gap), self.bin)
+        };
     }
 
     /// The general ring: lanes step one by one, skipping non-boundary entries.

@@ -54,59 +54,50 @@ pub(crate) fn walk_packet<L: Lanes, E: FnMut(usize, Visit)>(
         };
     }
     let preps = &prepared[..rays.len()];
-    let shells: Vec<Option<Shells>> = preps
-        .iter()
-        .map(|p| {
-            p.as_ref()
-                .map(|p| Shells::new(&grid.shells, &p.local, p.s_start))
-        })
-        .collect();
-    let azimuthal: Vec<Option<Fan>> = preps
-        .iter()
-        .map(|p| {
-            p.as_ref()
-                .map(|p| Fan::new(&grid.azimuthal, &p.local, p.s_start))
-        })
-        .collect();
+    // Each lane's scalar families at its start, in fixed arrays (no allocation per packet).
+    let per_lane = |f: &mut dyn FnMut(&Prepared, usize)| {
+        for (i, p) in preps.iter().enumerate() {
+            if let Some(p) = p {
+                f(p, i);
+            }
+        }
+    };
+    let mut shells: [Option<Shells>; MAX_LANES] = [const { None }; MAX_LANES];
+    let mut azimuthal: [Option<Fan>; MAX_LANES] = [const { None }; MAX_LANES];
+    per_lane(&mut |p, i| {
+        shells[i] = Some(Shells::new(&grid.shells, &p.local, p.s_start));
+        azimuthal[i] = Some(Fan::new(&grid.azimuthal, &p.local, p.s_start));
+    });
     match &grid.polar {
         PolarAxis::Fan(axis) => {
-            let polar: Vec<Option<Fan>> = preps
-                .iter()
-                .map(|p| p.as_ref().map(|p| Fan::new(axis, &p.local, p.s_start)))
-                .collect();
-            let (sh, po, az, lanes) = begin(preps, shells, polar, azimuthal);
-            let sh = ShellLanes::<L>::new(&grid.shells, &sh);
-            let po = FanLanes::<L>::new(axis, &po);
-            let az = FanLanes::<L>::new(&grid.azimuthal, &az);
+            let mut polar: [Option<Fan>; MAX_LANES] = [const { None }; MAX_LANES];
+            per_lane(&mut |p, i| polar[i] = Some(Fan::new(axis, &p.local, p.s_start)));
+            let lanes = begin(preps, &mut shells, &mut polar, &mut azimuthal);
+            let sh = ShellLanes::<L>::new(&grid.shells, &shells);
+            let po = FanLanes::<L>::new(axis, &polar);
+            let az = FanLanes::<L>::new(&grid.azimuthal, &azimuthal);
             run(grid, preps, lanes, sh, po, az, status, emit);
         }
         PolarAxis::Cone(axis) => {
-            let polar: Vec<Option<Cone>> = preps
-                .iter()
-                .map(|p| p.as_ref().map(|p| Cone::new(axis, &p.local, p.s_start)))
-                .collect();
-            let (sh, po, az, lanes) = begin(preps, shells, polar, azimuthal);
-            let sh = ShellLanes::<L>::new(&grid.shells, &sh);
-            let po = ConeLanes::<L>::new(axis, &po);
-            let az = FanLanes::<L>::new(&grid.azimuthal, &az);
+            let mut polar: [Option<Cone>; MAX_LANES] = [const { None }; MAX_LANES];
+            per_lane(&mut |p, i| polar[i] = Some(Cone::new(axis, &p.local, p.s_start)));
+            let lanes = begin(preps, &mut shells, &mut polar, &mut azimuthal);
+            let sh = ShellLanes::<L>::new(&grid.shells, &shells);
+            let po = ConeLanes::<L>::new(axis, &polar);
+            let az = FanLanes::<L>::new(&grid.azimuthal, &azimuthal);
             run(grid, preps, lanes, sh, po, az, status, emit);
         }
     }
 }
 
-/// Each lane's scalar start ([`start`]), and the lane bookkeeping.
-#[allow(clippy::type_complexity)]
-fn begin<'g, P: Family, A: Family>(
+/// Brings each lane's scalar families to its start ([`start`]); returns the lane
+/// bookkeeping.
+fn begin<P: Family, A: Family>(
     preps: &[Option<Prepared>],
-    mut shells: Vec<Option<Shells<'g>>>,
-    mut polar: Vec<Option<P>>,
-    mut azimuthal: Vec<Option<A>>,
-) -> (
-    Vec<Option<Shells<'g>>>,
-    Vec<Option<P>>,
-    Vec<Option<A>>,
-    LaneState,
-) {
+    shells: &mut [Option<Shells<'_>>],
+    polar: &mut [Option<P>],
+    azimuthal: &mut [Option<A>],
+) -> LaneState {
     let mut lanes = LaneState {
         tau_closest: [0.0; MAX_LANES],
         time_scale: [1.0; MAX_LANES],
@@ -130,7 +121,7 @@ fn begin<'g, P: Family, A: Family>(
         lanes.active |= 1 << i;
         lanes.inside |= (inside as u32) << i;
     }
-    (shells, polar, azimuthal, lanes)
+    lanes
 }
 
 /// Mask of the lanes whose bins `b` lie in `0..count`.
