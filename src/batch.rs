@@ -47,8 +47,10 @@ pub enum Kernel {
     F64x8,
     /// Packets of 16 rays in `f32` lanes (one AVX-512 register, two halves elsewhere).
     F32x16,
-    /// The fastest kernel of this build, by the seed benchmark: currently the scalar
-    /// walker (the packet kernels do not beat it yet; see the README's tables).
+    /// The fastest kernel of this build that reproduces the scalar walker bit for bit, by
+    /// the seed benchmark: currently the scalar walker itself (`f64x8` ties with it; see
+    /// the README's tables). Choose an `f32` kernel explicitly to trade precision for
+    /// speed.
     Auto,
 }
 

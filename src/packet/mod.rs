@@ -18,9 +18,9 @@
 //!   grid agrees to `1e-5 r_max / |d|` on every ray (`tests/packets.rs`).
 //!
 //! # Speed
-//! This first packet walker gathers per lane and emits per lane, and is slower than the
-//! scalar walker on the seed benchmark (see the README's table); [`crate::Kernel::Auto`]
-//! therefore picks the scalar walker.
+//! This first packet walker gathers ring entries and emits visits lane by lane; on the seed
+//! benchmark `f32x16` is about 1.2 times the scalar walker and the `f64` kernels about equal
+//! to it (see the README's tables), so [`crate::Kernel::Auto`] picks the scalar walker.
 
 pub(crate) mod lanes;
 pub(crate) mod walker;
