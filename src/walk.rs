@@ -12,7 +12,7 @@
 //! as at `t_end`.
 //!
 //! # Tolerance
-//! All crossing times are computed in grid-local time `s` (see [`crate::families`]) where
+//! All crossing times are computed in grid-local time `s` (see `src/families`) where
 //! the outer radius is about 1. Two crossings are simultaneous when they differ by at most
 //! `EVENT_TOLERANCE * r_max / |d| + TIME_RESOLUTION * |t_closest|` in the ray's own time
 //! units, with `t_closest` the time of closest approach to the centre: 32 ulps of the time
