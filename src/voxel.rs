@@ -69,3 +69,16 @@ impl Visit {
         self.t_exit - self.t_enter
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seed_indexing_round_trips() {
+        let v = VoxelIndex::new(0, 3, 7);
+        assert_eq!(v.to_seed(4), [4, 3, 7]);
+        assert_eq!(VoxelIndex::new(3, 0, 0).to_seed(4), [1, 0, 0]);
+        assert_eq!(VoxelIndex::from_seed(v.to_seed(4), 4), v);
+    }
+}

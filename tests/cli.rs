@@ -261,7 +261,8 @@ fn every_listed_kernel_gives_the_same_output() {
         let out = run(&args, input);
         assert!(out.status.success(), "{k}");
         let text = String::from_utf8(out.stdout).unwrap();
-        if k.starts_with("f32") {
+        let kernel = spherical_traversal::Kernel::from_name(k).expect("a listed kernel");
+        if !kernel.is_double() {
             // Single precision: the same voxels, times within its error bound.
             assert_eq!(text.lines().count(), reference.lines().count(), "{k}");
             for (a, b) in reference.lines().zip(text.lines()) {

@@ -47,22 +47,6 @@ impl Edges {
         Edges::Explicit(e)
     }
 
-    /// Number of bins these edges describe (0 for an invalid list).
-    pub fn bins(&self) -> usize {
-        match self {
-            Edges::Uniform { n, .. } => *n,
-            Edges::Explicit(e) => e.len().saturating_sub(1),
-        }
-    }
-
-    /// Lowest and highest edge, if there are any.
-    pub fn range(&self) -> Option<(f64, f64)> {
-        match self {
-            Edges::Uniform { lo, hi, .. } => Some((*lo, *hi)),
-            Edges::Explicit(e) => Some((*e.first()?, *e.last()?)),
-        }
-    }
-
     /// The edge list, validated: finite, at least one bin, strictly increasing.
     pub(crate) fn resolve(&self, axis: Axis) -> Result<Vec<f64>, GridError> {
         let edges = match self {
