@@ -26,6 +26,7 @@
 
 use crate::grid::SphericalGrid;
 use crate::packet::lanes::{Lanes, MAX_LANES};
+use crate::packet::output::LaneVisits;
 use crate::packet::walker::walk_packet;
 use crate::ray::{Ray, WalkError};
 use crate::voxel::{Visit, VoxelIndex};
@@ -297,25 +298,26 @@ impl<'g> Batch<'g> {
         self.threads != 1
     }
 
-    /// Walks rays `range` with the chosen kernel: `sink.visit(i, v)` for every visit of
-    /// ray `i`, in order for each ray, then `sink.done(i, result)` for every ray, in ray
-    /// order. Packet kernels interleave the visits of the (at most 16 consecutive) rays of
-    /// a packet.
+    /// Walks rays `range` with the chosen kernel and hands each ray's visits (or its
+    /// error) to `sink.ray`, in ray order; `out` is scratch space reused between calls.
     fn walk_range(
         &self,
         rays: &(impl Rays + ?Sized),
         range: std::ops::Range<usize>,
+        out: &mut LaneVisits,
         sink: &mut impl Sink,
     ) {
         match self.kernel.resolve() {
-            Kernel::F64x4 => self.walk_packets::<f64x4>(rays, range, sink),
-            Kernel::F32x8 => self.walk_packets::<f32x8>(rays, range, sink),
-            Kernel::F64x8 => self.walk_packets::<f64x8>(rays, range, sink),
-            Kernel::F32x16 => self.walk_packets::<f32x16>(rays, range, sink),
+            Kernel::F64x4 => self.walk_packets::<f64x4>(rays, range, out, sink),
+            Kernel::F32x8 => self.walk_packets::<f32x8>(rays, range, out, sink),
+            Kernel::F64x8 => self.walk_packets::<f64x8>(rays, range, out, sink),
+            Kernel::F32x16 => self.walk_packets::<f32x16>(rays, range, out, sink),
             Kernel::Scalar | Kernel::Auto => {
+                let buf = &mut out.scalar;
                 for i in range {
-                    let r = self.grid.walk(&rays.ray(i), |v| sink.visit(i, v));
-                    sink.done(i, r);
+                    buf.clear();
+                    let r = self.grid.walk(&rays.ray(i), |v| buf.push(v));
+                    sink.ray(i, r.map(|()| &buf[..]));
                 }
             }
         }
@@ -325,6 +327,7 @@ impl<'g> Batch<'g> {
         &self,
         rays: &(impl Rays + ?Sized),
         range: std::ops::Range<usize>,
+        out: &mut LaneVisits,
         sink: &mut impl Sink,
     ) {
         let mut packet = [Ray::new(DVec3::ZERO, DVec3::X); MAX_LANES];
@@ -335,11 +338,9 @@ impl<'g> Batch<'g> {
             for (lane, slot) in packet[..n].iter_mut().enumerate() {
                 *slot = rays.ray(base + lane);
             }
-            walk_packet::<L, _>(self.grid, &packet[..n], &mut status, &mut |lane, v| {
-                sink.visit(base + lane, v)
-            });
+            walk_packet::<L>(self.grid, &packet[..n], &mut status, out);
             for (lane, st) in status[..n].iter().enumerate() {
-                sink.done(base + lane, *st);
+                sink.ray(base + lane, st.map(|()| out.lane(lane)));
             }
             base += n;
         }
@@ -348,20 +349,23 @@ impl<'g> Batch<'g> {
     /// Walks every ray and returns the visits in CSR form.
     pub fn walk_csr(&self, rays: &(impl Rays + ?Sized)) -> Csr {
         let n = rays.len();
-        let chunk_out = |start: usize| {
+        let chunk_out = |scratch: &mut Scratch, start: usize| {
             let end = (start + self.chunk).min(n);
-            let mut sink = CsrSink {
-                lanes: Default::default(),
-                out: (Vec::new(), Vec::with_capacity(end - start), Vec::new()),
-            };
-            self.walk_range(rays, start..end, &mut sink);
-            sink.out
+            let mut sink = CsrSink((Vec::new(), Vec::with_capacity(end - start), Vec::new()));
+            self.walk_range(rays, start..end, scratch, &mut sink);
+            sink.0
         };
         let starts: Vec<usize> = (0..n).step_by(self.chunk).collect();
         let parts: Vec<ChunkOutput> = if self.parallel() {
-            self.run(|| starts.par_iter().map(|&s| chunk_out(s)).collect())
+            self.run(|| {
+                starts
+                    .par_iter()
+                    .map_init(Scratch::default, |scratch, &s| chunk_out(scratch, s))
+                    .collect()
+            })
         } else {
-            starts.iter().map(|&s| chunk_out(s)).collect()
+            let mut scratch = Scratch::default();
+            starts.iter().map(|&s| chunk_out(&mut scratch, s)).collect()
         };
         let total = parts.iter().map(|p| p.0.len()).sum();
         let mut csr = Csr {
@@ -388,30 +392,28 @@ impl<'g> Batch<'g> {
         F: Fn(usize, Result<&[Visit], WalkError>) + Sync,
     {
         let n = rays.len();
-        let chunk = |start: usize, lanes: &mut [Vec<Visit>; MAX_LANES]| {
-            let mut sink = RaySink {
-                lanes,
-                per_ray: &per_ray,
-            };
-            self.walk_range(rays, start..(start + self.chunk).min(n), &mut sink);
+        let chunk = |start: usize, scratch: &mut Scratch| {
+            let mut sink = RaySink(&per_ray);
+            self.walk_range(rays, start..(start + self.chunk).min(n), scratch, &mut sink);
         };
         let starts: Vec<usize> = (0..n).step_by(self.chunk).collect();
         if self.parallel() {
             self.run(|| {
                 starts
                     .par_iter()
-                    .for_each_init(Default::default, |bufs, &s| chunk(s, bufs))
+                    .for_each_init(Scratch::default, |scratch, &s| chunk(s, scratch))
             });
         } else {
-            let mut bufs = Default::default();
+            let mut scratch = Scratch::default();
             for &s in &starts {
-                chunk(s, &mut bufs);
+                chunk(s, &mut scratch);
             }
         }
     }
 
     /// The yt-style sampler: streams every visit into `cell(acc, ray, voxel, t_enter,
-    /// t_exit)` without storing visits, with one accumulator per worker made by `init`.
+    /// t_exit)` without storing the batch's visits (at most one packet's are held at a
+    /// time, per worker), with one accumulator per worker made by `init`.
     /// Returns the accumulators (at least one) for the caller to combine, and the errors of
     /// invalid rays in ray order. A ray's visits all reach the same accumulator, in order.
     pub fn sample<A, I, C>(
@@ -426,32 +428,30 @@ impl<'g> Batch<'g> {
         C: Fn(&mut A, usize, VoxelIndex, f64, f64) + Sync,
     {
         let n = rays.len();
-        let chunk = |mut state: (A, Vec<(usize, WalkError)>), start: usize| {
+        let chunk = |mut state: SampleState<A>, start: usize| {
             let mut sink = SampleSink {
                 acc: &mut state.0,
                 errors: &mut state.1,
                 cell: &cell,
             };
-            self.walk_range(rays, start..(start + self.chunk).min(n), &mut sink);
+            let range = start..(start + self.chunk).min(n);
+            self.walk_range(rays, range, &mut state.2, &mut sink);
             state
         };
         let starts: Vec<usize> = (0..n).step_by(self.chunk).collect();
-        let mut parts: Vec<(A, Vec<(usize, WalkError)>)> = if self.parallel() {
+        let fresh = || (init(), Vec::new(), Scratch::default());
+        let mut parts: Vec<SampleState<A>> = if self.parallel() {
             self.run(|| {
                 starts
                     .par_iter()
-                    .fold(|| (init(), Vec::new()), |st, &s| chunk(st, s))
+                    .fold(fresh, |st, &s| chunk(st, s))
                     .collect()
             })
         } else {
-            vec![
-                starts
-                    .iter()
-                    .fold((init(), Vec::new()), |st, &s| chunk(st, s)),
-            ]
+            vec![starts.iter().fold(fresh(), |st, &s| chunk(st, s))]
         };
         if parts.is_empty() {
-            parts.push((init(), Vec::new()));
+            parts.push(fresh());
         }
         let mut errors: Vec<(usize, WalkError)> =
             parts.iter_mut().flat_map(|p| p.1.drain(..)).collect();
@@ -460,58 +460,44 @@ impl<'g> Batch<'g> {
     }
 }
 
+/// Scratch space of one worker: the packet kernels' lane buffers and the scalar walker's
+/// buffer, kept from chunk to chunk.
+type Scratch = LaneVisits;
+
+/// A sampling worker's accumulator, the errors it met and its scratch space.
+type SampleState<A> = (A, Vec<(usize, WalkError)>, Scratch);
+
 /// Where a batch walk delivers its results.
 trait Sink {
-    /// A visit of ray `ray` (in order for each ray).
-    fn visit(&mut self, ray: usize, visit: Visit);
-    /// Ray `ray` is finished (called in ray order).
-    fn done(&mut self, ray: usize, result: Result<(), WalkError>);
+    /// Ray `ray` is finished with these visits (in order) or this error; called in ray
+    /// order.
+    fn ray(&mut self, ray: usize, result: Result<&[Visit], WalkError>);
 }
 
-/// Collects one chunk's CSR rows: per-lane buffers until a ray is done.
-struct CsrSink {
-    lanes: [Vec<Visit>; MAX_LANES],
-    out: ChunkOutput,
-}
+/// Collects one chunk's CSR rows.
+struct CsrSink(ChunkOutput);
 
 impl Sink for CsrSink {
-    #[inline(always)]
-    fn visit(&mut self, ray: usize, visit: Visit) {
-        self.lanes[ray % MAX_LANES].push(visit);
-    }
-
-    fn done(&mut self, ray: usize, result: Result<(), WalkError>) {
-        let buf = &mut self.lanes[ray % MAX_LANES];
+    fn ray(&mut self, ray: usize, result: Result<&[Visit], WalkError>) {
         match result {
-            Ok(()) => {
-                self.out.1.push(buf.len());
-                self.out.0.append(buf);
+            Ok(visits) => {
+                self.0.1.push(visits.len());
+                self.0.0.extend_from_slice(visits);
             }
             Err(e) => {
-                self.out.1.push(0);
-                self.out.2.push((ray, e));
-                buf.clear();
+                self.0.1.push(0);
+                self.0.2.push((ray, e));
             }
         }
     }
 }
 
 /// Hands each finished ray's visits to a callback.
-struct RaySink<'a, F> {
-    lanes: &'a mut [Vec<Visit>; MAX_LANES],
-    per_ray: &'a F,
-}
+struct RaySink<'a, F>(&'a F);
 
 impl<F: Fn(usize, Result<&[Visit], WalkError>)> Sink for RaySink<'_, F> {
-    #[inline(always)]
-    fn visit(&mut self, ray: usize, visit: Visit) {
-        self.lanes[ray % MAX_LANES].push(visit);
-    }
-
-    fn done(&mut self, ray: usize, result: Result<(), WalkError>) {
-        let buf = &mut self.lanes[ray % MAX_LANES];
-        (self.per_ray)(ray, result.map(|()| &buf[..]));
-        buf.clear();
+    fn ray(&mut self, ray: usize, result: Result<&[Visit], WalkError>) {
+        (self.0)(ray, result);
     }
 }
 
@@ -523,14 +509,14 @@ struct SampleSink<'a, A, C> {
 }
 
 impl<A, C: Fn(&mut A, usize, VoxelIndex, f64, f64)> Sink for SampleSink<'_, A, C> {
-    #[inline(always)]
-    fn visit(&mut self, ray: usize, v: Visit) {
-        (self.cell)(self.acc, ray, v.index, v.t_enter, v.t_exit);
-    }
-
-    fn done(&mut self, ray: usize, result: Result<(), WalkError>) {
-        if let Err(e) = result {
-            self.errors.push((ray, e));
+    fn ray(&mut self, ray: usize, result: Result<&[Visit], WalkError>) {
+        match result {
+            Ok(visits) => {
+                for v in visits {
+                    (self.cell)(self.acc, ray, v.index, v.t_enter, v.t_exit);
+                }
+            }
+            Err(e) => self.errors.push((ray, e)),
         }
     }
 }

@@ -78,7 +78,7 @@
 //! let csr = grid.batch().kernel(Kernel::F64x4).walk_csr(&rays[..]);
 //! assert_eq!(csr.visits_of(2080), &grid.walk_vec(&rays[2080])?[..]); // bit for bit
 //!
-//! // Integrate a field along every ray without storing visits: one image per thread.
+//! // Integrate a field along every ray without storing the visits: one image per thread.
 //! let (images, errors) = grid.batch().kernel(Kernel::F32x16).sample(
 //!     &rays[..],
 //!     || vec![0.0f64; rays.len()],

@@ -23,6 +23,7 @@
 //! to it (see the README's tables), so [`crate::Kernel::Auto`] picks the scalar walker.
 
 pub(crate) mod lanes;
+pub(crate) mod output;
 pub(crate) mod walker;
 
 pub use lanes::Lanes;

@@ -13,6 +13,7 @@
 //! error bound); times are converted to ray time in `f64`.
 
 use super::lanes::{Lanes, MAX_LANES, lanes_of};
+use super::output::LaneVisits;
 use crate::families::cones::{Cone, ConeLanes};
 use crate::families::fans::{Fan, FanLanes};
 use crate::families::shells::{ShellLanes, Shells};
@@ -34,15 +35,17 @@ struct LaneState {
     inside: u32,
 }
 
-/// Walks `rays` (at most `L::WIDTH`) as one packet. `emit(lane, visit)` receives every
-/// lane's visits in order; `status[lane]` is set to the lane's result.
-pub(crate) fn walk_packet<L: Lanes, E: FnMut(usize, Visit)>(
+/// Walks `rays` (at most `L::WIDTH`) as one packet. Lane `i`'s visits are left in
+/// `out.lane(i)`, in order, and `status[i]` is set to its result (its visits count only if
+/// that is `Ok`).
+pub(crate) fn walk_packet<L: Lanes>(
     grid: &SphericalGrid,
     rays: &[Ray],
     status: &mut [Result<(), WalkError>],
-    emit: &mut E,
+    out: &mut LaneVisits,
 ) {
     debug_assert!(rays.len() <= L::WIDTH);
+    out.clear();
     let mut prepared: [Option<Prepared>; MAX_LANES] = [None; MAX_LANES];
     for (i, ray) in rays.iter().enumerate() {
         status[i] = match prepare(grid, ray) {
@@ -76,7 +79,7 @@ pub(crate) fn walk_packet<L: Lanes, E: FnMut(usize, Visit)>(
             let sh = ShellLanes::<L>::new(&grid.shells, &shells);
             let po = FanLanes::<L>::new(axis, &polar);
             let az = FanLanes::<L>::new(&grid.azimuthal, &azimuthal);
-            run(grid, preps, lanes, sh, po, az, status, emit);
+            run(grid, preps, lanes, sh, po, az, status, out);
         }
         PolarAxis::Cone(axis) => {
             let mut polar: [Option<Cone>; MAX_LANES] = [const { None }; MAX_LANES];
@@ -85,7 +88,7 @@ pub(crate) fn walk_packet<L: Lanes, E: FnMut(usize, Visit)>(
             let sh = ShellLanes::<L>::new(&grid.shells, &shells);
             let po = ConeLanes::<L>::new(axis, &polar);
             let az = FanLanes::<L>::new(&grid.azimuthal, &azimuthal);
-            run(grid, preps, lanes, sh, po, az, status, emit);
+            run(grid, preps, lanes, sh, po, az, status, out);
         }
     }
 }
@@ -154,7 +157,7 @@ fn settle<L: Lanes, F: LaneFamily<L>>(f: &mut F, lim: L, active: L) -> usize {
 
 /// The packet loop.
 #[allow(clippy::too_many_arguments)]
-fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>, E: FnMut(usize, Visit)>(
+fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
     grid: &SphericalGrid,
     preps: &[Option<Prepared>],
     mut lanes: LaneState,
@@ -162,7 +165,7 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>, E: FnMut(
     mut po: P,
     mut az: A,
     status: &mut [Result<(), WalkError>],
-    emit: &mut E,
+    out: &mut LaneVisits,
 ) {
     let mut arr = [[0.0; MAX_LANES]; 3];
     for (i, p) in preps.iter().enumerate() {
@@ -181,10 +184,16 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>, E: FnMut(
     let mut steps = 0usize;
     let mut s_e_arr = [0.0; MAX_LANES];
     let mut cur_arr = [[0; MAX_LANES]; 3];
+    // `L::mask(lanes.active)`, rebuilt only when a lane retires.
+    let mut active = L::mask(lanes.active);
     while lanes.active != 0 {
         let outside = lanes.active & !lanes.inside;
         if outside != 0 {
-            lanes.active &= !(outside & (gone(&sh) | gone(&po) | gone(&az)));
+            let left = outside & (gone(&sh) | gone(&po) | gone(&az));
+            if left != 0 {
+                lanes.active &= !left;
+                active = L::mask(lanes.active);
+            }
         }
         let s_next = sh.next().min(po.next()).min(az.next());
         let stop = L::bits(s_stop.le(s_next)) & lanes.active;
@@ -192,20 +201,21 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>, E: FnMut(
             cur_r.store_ints(&mut cur_arr[0]);
             cur_p.store_ints(&mut cur_arr[1]);
             cur_a.store_ints(&mut cur_arr[2]);
+            out.make_room();
             for i in lanes_of(stop & lanes.inside) {
                 let t_end = lanes.t_end[i];
                 if !t_end.is_finite() {
                     status[i] = Err(WalkError::StepLimit);
                 } else if t_end > lanes.t_enter[i] {
-                    emit(i, visit(&cur_arr, i, lanes.t_enter[i], t_end));
+                    out.put(i, visit(&cur_arr, i, lanes.t_enter[i], t_end), true);
                 }
             }
             lanes.active &= !stop;
             if lanes.active == 0 {
                 break;
             }
+            active = L::mask(lanes.active);
         }
-        let active = L::mask(lanes.active);
         let s_e = s_next.max(s_cur);
         let lim = s_e + tol;
         steps += settle(&mut sh, lim, active);
@@ -229,12 +239,28 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>, E: FnMut(
         cur_r.store_ints(&mut cur_arr[0]);
         cur_p.store_ints(&mut cur_arr[1]);
         cur_a.store_ints(&mut cur_arr[2]);
-        for i in lanes_of(changed) {
-            let t_e = (lanes.tau_closest[i] + s_e_arr[i]) * lanes.time_scale[i];
-            if lanes.inside & (1 << i) != 0 && t_e > lanes.t_enter[i] {
-                emit(i, visit(&cur_arr, i, lanes.t_enter[i], t_e));
+        // Ray times of the step, and which lanes spent time in the voxel they leave; in
+        // plain loops over all lanes, which the compiler vectorises.
+        let mut t_e = [0.0; MAX_LANES];
+        let mut later = 0u32;
+        for i in 0..L::WIDTH {
+            t_e[i] = (lanes.tau_closest[i] + s_e_arr[i]) * lanes.time_scale[i];
+            later |= ((t_e[i] > lanes.t_enter[i]) as u32) << i;
+        }
+        // Every lane writes a slot; the lanes that changed voxel, were inside it and spent
+        // time in it keep theirs.
+        out.make_room();
+        out.put_step(
+            L::WIDTH,
+            changed & lanes.inside & later,
+            &cur_arr,
+            &lanes.t_enter,
+            &t_e,
+        );
+        for (i, (enter, t)) in lanes.t_enter.iter_mut().zip(t_e).enumerate() {
+            if changed & (1 << i) != 0 {
+                *enter = t;
             }
-            lanes.t_enter[i] = t_e;
         }
         let now_inside =
             L::bits(inside_of(rb, counts.0) & inside_of(pb, counts.1) & inside_of(ab, counts.2));
