@@ -2,21 +2,24 @@
 //! walker: prints the voxels visited and the time taken (one thread).
 //!
 //! ```text
-//! cargo run --release --example seed_workload -- [RAYS_PER_SIDE [SECTIONS [KERNEL]]]
+//! cargo run --release --example seed_workload -- [RAYS_PER_SIDE [SECTIONS [KERNEL [physics]]]]
 //! ```
-//! Without arguments it runs all six rows of the seed's table. The criterion benchmark
+//! Without arguments it runs all six rows of the seed's table. With `physics`, the same
+//! rays walk a physics-convention grid of the same size (theta cones over `[0, pi]`, phi
+//! planes over `[0, 2 pi]`), which exercises the cone family. The criterion benchmark
 //! (`cargo bench --bench packets`) measures the same workload properly; this example is
 //! for counts and quick profiling.
 
 use glam::DVec3;
 use spherical_traversal::{Convention, Edges, Kernel, Ray, SphericalGrid};
-use std::f64::consts::TAU;
+use std::f64::consts::{PI, TAU};
 use std::hint::black_box;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 fn main() {
     let raw: Vec<String> = std::env::args().skip(1).collect();
+    let physics = raw.get(3).is_some_and(|c| c == "physics");
     let kernel = raw.get(2).map_or(Kernel::Scalar, |k| {
         Kernel::from_name(k).expect("a kernel name")
     });
@@ -28,9 +31,14 @@ fn main() {
     let sides: Vec<usize> = args.first().map_or(vec![128, 256, 512], |&x| vec![x]);
     let sections: Vec<usize> = args.get(1).map_or(vec![64, 128], |&y| vec![y]);
     for &y in &sections {
-        let grid = SphericalGrid::builder(Convention::Seed)
+        let (convention, polar) = if physics {
+            (Convention::Physics, Edges::uniform(0.0, PI, y))
+        } else {
+            (Convention::Seed, Edges::uniform(0.0, TAU, y))
+        };
+        let grid = SphericalGrid::builder(convention)
             .radial(Edges::uniform(0.0, 100_000.0, y))
-            .polar(Edges::uniform(0.0, TAU, y))
+            .polar(polar)
             .azimuthal(Edges::uniform(0.0, TAU, y))
             .build()
             .expect("valid grid");
@@ -55,8 +63,9 @@ fn main() {
             let total = total.into_inner();
             let secs = start.elapsed().as_secs_f64();
             println!(
-                "{} {x}x{y}: {total} voxels, {:.1} ms, {:.2} ns/voxel",
+                "{} {x}x{y}{}: {total} voxels, {:.1} ms, {:.2} ns/voxel",
                 kernel.name(),
+                if physics { " physics" } else { "" },
                 secs * 1e3,
                 secs * 1e9 / total as f64
             );

@@ -3,11 +3,18 @@
 //! differences are counted and bounded.
 
 use glam::DVec3;
+use proptest::collection::vec;
+use proptest::prelude::*;
+use proptest::test_runner::TestRunner;
 use spherical_traversal::{Convention, Csr, Edges, Kernel, Ray, SphericalGrid, Visit};
 use std::f64::consts::{PI, TAU};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 mod common;
+mod reference;
+mod strategies;
 use common::Rng;
+use strategies::{GridSpec, RaySpec, config, grid_spec, ray_spec, ray_spec_near_axis};
 
 fn grids() -> Vec<(&'static str, SphericalGrid)> {
     let b = SphericalGrid::builder;
@@ -343,4 +350,146 @@ fn stiff_and_extreme_rays_through_every_kernel() {
             );
         }
     }
+}
+
+/// Time in the grid, relative to the ray's scale, that an f32 walk of a random ray may
+/// differ by. Crossings at a grazing angle `a` to a boundary carry an error of about
+/// `eps / a`: of 600 000 random f32 walks, all but one agreed to `1e-5` of the scale, and
+/// that one, grazing a sector's plane, to `1.6e-5`.
+const GRAZING_CHORD: f64 = 1e-4;
+
+/// Whether `ray` passes within `1e-6 r_max` of an axis of the grid's fans (z for physics
+/// phi and seed polar, y for seed azimuthal). Single precision places the line only to
+/// about `1e-7 r_max`, so it may pass such an axis on the other side, and sweep the bins
+/// (or a sector's outside) beside it in a time that grows as the edges turn towards the
+/// ray's direction: neither its voxel sequence nor its time in the grid is bounded there.
+fn near_fan_axis(grid: &SphericalGrid, ray: &Ray) -> bool {
+    let rel = ray.origin - grid.center();
+    let axes: &[DVec3] = match grid.convention() {
+        Convention::Physics => &[DVec3::Z],
+        Convention::Seed => &[DVec3::Z, DVec3::Y],
+    };
+    axes.iter().any(|&u| {
+        let n = u.cross(ray.direction);
+        let distance = if n.length() > 0.0 {
+            rel.dot(n).abs() / n.length()
+        } else {
+            rel.cross(u).length()
+        };
+        distance <= 1e-6 * grid.r_max()
+    })
+}
+
+/// Random packets: a random grid (either convention; sectors, hollow cores, any scale) and
+/// 1 to 40 random rays (so every width gets ragged last packets), every kernel against the
+/// scalar walker. The f64 kernels must agree bit for bit. An f32 kernel must report the
+/// same errors, and the same time in the grid to [`GRAZING_CHORD`] of the ray's scale
+/// except [`near_fan_axis`]; where its voxel sequence differs, one of the two walks must have a
+/// visit or a gap shorter than `F32_RESOLUTION` of that scale, or the ray must pass within
+/// `1e-6` of tangent to a shell, or near a fan's axis (the f32 bounds of the crate's
+/// packet documentation). Returns the number of such f32 walks, and of all f32 walks.
+fn check_packet(spec: &GridSpec, specs: &[RaySpec]) -> Result<(usize, usize), TestCaseError> {
+    let grid = spec.build();
+    let rays: Vec<Ray> = specs.iter().filter_map(|r| r.ray(&grid)).collect();
+    let scalar = csr(&grid, &rays, Kernel::Scalar, 1);
+    for kernel in [Kernel::F64x4, Kernel::F64x8] {
+        let packet = csr(&grid, &rays, kernel, 1);
+        prop_assert_eq!(&packet, &scalar, "{:?} on {:?}", kernel, spec);
+    }
+    let mut differing = 0;
+    for kernel in [Kernel::F32x8, Kernel::F32x16] {
+        let packet = csr(&grid, &rays, kernel, 1);
+        prop_assert_eq!(&packet.errors, &scalar.errors);
+        for (i, ray) in rays.iter().enumerate() {
+            let (a, b) = (scalar.visits_of(i), packet.visits_of(i));
+            let rel = ray.origin - grid.center();
+            let tc = -rel.dot(ray.direction) / ray.direction.length_squared();
+            let scale = grid.r_max() / ray.direction.length() + tc.abs();
+            let len = |v: &[Visit]| v.iter().map(|x| x.dt()).sum::<f64>();
+            let by_axis = near_fan_axis(&grid, ray);
+            prop_assert!(
+                by_axis || (len(a) - len(b)).abs() <= GRAZING_CHORD * scale,
+                "{:?} on {:?}, ray {:?}: time in grid {} vs {}",
+                kernel,
+                spec,
+                ray,
+                len(a),
+                len(b)
+            );
+            let same = a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.index == y.index);
+            if !same {
+                // In either walk, a visit or a gap between visits that short. (A line
+                // through a fan's axis in f64 can miss it in f32 and sweep the bins, or a
+                // sector's outside, beside it in an instant.)
+                let res = F32_RESOLUTION * scale;
+                let short = |v: &[Visit]| {
+                    v.iter().any(|x| x.dt() < res)
+                        || v.windows(2)
+                            .any(|w| w[1].t_enter - w[0].t_exit < res && w[1].t_enter > w[0].t_exit)
+                };
+                let near_tie = short(a) || short(b);
+                let impact = (rel + ray.direction * tc).length();
+                let near_tangent = grid
+                    .radial_edges()
+                    .iter()
+                    .any(|&r| (r - impact).abs() <= 1e-6 * grid.r_max());
+                prop_assert!(
+                    near_tie || near_tangent || by_axis,
+                    "{:?} on {:?}, ray {:?}: {:?} vs {:?}",
+                    kernel,
+                    spec,
+                    ray,
+                    a,
+                    b
+                );
+                differing += 1;
+            }
+        }
+    }
+    Ok((differing, 2 * rays.len()))
+}
+
+/// Runs [`check_packet`] on 400 random packets (or `PROPTEST_CASES`) of `convention` with
+/// rays from `rays`; fails on the first failing case (shrunk), and if more than
+/// `max_percent` of the f32 walks differ in their voxel sequence.
+fn random_packets(convention: Convention, rays: BoxedStrategy<RaySpec>, max_percent: usize) {
+    let differing = AtomicUsize::new(0);
+    let walked = AtomicUsize::new(0);
+    let mut runner = TestRunner::new(config(400));
+    let result = runner.run(
+        &(grid_spec(convention), vec(rays, 1..=40)),
+        |(spec, rays)| {
+            let (d, w) = check_packet(&spec, &rays)?;
+            differing.fetch_add(d, Ordering::Relaxed);
+            walked.fetch_add(w, Ordering::Relaxed);
+            Ok(())
+        },
+    );
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    let (differing, walked) = (differing.into_inner(), walked.into_inner());
+    eprintln!("{convention:?}: {differing} of {walked} f32 walks differ in their voxels");
+    assert!(
+        differing * 100 <= max_percent * walked,
+        "{differing} of {walked} f32 walks differ"
+    );
+}
+
+#[test]
+fn random_packets_seed_convention() {
+    random_packets(Convention::Seed, ray_spec().boxed(), 1);
+}
+
+#[test]
+fn random_packets_physics_convention() {
+    random_packets(Convention::Physics, ray_spec().boxed(), 1);
+}
+
+/// Rays aimed within twice a polar cone's radius of the z axis: phi sweeps fast there, so
+/// many walks hold crossings closer than f32 resolves (about a quarter of them, measured;
+/// each difference must still be explained by such a near tie).
+#[test]
+fn random_packets_near_the_poles() {
+    random_packets(Convention::Physics, ray_spec_near_axis().boxed(), 40);
 }

@@ -19,7 +19,7 @@
 use super::{Family, LaneFamily, LocalRay};
 use crate::grid::error::{Axis, GridError};
 use crate::numeric::diff_of_products;
-use crate::packet::lanes::{Lanes, MAX_LANES, lanes_of};
+use crate::packet::lanes::{Lanes, MAX_LANES};
 use glam::{DVec2, DVec3};
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -317,29 +317,150 @@ impl Family for Cone<'_> {
     }
 }
 
-/// The cone family for the lanes of a packet: each lane keeps its scalar state (the
-/// quadratic and phase logic branch per lane); only the next-crossing times are vectors.
+/// The cone family for the lanes of a packet, with the scalar family's arithmetic (so
+/// double-precision lanes reproduce it bit for bit): the per-ray products, phase and
+/// direction are lanes, edge terms are gathered, and the quadratic's two roots and the
+/// phase change are masked selects.
 pub(crate) struct ConeLanes<'g, L> {
-    cones: [Option<Cone<'g>>; MAX_LANES],
-    n: i32,
+    axis: &'g ConeAxis,
+    count: f64,
+    n: L,
+    z0: L,
+    dz: L,
+    z0z0: L,
+    z0dz: L,
+    dzdz: L,
+    ff: L,
+    fd: L,
+    dd: L,
+    ww: L,
+    xx: L,
+    /// Mask of the lanes whose line passes through the centre.
+    through_center: L,
+    s_ext: L,
+    /// Mask of the lanes in their second phase.
+    second: L,
+    /// +1, -1 or 0 per lane.
+    dir: L,
+    idx: L,
     next: L,
+    jump_idx: L,
 }
 
 impl<'g, L: Lanes> ConeLanes<'g, L> {
     /// Lanes from per-lane scalar states (`None`: an unused lane, never advanced).
     pub fn new(axis: &'g ConeAxis, lanes: &[Option<Cone<'g>>]) -> Self {
-        let mut cones: [Option<Cone<'g>>; MAX_LANES] = Default::default();
-        let mut next = [f64::INFINITY; MAX_LANES];
+        let mut v = [[0.0; MAX_LANES]; 15];
+        v[11] = [f64::INFINITY; MAX_LANES];
+        v[13] = [f64::INFINITY; MAX_LANES];
+        v[12] = [-1.0; MAX_LANES];
+        let (mut through, mut second) = (0, 0);
         for (i, c) in lanes.iter().enumerate() {
             if let Some(c) = c {
-                next[i] = c.next;
+                for (k, x) in [
+                    c.z0,
+                    c.dz,
+                    c.z0z0,
+                    c.z0dz,
+                    c.dzdz,
+                    c.ff,
+                    c.fd,
+                    c.dd,
+                    c.ww,
+                    c.xx,
+                    c.dir as f64,
+                    c.s_ext,
+                    c.idx as f64,
+                    c.next,
+                    c.jump_idx as f64,
+                ]
+                .into_iter()
+                .enumerate()
+                {
+                    v[k][i] = x;
+                }
+                through |= (c.through_center as u32) << i;
+                second |= (c.second as u32) << i;
             }
-            cones[i] = c.clone();
         }
         ConeLanes {
-            cones,
-            n: axis.n,
-            next: L::load(&next),
+            axis,
+            count: axis.n as f64,
+            n: L::splat(axis.n as f64),
+            z0: L::load(&v[0]),
+            dz: L::load(&v[1]),
+            z0z0: L::load(&v[2]),
+            z0dz: L::load(&v[3]),
+            dzdz: L::load(&v[4]),
+            ff: L::load(&v[5]),
+            fd: L::load(&v[6]),
+            dd: L::load(&v[7]),
+            ww: L::load(&v[8]),
+            xx: L::load(&v[9]),
+            dir: L::load(&v[10]),
+            s_ext: L::load(&v[11]),
+            idx: L::load(&v[12]),
+            next: L::load(&v[13]),
+            jump_idx: L::load(&v[14]),
+            through_center: L::mask(through),
+            second: L::mask(second),
+        }
+    }
+
+    /// [`Cone::root`] of edge `k` in every lane: the crossing time, and the mask of the
+    /// lanes that have one in their current phase.
+    #[inline(always)]
+    fn root(&self, k: L) -> (L, L) {
+        let ax = self.axis;
+        let zero = L::splat(0.0);
+        let inf = L::splat(f64::INFINITY);
+        let in_phase = |s: L| L::select(self.second, self.s_ext.lt(s), s.lt(self.s_ext));
+        let c = L::gather(&ax.cos, k);
+        // The equator: the plane z = 0.
+        let s_plane = -self.z0 / self.dz;
+        let plane = !self.dz.eq(zero) & in_phase(s_plane);
+        let (c2, s2) = (L::gather(&ax.cos2, k), L::gather(&ax.sin2, k));
+        let qa = s2 * self.dzdz - c2 * self.dd;
+        let qb = s2 * self.z0dz - c2 * self.fd;
+        let qc = s2 * self.z0z0 - c2 * self.ff;
+        let inner = s2 * self.ww - c2 * self.xx;
+        let real = !inner.lt(zero);
+        let q = -(qb + (c.abs() * inner.sqrt()).copysign(qb));
+        let valid =
+            |s: L| real & s.is_finite() & zero.lt((self.z0 + s * self.dz) * c) & in_phase(s);
+        let (r1, r2) = (q / qa, qc / q);
+        let (ok1, ok2) = (valid(r1), valid(r2));
+        let best = L::select(ok1, r1, inf).min(L::select(ok2, r2, inf));
+        let on_plane = c.eq(zero);
+        (
+            L::select(on_plane, s_plane, best),
+            L::select(on_plane, plane, ok1 | ok2),
+        )
+    }
+
+    /// [`Cone::find_next`] in the lanes of `todo`.
+    #[inline(always)]
+    fn find_next(&mut self, mut todo: L) {
+        let zero = L::splat(0.0);
+        let one = L::splat(1.0);
+        let inf = L::splat(f64::INFINITY);
+        loop {
+            let k = L::select(zero.lt(self.dir), self.idx + one, self.idx);
+            let crossable = !self.dir.eq(zero)
+                & !k.lt(zero)
+                & !self.n.lt(k)
+                & !L::gather(&self.axis.sin, k).eq(zero);
+            let (s, ok) = self.root(k);
+            let found = crossable & ok;
+            self.next = L::select(todo & found, s, self.next);
+            let switch = todo & !found & !self.second & self.s_ext.is_finite();
+            self.next = L::select(todo & !found & !switch, inf, self.next);
+            if L::bits(switch) == 0 {
+                return;
+            }
+            self.second = self.second | switch;
+            self.dir = L::select(switch, -self.dir, self.dir);
+            todo = switch;
         }
     }
 }
@@ -350,31 +471,23 @@ impl<L: Lanes> LaneFamily<L> for ConeLanes<'_, L> {
         self.next
     }
 
-    fn advance(&mut self, _mask: L, bits: u32) {
-        let mut next = [0.0; MAX_LANES];
-        self.next.store(&mut next);
-        for i in lanes_of(bits) {
-            if let Some(c) = &mut self.cones[i] {
-                c.advance();
-                next[i] = c.next;
-            }
-        }
-        self.next = L::load(&next);
+    #[inline(always)]
+    fn advance(&mut self, mask: L, _bits: u32) {
+        let jump = mask & self.through_center;
+        self.idx = L::select(jump, self.jump_idx, self.idx);
+        self.next = L::select(jump, L::splat(f64::INFINITY), self.next);
+        let sweep = mask & !self.through_center;
+        self.idx = L::select(sweep, self.idx + self.dir, self.idx);
+        self.find_next(sweep);
     }
 
     #[inline(always)]
     fn bins(&self) -> L {
-        let mut b = [-1.0; MAX_LANES];
-        for (d, c) in b.iter_mut().zip(&self.cones) {
-            if let Some(c) = c {
-                *d = c.idx as f64;
-            }
-        }
-        L::load(&b)
+        self.idx
     }
 
     #[inline(always)]
     fn count(&self) -> f64 {
-        self.n as f64
+        self.count
     }
 }

@@ -15,7 +15,7 @@
 use super::{Family, LaneFamily, LocalRay};
 use crate::grid::error::{Axis, GridError};
 use crate::numeric::diff_of_products;
-use crate::packet::lanes::{Lanes, MAX_LANES, lanes_of};
+use crate::packet::lanes::{Lanes, MAX_LANES};
 use glam::{DVec2, DVec3};
 use std::f64::consts::{FRAC_PI_2, TAU};
 
@@ -89,6 +89,8 @@ pub(crate) struct FanAxis {
     ring_x: Vec<f64>,
     ring_y: Vec<f64>,
     gap_bin_f: Vec<f64>,
+    /// `changes` as 1.0 and 0.0.
+    changes_f: Vec<f64>,
     /// Whether every ring entry is a bin boundary (no extra entries to skip).
     simple: bool,
     /// Whether every ring gap's bin is its own position (a full circle, no extra entries).
@@ -162,6 +164,7 @@ impl FanAxis {
             ring_x: ring.iter().map(|e| e.x).collect(),
             ring_y: ring.iter().map(|e| e.y).collect(),
             gap_bin_f: gap_bin.iter().map(|&b| b as f64).collect(),
+            changes_f: changes.iter().map(|&c| c as u8 as f64).collect(),
             simple: changes.iter().all(|&c| c),
             bin_is_gap: gap_bin.iter().enumerate().all(|(g, &b)| b == g as i32),
             ring,
@@ -341,8 +344,8 @@ impl Family for Fan<'_> {
 
 /// The fan family for the lanes of a packet, with the scalar family's arithmetic (so
 /// double-precision lanes reproduce it bit for bit). Gaps, senses and bins are whole
-/// numbers in lanes; ring entries are gathered per lane. Rings whose every entry is a bin
-/// boundary step in lanes throughout; others skip their extra entries lane by lane.
+/// numbers in lanes; ring entries are gathered per lane. Rings with extra entries skip
+/// them in lanes too, one masked pass per entry.
 pub(crate) struct FanLanes<'g, L> {
     axis: &'g FanAxis,
     len: L,
@@ -399,70 +402,45 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
         L::select(g.lt(self.len), g, g - self.len)
     }
 
-    /// Every ring entry is a boundary: one pass for all lanes.
+    /// The scalar family's step in every lane of `mask`: lanes that sweep move one gap and
+    /// find their next bin-changing edge, skipping the ring's extra entries (all lanes
+    /// together, one pass per entry skipped); lanes through the axis take their jump.
     #[inline(always)]
-    fn advance_simple(&mut self, mask: L) {
+    fn step(&mut self, mask: L) {
         let zero = L::splat(0.0);
+        let inf = L::splat(f64::INFINITY);
         let sweeping = !self.sense.eq(zero);
         let stepped = L::select(sweeping, self.wrap(self.gap + self.sense), self.jump_gap);
         self.gap = L::select(mask, stepped, self.gap);
+        self.next = L::select(mask & !sweeping, inf, self.next);
         let ccw = zero.lt(self.sense);
-        let e_idx = L::select(ccw, self.wrap(self.gap + L::splat(1.0)), self.gap);
-        let ex = L::gather(&self.axis.ring_x, e_idx);
-        let ey = L::gather(&self.axis.ring_y, e_idx);
-        let ed = ex * self.dy - ey * self.dx;
-        let crossed = (ccw & zero.lt(ed)) | (self.sense.lt(zero) & ed.lt(zero));
-        let t = -(ex * self.p0y - ey * self.p0x) / ed;
-        let crossing = L::select(crossed, t, L::splat(f64::INFINITY));
-        self.next = L::select(mask, crossing, self.next);
+        let cw = self.sense.lt(zero);
+        let mut todo = mask & sweeping;
+        loop {
+            let e_idx = L::select(ccw, self.wrap(self.gap + L::splat(1.0)), self.gap);
+            let ex = L::gather(&self.axis.ring_x, e_idx);
+            let ey = L::gather(&self.axis.ring_y, e_idx);
+            let ed = ex * self.dy - ey * self.dx;
+            let crossed = (ccw & zero.lt(ed)) | (cw & ed.lt(zero));
+            let skip = if self.axis.simple {
+                zero.lt(zero)
+            } else {
+                todo & crossed & L::gather(&self.axis.changes_f, e_idx).eq(zero)
+            };
+            let t = -(ex * self.p0y - ey * self.p0x) / ed;
+            let crossing = L::select(crossed, t, inf);
+            self.next = L::select(todo & !skip, crossing, self.next);
+            if self.axis.simple || L::bits(skip) == 0 {
+                break;
+            }
+            self.gap = L::select(skip, self.wrap(self.gap + self.sense), self.gap);
+            todo = skip;
+        }
         self.bin = if self.axis.bin_is_gap {
             self.gap
         } else {
             L::select(mask, L::gather(&self.axis.gap_bin_f, self.gap), self.bin)
         };
-    }
-
-    /// The general ring: lanes step one by one, skipping non-boundary entries.
-    fn advance_general(&mut self, bits: u32) {
-        let ax = self.axis;
-        let mut v = [[0.0; MAX_LANES]; 9];
-        for (k, x) in [
-            self.p0x,
-            self.p0y,
-            self.dx,
-            self.dy,
-            self.next,
-            self.sense,
-            self.gap,
-            self.bin,
-            self.jump_gap,
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            x.store(&mut v[k]);
-        }
-        for i in lanes_of(bits) {
-            // The scalar family's step, on this lane's values.
-            let mut fan = Fan {
-                axis: ax,
-                n: ax.n,
-                p0: DVec2::new(v[0][i], v[1][i]),
-                d: DVec2::new(v[2][i], v[3][i]),
-                sense: v[5][i] as i32,
-                gap: v[6][i] as usize,
-                bin: v[7][i] as i32,
-                next: v[4][i],
-                jump_gap: v[8][i] as usize,
-            };
-            fan.advance();
-            v[4][i] = fan.next;
-            v[6][i] = fan.gap as f64;
-            v[7][i] = fan.bin as f64;
-        }
-        self.next = L::load(&v[4]);
-        self.gap = L::load(&v[6]);
-        self.bin = L::load(&v[7]);
     }
 }
 
@@ -473,12 +451,8 @@ impl<L: Lanes> LaneFamily<L> for FanLanes<'_, L> {
     }
 
     #[inline(always)]
-    fn advance(&mut self, mask: L, bits: u32) {
-        if self.axis.simple {
-            self.advance_simple(mask);
-        } else {
-            self.advance_general(bits);
-        }
+    fn advance(&mut self, mask: L, _bits: u32) {
+        self.step(mask);
     }
 
     #[inline(always)]

@@ -44,6 +44,12 @@ pub trait Lanes:
     fn store_ints(self, out: &mut [i32]);
     /// Lane-wise square root.
     fn sqrt(self) -> Self;
+    /// Lane-wise absolute value.
+    fn abs(self) -> Self;
+    /// The magnitude of `self` with the sign bit of `sign`, lane-wise.
+    fn copysign(self, sign: Self) -> Self;
+    /// Mask of the finite lanes (not infinite, not NaN).
+    fn is_finite(self) -> Self;
     /// Lane-wise minimum (for values that are never NaN).
     fn min(self, other: Self) -> Self;
     /// Lane-wise maximum (for values that are never NaN).
@@ -98,6 +104,18 @@ macro_rules! impl_lanes {
             #[inline(always)]
             fn sqrt(self) -> Self {
                 <$t>::sqrt(self)
+            }
+            #[inline(always)]
+            fn abs(self) -> Self {
+                <$t>::abs(self)
+            }
+            #[inline(always)]
+            fn copysign(self, sign: Self) -> Self {
+                <$t>::abs(self) | (sign & <$t>::splat(-0.0))
+            }
+            #[inline(always)]
+            fn is_finite(self) -> Self {
+                <$t>::is_finite(self)
             }
             #[inline(always)]
             fn min(self, other: Self) -> Self {
@@ -221,6 +239,32 @@ mod tests {
         assert_eq!(out[2], 0.5);
         v.min(zero).max(L::splat(-1.0)).store(&mut out);
         assert_eq!(&out[..3], &[-1.0, -0.5, 0.0]);
+        v.abs().store(&mut out);
+        assert_eq!(&out[..3], &[1.5, 0.5, 0.5]);
+        L::splat(2.0).copysign(v).store(&mut out);
+        assert_eq!(&out[..3], &[-2.0, -2.0, 2.0]);
+        let signed_zeros = L::load(&[-0.0; MAX_LANES]);
+        L::splat(3.0).copysign(signed_zeros).store(&mut out);
+        assert_eq!(out[0], -3.0);
+        let odd = L::load(&[
+            f64::INFINITY,
+            f64::NAN,
+            -f64::INFINITY,
+            1e30,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ]);
+        assert_eq!(L::bits(odd.is_finite()) & 0b1111, 0b1000);
         let all = (1u64 << L::WIDTH) - 1;
         assert_eq!(lanes_of(all as u32).count(), L::WIDTH);
     }
