@@ -276,10 +276,53 @@ fn run<P: Family, A: Family, F: FnMut(Visit)>(
     limit: usize,
     visit: &mut F,
 ) -> Result<(), WalkError> {
-    let tol = p.tol;
     let mut steps = 0usize;
-    let mut s_cur = p.s_start;
-    let (mut t_enter, mut cur, mut inside) = start(p, &mut sh, &mut po, &mut az, &mut steps);
+    let (t_enter, cur, inside) = start(p, &mut sh, &mut po, &mut az, &mut steps);
+    let state = WalkState {
+        s_cur: p.s_start,
+        t_enter,
+        cur,
+        inside,
+        steps,
+    };
+    resume(p, sh, po, az, state, limit, visit)
+}
+
+/// Where a walk stands between two steps: what [`resume`] needs besides the families.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct WalkState {
+    /// Local time of the last transition (or of the start).
+    pub s_cur: f64,
+    /// Ray time at which the current voxel was entered.
+    pub t_enter: f64,
+    /// The current voxel's bins.
+    pub cur: (i32, i32, i32),
+    /// Whether the current voxel is inside the grid.
+    pub inside: bool,
+    /// Boundary crossings so far.
+    pub steps: usize,
+}
+
+/// Walks on from `state` to the end: the scalar walker's loop, also used by packets to
+/// finish their last lanes.
+#[inline(always)]
+pub(crate) fn resume<S: Family, P: Family, A: Family, F: FnMut(Visit)>(
+    p: &Prepared,
+    mut sh: S,
+    mut po: P,
+    mut az: A,
+    state: WalkState,
+    limit: usize,
+    visit: &mut F,
+) -> Result<(), WalkError> {
+    let tol = p.tol;
+    let WalkState {
+        mut s_cur,
+        mut t_enter,
+        mut cur,
+        mut inside,
+        mut steps,
+    } = state;
     let s_stop = p.s_end - tol;
     loop {
         if !inside && (sh.gone() || po.gone() || az.gone()) {
@@ -299,10 +342,14 @@ fn run<P: Family, A: Family, F: FnMut(Visit)>(
         }
         let s_e = max(s_next, s_cur);
         let lim = s_e + tol;
+        let before = steps;
         settle(&mut sh, lim, &mut steps);
         settle(&mut po, lim, &mut steps);
         settle(&mut az, lim, &mut steps);
-        if steps > limit {
+        // Some family always crosses at s_next; none can only mean a NaN time, which no
+        // state of the scalar families produces (a guard for states taken over from
+        // single-precision lanes).
+        if steps > limit || steps == before {
             return Err(WalkError::StepLimit);
         }
         s_cur = s_e;

@@ -306,6 +306,13 @@ impl Family for Cone<'_> {
         self.find_next();
     }
 
+    fn refresh(&mut self) {
+        // A jump through the centre keeps its time; a constant theta has none.
+        if !self.through_center && self.dir != 0 {
+            self.find_next();
+        }
+    }
+
     #[inline]
     fn bin(&self) -> i32 {
         self.idx
@@ -465,7 +472,32 @@ impl<'g, L: Lanes> ConeLanes<'g, L> {
     }
 }
 
-impl<L: Lanes> LaneFamily<L> for ConeLanes<'_, L> {
+impl<'g, L: Lanes> LaneFamily<L> for ConeLanes<'g, L> {
+    type Scalar = Cone<'g>;
+
+    fn lane(&self, i: usize) -> Cone<'g> {
+        Cone {
+            axis: self.axis,
+            z0: self.z0.lane(i),
+            dz: self.dz.lane(i),
+            z0z0: self.z0z0.lane(i),
+            z0dz: self.z0dz.lane(i),
+            dzdz: self.dzdz.lane(i),
+            ff: self.ff.lane(i),
+            fd: self.fd.lane(i),
+            dd: self.dd.lane(i),
+            ww: self.ww.lane(i),
+            xx: self.xx.lane(i),
+            through_center: self.through_center.lane_set(i),
+            s_ext: self.s_ext.lane(i),
+            second: self.second.lane_set(i),
+            dir: self.dir.lane(i) as i32,
+            idx: self.idx.lane(i) as i32,
+            next: self.next.lane(i),
+            jump_idx: self.jump_idx.lane(i) as i32,
+        }
+    }
+
     #[inline(always)]
     fn next(&self) -> L {
         self.next

@@ -331,6 +331,13 @@ impl Family for Fan<'_> {
         self.bin = ax.gap_bin[self.gap];
     }
 
+    fn refresh(&mut self) {
+        // A jump (or no change at all) keeps its time.
+        if self.sense != 0 {
+            self.find_next();
+        }
+    }
+
     #[inline(always)]
     fn bin(&self) -> i32 {
         self.bin
@@ -444,7 +451,23 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
     }
 }
 
-impl<L: Lanes> LaneFamily<L> for FanLanes<'_, L> {
+impl<'g, L: Lanes> LaneFamily<L> for FanLanes<'g, L> {
+    type Scalar = Fan<'g>;
+
+    fn lane(&self, i: usize) -> Fan<'g> {
+        Fan {
+            axis: self.axis,
+            n: self.axis.n,
+            p0: DVec2::new(self.p0x.lane(i), self.p0y.lane(i)),
+            d: DVec2::new(self.dx.lane(i), self.dy.lane(i)),
+            sense: self.sense.lane(i) as i32,
+            gap: self.gap.lane(i) as usize,
+            bin: self.bin.lane(i) as i32,
+            next: self.next.lane(i),
+            jump_gap: self.jump_gap.lane(i) as usize,
+        }
+    }
+
     #[inline(always)]
     fn next(&self) -> L {
         self.next

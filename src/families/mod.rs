@@ -58,6 +58,9 @@ pub(crate) trait Family {
     fn inside(&self) -> bool {
         (self.bin() as u32) < self.bins() as u32
     }
+    /// Recomputes the next crossing from the rest of the state (for a state taken over
+    /// from single-precision lanes, whose pending crossing time was rounded to f32).
+    fn refresh(&mut self);
     /// Outside the range with no crossing left: the ray never comes back.
     #[inline]
     fn gone(&self) -> bool {
@@ -68,6 +71,10 @@ pub(crate) trait Family {
 /// One boundary family's state for the lanes of a packet (see [`crate::packet`]): the
 /// same crossings as [`Family`], for every lane at once.
 pub(crate) trait LaneFamily<L: crate::packet::Lanes> {
+    /// The scalar family with the same state.
+    type Scalar: Family;
+    /// Lane `i`'s state as the scalar family (to finish a lane with the scalar walker).
+    fn lane(&self, i: usize) -> Self::Scalar;
     /// Local time of each lane's next crossing (`+inf` if none).
     fn next(&self) -> L;
     /// Crosses the next boundary in the lanes of `mask` (`bits`: the same lanes as bits).

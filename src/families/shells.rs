@@ -8,6 +8,7 @@
 
 use super::{Family, LaneFamily, LocalRay};
 use crate::grid::edges::search;
+use crate::numeric::max;
 use crate::packet::lanes::{Lanes, MAX_LANES};
 
 /// Radial edges in grid-local units.
@@ -100,11 +101,12 @@ impl<'g> Shells<'g> {
         sh
     }
 
-    /// Half-chord to shell `k`: `sqrt(r_k^2 - h^2) / |d|`, for `r_k > h`.
+    /// Half-chord to shell `k`: `sqrt(r_k^2 - h^2) / |d|`, for `r_k > h` (0 if a state
+    /// taken over from single-precision lanes has `h` rounded past `r_k`).
     #[inline(always)]
     fn half_chord(&self, k: i32) -> f64 {
         let r = self.radii[k as usize];
-        ((r - self.h) * (r + self.h)).sqrt() * self.inv_len
+        max(0.0, (r - self.h) * (r + self.h)).sqrt() * self.inv_len
     }
 
     #[inline(always)]
@@ -137,6 +139,10 @@ impl Family for Shells<'_> {
                 self.outbound = true;
             }
         }
+        self.next = self.crossing_after();
+    }
+
+    fn refresh(&mut self) {
         self.next = self.crossing_after();
     }
 
@@ -215,7 +221,23 @@ impl<'g, L: Lanes> ShellLanes<'g, L> {
     }
 }
 
-impl<L: Lanes> LaneFamily<L> for ShellLanes<'_, L> {
+impl<'g, L: Lanes> LaneFamily<L> for ShellLanes<'g, L> {
+    type Scalar = Shells<'g>;
+
+    fn lane(&self, i: usize) -> Shells<'g> {
+        Shells {
+            radii: self.radii,
+            h: self.h.lane(i),
+            inv_len: self.inv_len.lane(i),
+            s_closest: self.s_closest.lane(i),
+            n: self.n.lane(i) as i32,
+            innermost: self.innermost.lane(i) as i32,
+            idx: self.idx.lane(i) as i32,
+            outbound: self.outbound.lane_set(i),
+            next: self.next.lane(i),
+        }
+    }
+
     #[inline(always)]
     fn next(&self) -> L {
         self.next
@@ -230,7 +252,9 @@ impl<L: Lanes> LaneFamily<L> for ShellLanes<'_, L> {
         let gone = self.outbound & !idx.lt(self.n);
         let k = L::select(self.outbound, idx + one, idx);
         let r = self.radius(k);
-        let half = ((r - self.h) * (r + self.h)).sqrt() * self.inv_len;
+        // Never negative for f64 lanes (r > h); f32 rounding may put h past r, where the
+        // shell is taken as touched at the closest approach.
+        let half = ((r - self.h) * (r + self.h)).max(L::splat(0.0)).sqrt() * self.inv_len;
         let crossing = L::select(self.outbound, self.s_closest + half, self.s_closest - half);
         let crossing = L::select(gone, L::splat(f64::INFINITY), crossing);
         self.next = L::select(mask, crossing, self.next);

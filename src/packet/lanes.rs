@@ -69,6 +69,18 @@ pub trait Lanes:
     fn bits(mask: Self) -> u32;
     /// The mask with lane `i` set where bit `i` of `bits` is.
     fn mask(bits: u32) -> Self;
+    /// Lane `i`'s value.
+    #[inline]
+    fn lane(self, i: usize) -> f64 {
+        let mut a = [0.0; MAX_LANES];
+        self.store(&mut a);
+        a[i]
+    }
+    /// Whether lane `i` of the mask `self` is set.
+    #[inline]
+    fn lane_set(self, i: usize) -> bool {
+        Self::bits(self) & (1 << i) != 0
+    }
 }
 
 macro_rules! impl_lanes {
@@ -267,6 +279,8 @@ mod tests {
         assert_eq!(L::bits(odd.is_finite()) & 0b1111, 0b1000);
         let all = (1u64 << L::WIDTH) - 1;
         assert_eq!(lanes_of(all as u32).count(), L::WIDTH);
+        assert_eq!(v.lane(1), -0.5);
+        assert!(L::mask(0b10).lane_set(1) && !L::mask(0b10).lane_set(0));
     }
 
     #[test]

@@ -21,7 +21,7 @@ use crate::families::{Family, LaneFamily};
 use crate::grid::{PolarAxis, SphericalGrid};
 use crate::ray::{Ray, WalkError};
 use crate::voxel::Visit;
-use crate::walk::{Prepared, make_visit, prepare, start};
+use crate::walk::{Prepared, WalkState, make_visit, prepare, resume, start};
 
 /// Per-lane bookkeeping that is not a family's.
 struct LaneState {
@@ -186,7 +186,43 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
     let mut cur_arr = [[0; MAX_LANES]; 3];
     // `L::mask(lanes.active)`, rebuilt only when a lane retires.
     let mut active = L::mask(lanes.active);
+    let hybrid = hybrid_lanes(L::WIDTH);
     while lanes.active != 0 {
+        if lanes.active.count_ones() as usize <= hybrid {
+            // Embree's hybrid switch: the last few lanes finish with the scalar walker.
+            s_cur.store(&mut s_e_arr);
+            cur_r.store_ints(&mut cur_arr[0]);
+            cur_p.store_ints(&mut cur_arr[1]);
+            cur_a.store_ints(&mut cur_arr[2]);
+            for i in lanes_of(lanes.active) {
+                let Some(p) = &preps[i] else { continue };
+                let state = WalkState {
+                    s_cur: s_e_arr[i],
+                    t_enter: lanes.t_enter[i],
+                    cur: (cur_arr[0][i], cur_arr[1][i], cur_arr[2][i]),
+                    inside: lanes.inside & (1 << i) != 0,
+                    steps: 0,
+                };
+                let mut put = |v| {
+                    out.make_room();
+                    out.put(i, v, true);
+                };
+                let (s, mut p_, mut a) = (sh.lane(i), po.lane(i), az.lane(i));
+                if !L::DOUBLE {
+                    // Pending angular crossings in double precision too, so that edges
+                    // crossed at the same time (such as the seed convention's polar and
+                    // azimuthal edges at pi/2, one plane) stay simultaneous. The pending
+                    // shell crossing keeps its f32 time: near tangency its f64 time from
+                    // the f32-rounded impact distance would not match the inbound one.
+                    p_.refresh();
+                    a.refresh();
+                }
+                if let Err(e) = resume(p, s, p_, a, state, grid.step_limit(), &mut put) {
+                    status[i] = Err(e);
+                }
+            }
+            return;
+        }
         let outside = lanes.active & !lanes.inside;
         if outside != 0 {
             let left = outside & (gone(&sh) | gone(&po) | gone(&az));
@@ -275,4 +311,14 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
 #[inline(always)]
 fn visit(bins: &[[i32; MAX_LANES]; 3], i: usize, t_enter: f64, t_exit: f64) -> Visit {
     make_visit((bins[0][i], bins[1][i], bins[2][i]), t_enter, t_exit)
+}
+
+/// The hybrid switch: once at most this many lanes of a packet are still walking, they
+/// finish with the scalar walker. Measured (`examples/incoherent.rs`, one thread, best of
+/// three): on incoherent rays, switching at half the width takes f64x8 from 267 to 220 ms
+/// and f32x16 from 270 to 220 ms (the scalar walker: 207 ms); f64x4 gains most at three
+/// lanes of four (316 to 224 ms), about as much at two (244 ms). On the seed benchmark, whose
+/// lanes finish together, it changes nothing measurable.
+const fn hybrid_lanes(width: usize) -> usize {
+    width / 2
 }
