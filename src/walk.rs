@@ -79,7 +79,17 @@ impl Prepared {
 
 /// Validates `ray` and maps it into `grid`'s local frame. `Ok(None)`: it visits nothing.
 pub(crate) fn prepare(grid: &SphericalGrid, ray: &Ray) -> Result<Option<Prepared>, WalkError> {
-    let (local, tau_closest, time_scale, tol) = local_frame(grid, ray)?;
+    prepare_with(grid, ray, &DirectionTerms::new(grid, ray.direction))
+}
+
+/// [`prepare`] with the direction's terms computed already (`terms` must be those of
+/// `ray.direction`): rays of one direction share them.
+pub(crate) fn prepare_with(
+    grid: &SphericalGrid,
+    ray: &Ray,
+    terms: &DirectionTerms,
+) -> Result<Option<Prepared>, WalkError> {
+    let (local, tau_closest, time_scale, tol) = local_frame_with(grid, ray, terms)?;
     let Some((s_in, s_out)) = grid.shells.span(&local) else {
         return Ok(None);
     };
@@ -110,8 +120,62 @@ pub(crate) fn prepare(grid: &SphericalGrid, ray: &Ray) -> Result<Option<Prepared
     }))
 }
 
+/// The terms of a ray's local frame that depend on its direction alone, computed once
+/// for all the rays of an orthographic packet.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct DirectionTerms {
+    /// The direction scaled by a power of two into `[1, 2)` in its largest component.
+    dir: DVec3,
+    /// Exponent of the time scale: local time = ray time * 2^(-k_t).
+    k_t: i32,
+    /// `dir . dir`.
+    a: f64,
+    /// `1 / |dir|`.
+    inv_len: f64,
+}
+
+impl DirectionTerms {
+    /// The terms of `direction` in `grid` (meaningful for a finite, non-zero direction;
+    /// any other gives placeholder terms, for a ray that validation rejects).
+    pub fn new(grid: &SphericalGrid, d: DVec3) -> Self {
+        let largest = d.abs().max_element();
+        if !(largest.is_finite() && largest > 0.0) {
+            return DirectionTerms {
+                dir: DVec3::X,
+                k_t: 0,
+                a: 1.0,
+                inv_len: 1.0,
+            };
+        }
+        let e_d = exponent(largest);
+        let dir = DVec3::new(
+            scale_pow2(d.x, -e_d),
+            scale_pow2(d.y, -e_d),
+            scale_pow2(d.z, -e_d),
+        );
+        // Grid-unit position at ray time t is q + t * dir * 2^(e_d + ks); local tau = t * 2^(e_d + ks).
+        let a = dir.length_squared();
+        DirectionTerms {
+            dir,
+            k_t: -(e_d + grid.scale_exp),
+            a,
+            inv_len: 1.0 / a.sqrt(),
+        }
+    }
+}
+
 /// The local frame of `ray` in `grid`: local ray, `tau_closest`, time scale, tolerance.
 fn local_frame(grid: &SphericalGrid, ray: &Ray) -> Result<(LocalRay, f64, f64, f64), WalkError> {
+    local_frame_with(grid, ray, &DirectionTerms::new(grid, ray.direction))
+}
+
+/// [`local_frame`] with the direction's terms computed already.
+#[inline]
+fn local_frame_with(
+    grid: &SphericalGrid,
+    ray: &Ray,
+    terms: &DirectionTerms,
+) -> Result<(LocalRay, f64, f64, f64), WalkError> {
     ray.validate()?;
     let ks = grid.scale_exp;
     let rel = ray.origin - grid.center();
@@ -120,21 +184,16 @@ fn local_frame(grid: &SphericalGrid, ray: &Ray) -> Result<(LocalRay, f64, f64, f
         scale_pow2(rel.y, ks),
         scale_pow2(rel.z, ks),
     );
-    let d = ray.direction;
-    let e_d = exponent(d.abs().max_element());
-    let dir = DVec3::new(
-        scale_pow2(d.x, -e_d),
-        scale_pow2(d.y, -e_d),
-        scale_pow2(d.z, -e_d),
-    );
-    // Grid-unit position at ray time t is q + t * dir * 2^(e_d + ks); local tau = t * 2^(e_d + ks).
-    let k_t = -(e_d + ks);
+    let &DirectionTerms {
+        dir,
+        k_t,
+        a,
+        inv_len,
+    } = terms;
     if !(-1000..=1000).contains(&k_t) || !q.is_finite() {
         return Err(WalkError::OutOfRange);
     }
     let time_scale = pow2(k_t);
-    let a = dir.length_squared();
-    let inv_len = 1.0 / a.sqrt();
     let foot = cross_accurate(dir, cross_accurate(q, dir)) / a;
     let tau_closest = -q.dot(dir) / a;
     if !foot.is_finite() || !tau_closest.is_finite() {

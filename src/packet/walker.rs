@@ -21,7 +21,7 @@ use crate::families::{Family, LaneFamily};
 use crate::grid::{PolarAxis, SphericalGrid};
 use crate::ray::{Ray, WalkError};
 use crate::voxel::Visit;
-use crate::walk::{Prepared, WalkState, make_visit, prepare, resume, start};
+use crate::walk::{DirectionTerms, Prepared, WalkState, make_visit, prepare_with, resume, start};
 
 /// Per-lane bookkeeping that is not a family's.
 struct LaneState {
@@ -47,8 +47,20 @@ pub(crate) fn walk_packet<L: Lanes>(
     debug_assert!(rays.len() <= L::WIDTH);
     out.clear();
     let mut prepared: [Option<Prepared>; MAX_LANES] = [None; MAX_LANES];
+    // Orthographic packets (one direction for every ray) compute the direction's terms
+    // once.
+    let Some(first) = rays.first() else { return };
+    let shared = rays.iter().all(|r| r.direction == first.direction);
+    let first = DirectionTerms::new(grid, first.direction);
     for (i, ray) in rays.iter().enumerate() {
-        status[i] = match prepare(grid, ray) {
+        let own;
+        let terms = if shared {
+            &first
+        } else {
+            own = DirectionTerms::new(grid, ray.direction);
+            &own
+        };
+        status[i] = match prepare_with(grid, ray, terms) {
             Ok(p) => {
                 prepared[i] = p;
                 Ok(())
