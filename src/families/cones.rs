@@ -16,7 +16,7 @@
 //! nearly flat cones do not lose it to cancellation; a point's side of a cone is the sign of
 //! `cos theta_k rho - sin theta_k z` (`rho = hypot(x, y)`), exact to an ulp at any theta.
 
-use super::{Family, LaneFamily, LocalRay};
+use super::{Family, LaneFamily, LocalRay, Table};
 use crate::grid::error::{Axis, GridError};
 use crate::numeric::diff_of_products;
 use crate::packet::lanes::{Lanes, MAX_LANES};
@@ -33,6 +33,17 @@ pub(crate) struct ConeAxis {
     sin: Vec<f64>,
     cos2: Vec<f64>,
     sin2: Vec<f64>,
+    /// The same four as tables for packet lanes.
+    lanes: ConeTables,
+}
+
+/// [`ConeAxis`]'s edge terms as lane tables.
+#[derive(Clone, Debug)]
+struct ConeTables {
+    cos: Table,
+    sin: Table,
+    cos2: Table,
+    sin2: Table,
 }
 
 impl ConeAxis {
@@ -71,10 +82,18 @@ impl ConeAxis {
         if let Some(index) = (0..edges.len() - 1).find(|&k| !distinct(k)) {
             return Err(GridError::EdgesTooClose { axis, index });
         }
+        let cos2: Vec<f64> = cos.iter().map(|c| c * c).collect();
+        let sin2: Vec<f64> = sin.iter().map(|s| s * s).collect();
         Ok(ConeAxis {
             n: edges.len() as i32 - 1,
-            cos2: cos.iter().map(|c| c * c).collect(),
-            sin2: sin.iter().map(|s| s * s).collect(),
+            lanes: ConeTables {
+                cos: Table::new(cos.clone()),
+                sin: Table::new(sin.clone()),
+                cos2: Table::new(cos2.clone()),
+                sin2: Table::new(sin2.clone()),
+            },
+            cos2,
+            sin2,
             cos,
             sin,
         })
@@ -422,11 +441,11 @@ impl<'g, L: Lanes> ConeLanes<'g, L> {
         let zero = L::splat(0.0);
         let inf = L::splat(f64::INFINITY);
         let in_phase = |s: L| L::select(self.second, self.s_ext.lt(s), s.lt(self.s_ext));
-        let c = L::gather(&ax.cos, k);
+        let c = ax.lanes.cos.gather(k);
         // The equator: the plane z = 0.
         let s_plane = -self.z0 / self.dz;
         let plane = !self.dz.eq(zero) & in_phase(s_plane);
-        let (c2, s2) = (L::gather(&ax.cos2, k), L::gather(&ax.sin2, k));
+        let (c2, s2) = (ax.lanes.cos2.gather(k), ax.lanes.sin2.gather(k));
         let qa = s2 * self.dzdz - c2 * self.dd;
         let qb = s2 * self.z0dz - c2 * self.fd;
         let qc = s2 * self.z0z0 - c2 * self.ff;
@@ -456,7 +475,7 @@ impl<'g, L: Lanes> ConeLanes<'g, L> {
             let crossable = !self.dir.eq(zero)
                 & !k.lt(zero)
                 & !self.n.lt(k)
-                & !L::gather(&self.axis.sin, k).eq(zero);
+                & !self.axis.lanes.sin.gather(k).eq(zero);
             let (s, ok) = self.root(k);
             let found = crossable & ok;
             self.next = L::select(todo & found, s, self.next);

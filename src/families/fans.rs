@@ -12,7 +12,7 @@
 //! "the next edge in the sweep" is always within the half-turn test's reach). Each gap
 //! carries its bin, or [`OUTSIDE`] for the part of a sector's circle outside its range.
 
-use super::{Family, LaneFamily, LocalRay};
+use super::{Family, LaneFamily, LocalRay, Table};
 use crate::grid::error::{Axis, GridError};
 use crate::numeric::diff_of_products;
 use crate::packet::lanes::{Lanes, MAX_LANES};
@@ -86,11 +86,11 @@ pub(crate) struct FanAxis {
     /// Ring position of a sector's top edge (whose own points belong to the last bin).
     top: Option<usize>,
     /// The ring's unit vectors and gap bins as flat tables, for packet lanes.
-    ring_x: Vec<f64>,
-    ring_y: Vec<f64>,
-    gap_bin_f: Vec<f64>,
+    ring_x: Table,
+    ring_y: Table,
+    gap_bin_f: Table,
     /// `changes` as 1.0 and 0.0.
-    changes_f: Vec<f64>,
+    changes_f: Table,
     /// Whether every ring entry is a bin boundary (no extra entries to skip).
     simple: bool,
     /// Whether every ring gap's bin is its own position (a full circle, no extra entries).
@@ -161,10 +161,10 @@ impl FanAxis {
             plane,
             n: n as i32,
             lo,
-            ring_x: ring.iter().map(|e| e.x).collect(),
-            ring_y: ring.iter().map(|e| e.y).collect(),
-            gap_bin_f: gap_bin.iter().map(|&b| b as f64).collect(),
-            changes_f: changes.iter().map(|&c| c as u8 as f64).collect(),
+            ring_x: Table::new(ring.iter().map(|e| e.x).collect()),
+            ring_y: Table::new(ring.iter().map(|e| e.y).collect()),
+            gap_bin_f: Table::new(gap_bin.iter().map(|&b| b as f64).collect()),
+            changes_f: Table::new(changes.iter().map(|&c| c as u8 as f64).collect()),
             simple: changes.iter().all(|&c| c),
             bin_is_gap: gap_bin.iter().enumerate().all(|(g, &b)| b == g as i32),
             ring,
@@ -425,14 +425,14 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
         let mut todo = mask & sweeping;
         loop {
             let e_idx = L::select(ccw, self.wrap(self.gap + L::splat(1.0)), self.gap);
-            let ex = L::gather(&self.axis.ring_x, e_idx);
-            let ey = L::gather(&self.axis.ring_y, e_idx);
+            let ex = self.axis.ring_x.gather(e_idx);
+            let ey = self.axis.ring_y.gather(e_idx);
             let ed = ex * self.dy - ey * self.dx;
             let crossed = (ccw & zero.lt(ed)) | (cw & ed.lt(zero));
             let skip = if self.axis.simple {
                 zero.lt(zero)
             } else {
-                todo & crossed & L::gather(&self.axis.changes_f, e_idx).eq(zero)
+                todo & crossed & self.axis.changes_f.gather(e_idx).eq(zero)
             };
             let t = -(ex * self.p0y - ey * self.p0x) / ed;
             let crossing = L::select(crossed, t, inf);
@@ -446,7 +446,7 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
         self.bin = if self.axis.bin_is_gap {
             self.gap
         } else {
-            L::select(mask, L::gather(&self.axis.gap_bin_f, self.gap), self.bin)
+            L::select(mask, self.axis.gap_bin_f.gather(self.gap), self.bin)
         };
     }
 }

@@ -11,6 +11,33 @@ pub(crate) mod shells;
 
 use glam::DVec3;
 
+/// A lookup table for packet lanes, in both precisions: `f64` lanes gather from the
+/// `f64` copy, `f32` lanes from their own (one gather instruction for all lanes).
+#[derive(Clone, Debug)]
+pub(crate) struct Table {
+    f64: Vec<f64>,
+    f32: Vec<f32>,
+}
+
+impl Table {
+    pub fn new(values: Vec<f64>) -> Self {
+        Table {
+            f32: values.iter().map(|&v| v as f32).collect(),
+            f64: values,
+        }
+    }
+
+    /// `table[idx]` per lane (as [`crate::packet::Lanes::gather`]).
+    #[inline(always)]
+    pub fn gather<L: crate::packet::Lanes>(&self, idx: L) -> L {
+        if L::DOUBLE {
+            L::gather(&self.f64, idx)
+        } else {
+            L::gather_f32(&self.f32, idx)
+        }
+    }
+}
+
 /// A ray in grid-local coordinates (centre at the origin, outer radius in `[0.5, 1)`),
 /// re-based at its closest approach to the centre.
 #[derive(Clone, Copy, Debug)]

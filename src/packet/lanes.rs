@@ -63,6 +63,9 @@ pub trait Lanes:
     /// `table[idx]` per lane (`idx` holds whole numbers; out-of-range lanes, such as
     /// inactive ones, read the nearest end of the table).
     fn gather(table: &[f64], idx: Self) -> Self;
+    /// [`Lanes::gather`] from a single-precision table (for `f32` lanes, whose tables are
+    /// kept in their own precision so that one gather instruction serves all lanes).
+    fn gather_f32(table: &[f32], idx: Self) -> Self;
     /// `if_true` where `mask` is set, `if_false` elsewhere.
     fn select(mask: Self, if_true: Self, if_false: Self) -> Self;
     /// Bit `i` set where lane `i` of `mask` is set.
@@ -161,6 +164,16 @@ macro_rules! impl_lanes {
                 <$t>::new(a)
             }
             #[inline(always)]
+            fn gather_f32(table: &[f32], idx: Self) -> Self {
+                let last = table.len() - 1;
+                let i = idx.to_array();
+                let mut a = [0.0 as $s; $w];
+                for (d, k) in a.iter_mut().zip(i) {
+                    *d = table[(k as usize).min(last)] as $s;
+                }
+                <$t>::new(a)
+            }
+            #[inline(always)]
             fn select(mask: Self, if_true: Self, if_false: Self) -> Self {
                 wide::Select::select(mask, if_true, if_false)
             }
@@ -231,6 +244,14 @@ mod tests {
         let table = [10.0, 11.0, 12.0];
         let g = L::gather(
             &table,
+            L::load(&[
+                2.0, -1.0, 7.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            ]),
+        );
+        g.store(&mut out);
+        assert_eq!(&out[..4], &[12.0, 10.0, 12.0, 11.0]);
+        let g = L::gather_f32(
+            &[10.0, 11.0, 12.0],
             L::load(&[
                 2.0, -1.0, 7.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
             ]),
