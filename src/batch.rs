@@ -48,9 +48,12 @@ pub enum Kernel {
     F64x8,
     /// Packets of 16 rays in `f32` lanes (one AVX-512 register, two halves elsewhere).
     F32x16,
-    /// The fastest kernel of this build that reproduces the scalar walker bit for bit, by
-    /// the seed benchmark: currently the scalar walker itself (`f64x8` ties with it; see
-    /// the README's tables). Choose an `f32` kernel explicitly to trade precision for
+    /// The fastest kernel of this build that reproduces the scalar walker bit for bit, for
+    /// the grid at hand ([`Kernel::resolve_for`]): `f64x8` where it is one AVX-512
+    /// register and the grid has theta cones (physics convention), whose arithmetic packets
+    /// share best (1.2 times the scalar walker in the README's measurements); the scalar
+    /// walker otherwise (fans and shells alone: the two are level, and the scalar walker
+    /// needs no wide registers). Choose an `f32` kernel explicitly to trade precision for
     /// speed.
     Auto,
 }
@@ -83,11 +86,21 @@ impl Kernel {
         Kernel::ALL.iter().copied().find(|k| k.name() == name)
     }
 
-    /// The concrete kernel `Auto` stands for in this build; others are themselves.
+    /// The concrete kernel `Auto` stands for in this build on grids without cones (the
+    /// seed convention); others are themselves.
     pub fn resolve(self) -> Kernel {
         match self {
             Kernel::Auto => Kernel::Scalar,
             k => k,
+        }
+    }
+
+    /// The concrete kernel `Auto` stands for in this build on `grid`; others are
+    /// themselves.
+    pub fn resolve_for(self, grid: &SphericalGrid) -> Kernel {
+        match self {
+            Kernel::Auto if cfg!(target_feature = "avx512f") && grid.has_cones() => Kernel::F64x8,
+            k => k.resolve(),
         }
     }
 
@@ -307,7 +320,7 @@ impl<'g> Batch<'g> {
         out: &mut LaneVisits,
         sink: &mut impl Sink,
     ) {
-        match self.kernel.resolve() {
+        match self.kernel.resolve_for(self.grid) {
             Kernel::F64x4 => self.walk_packets::<f64x4>(rays, range, out, sink),
             Kernel::F32x8 => self.walk_packets::<f32x8>(rays, range, out, sink),
             Kernel::F64x8 => self.walk_packets::<f64x8>(rays, range, out, sink),

@@ -265,4 +265,12 @@ fn empty_input_and_kernel_names() {
         assert_eq!(Kernel::from_name(k.name()), Some(*k));
     }
     assert_eq!(Kernel::from_name("nonsense"), None);
+    for grid in grids() {
+        // Auto stands for a double-precision kernel on every grid; others for themselves.
+        let auto = Kernel::Auto.resolve_for(&grid);
+        assert!(auto != Kernel::Auto && auto.is_double(), "{auto:?}");
+        for k in &Kernel::ALL[..5] {
+            assert_eq!(k.resolve_for(&grid), *k);
+        }
+    }
 }
