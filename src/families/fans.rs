@@ -194,7 +194,18 @@ impl FanAxis {
         } else {
             p
         };
-        let rel = (p.y.atan2(p.x) - self.lo).rem_euclid(TAU);
+        // A first guess (the exact predicates below settle it). For the usual ranges one
+        // addition brings it into [0, 2 pi), far more cheaply than `rem_euclid`.
+        let rel = p.y.atan2(p.x) - self.lo;
+        let rel = if (0.0..TAU).contains(&rel) {
+            rel
+        } else if (-TAU..0.0).contains(&rel) {
+            (rel + TAU).min(TAU.next_down())
+        } else if (TAU..2.0 * TAU).contains(&rel) {
+            rel - TAU
+        } else {
+            rel.rem_euclid(TAU)
+        };
         let mut g = self
             .ring_rel
             .partition_point(|&r| r <= rel)

@@ -1,26 +1,51 @@
 //! Ray packets: several rays walked together in structure-of-arrays lanes.
 //!
 //! A packet kernel walks up to `L::WIDTH` rays at once ([`Lanes`]: `f64x4`, `f32x8`,
-//! `f64x8`, `f32x16` from `wide`). Each lane's set-up is the scalar walker's; the step
-//! loop keeps every family's next crossing as a lane vector and updates it under masks
-//! (see `walker.rs`). Kernels are chosen through [`crate::Batch::kernel`].
+//! `f64x8`, `f32x16` from `wide`), one walker generic over the lane type (`walker.rs`).
+//! * Set-up is the scalar walker's, lane by lane; the rays of an orthographic packet (one
+//!   direction for all) share the direction's terms of the local frame.
+//! * The step loop keeps every family's next crossing, bin and state as lane vectors and
+//!   updates them under masks with `select`: shells (uniform radii recomputed exactly),
+//!   fans (rings with extra entries skip them in masked passes) and cones (both roots of
+//!   the quadratic, the equator plane and the change of phase as masked selects). No lane
+//!   branches; a family's step runs only when some lane crosses it. Simultaneous crossings
+//!   merge within the scalar walker's tolerance, lane by lane.
+//! * Lanes retire when they leave the grid for good or reach `t_end`. Once at most half of
+//!   a packet's lanes are still walking, they finish with the scalar walker from their lane
+//!   state (the hybrid switch; measured in `walker.rs`).
+//! * Visits go to one reused buffer with a region per lane; every lane writes a slot in
+//!   each step that changes some voxel and keeps it when it counts, so emission has no
+//!   branch per lane either.
+//!
+//! Kernels are chosen through [`crate::Batch::kernel`].
 //!
 //! # Precision
 //! * `f64` lanes repeat the scalar walker's arithmetic operation for operation and report
-//!   exactly its visits, bit for bit.
+//!   exactly its visits, bit for bit (tested on random grids of both conventions, ragged
+//!   packets and the stiff cases, `tests/packets.rs`).
 //! * `f32` lanes compute local times (grid units, re-based at the closest approach, so
 //!   their magnitude is about the grid's crossing time `r_max / |d|`) in single precision
 //!   and convert to ray time in `f64`. Measured on the test suite's random rays: times
-//!   within `1.1e-6 (r_max / |d| + |t_closest|)` of the scalar walker's (bound asserted:
-//!   `4e-6`), the same voxel sequence for every ray except those with two crossings closer
-//!   than about `7.6e-6 r_max / |d|` (64 f32 ulps), which may swap or merge, and rays within
-//!   `1e-8` of tangent to a shell, which f32 cannot tell from tangent. The time spent in the
-//!   grid agrees to `1e-5 r_max / |d|` on every ray (`tests/packets.rs`).
+//!   within `1.8e-6 (r_max / |d| + |t_closest|)` of the scalar walker's (bound asserted:
+//!   `4e-6`). The voxel sequence is the same for every ray except:
+//!   - two crossings closer than about `7.6e-6 r_max / |d|` (64 f32 ulps), which may swap
+//!     or merge, or split a crossing that `f64` sees as one into two;
+//!   - rays within `1e-6 r_max` of tangent to a shell, which f32 cannot tell from tangent;
+//!   - rays within about `1e-6 r_max` of a fan's axis: f32 places the line only to about
+//!     `1e-7 r_max`, so it may pass the axis on the other side and sweep the bins beside it.
+//!
+//!   The time spent in the grid agrees to `1e-5 r_max / |d|` on the suites' fixed and
+//!   stiff rays, and to `1e-4` on random ones, whose crossings at a grazing angle `a`
+//!   carry an error of about `eps_f32 / a` (one in 600 000 came to `1.6e-5`). Lanes that
+//!   the hybrid switch hands to the scalar walker continue in `f64` from their `f32` state,
+//!   with their pending angular crossings recomputed in `f64`.
 //!
 //! # Speed
-//! This first packet walker gathers ring entries and emits visits lane by lane; on the seed
-//! benchmark `f32x16` is about 1.2 times the scalar walker and the `f64` kernels about equal
-//! to it (see the README's tables), so [`crate::Kernel::Auto`] picks the scalar walker.
+//! On the seed benchmark (parallel rays, one thread) `f32x16` is about 1.2 times the
+//! scalar walker and `f64x8` about level with it; on the physics convention, whose cones
+//! cost more arithmetic, `f32x16` reaches 1.6 and `f64x8` 1.2 times; on incoherent rays the
+//! kernels with the hybrid switch are level with the scalar walker (see the README).
+//! [`crate::Kernel::Auto`] picks accordingly.
 
 pub(crate) mod lanes;
 pub(crate) mod output;
