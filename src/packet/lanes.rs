@@ -86,6 +86,23 @@ pub trait Lanes:
     }
 }
 
+/// `table[index(idx[i])]` for every lane, clamped to the table (float to integer casts
+/// saturate: negative and NaN lanes read entry 0), converted to the lane type.
+#[inline(always)]
+fn gather_lanes<T: Copy, S: Copy + Default, const W: usize>(
+    table: &[T],
+    idx: [S; W],
+    index: impl Fn(S) -> usize,
+    convert: impl Fn(T) -> S,
+) -> [S; W] {
+    let last = table.len() - 1;
+    let mut a = [S::default(); W];
+    for (d, k) in a.iter_mut().zip(idx) {
+        *d = convert(table[index(k).min(last)]);
+    }
+    a
+}
+
 macro_rules! impl_lanes {
     ($t:ty, $s:ty, $w:expr, $double:expr) => {
         impl sealed::Sealed for $t {}
@@ -154,24 +171,21 @@ macro_rules! impl_lanes {
             }
             #[inline(always)]
             fn gather(table: &[f64], idx: Self) -> Self {
-                let last = table.len() - 1;
-                let i = idx.to_array();
-                let mut a = [0.0 as $s; $w];
-                for (d, k) in a.iter_mut().zip(i) {
-                    // Float to integer casts saturate: negative and NaN lanes read entry 0.
-                    *d = table[(k as usize).min(last)] as $s;
-                }
-                <$t>::new(a)
+                <$t>::new(gather_lanes(
+                    table,
+                    idx.to_array(),
+                    |k| k as usize,
+                    |v| v as $s,
+                ))
             }
             #[inline(always)]
             fn gather_f32(table: &[f32], idx: Self) -> Self {
-                let last = table.len() - 1;
-                let i = idx.to_array();
-                let mut a = [0.0 as $s; $w];
-                for (d, k) in a.iter_mut().zip(i) {
-                    *d = table[(k as usize).min(last)] as $s;
-                }
-                <$t>::new(a)
+                <$t>::new(gather_lanes(
+                    table,
+                    idx.to_array(),
+                    |k| k as usize,
+                    |v| v as $s,
+                ))
             }
             #[inline(always)]
             fn select(mask: Self, if_true: Self, if_false: Self) -> Self {
