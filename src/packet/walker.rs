@@ -2,15 +2,18 @@
 //!
 //! Each family's next-crossing times are lane vectors; each step takes the per-lane
 //! minimum, lets every family whose next crossing is within the tolerance cross in the
-//! lanes that need it (a bit mask per family, updates by `select`), and emits the finished
-//! interval of every lane whose voxel changed. A lane retires when it leaves the grid for
-//! good or reaches `t_end`; the packet ends when every lane has.
+//! lanes that need it (a bit mask per family, updates by `select`), and writes the
+//! finished interval of every lane whose voxel changed to the lane's region of the
+//! [`LaneVisits`] buffer. A lane retires when it leaves the grid for good or reaches
+//! `t_end`; once at most half the lanes are left, they finish with the scalar walker's own
+//! loop ([`resume`]) from their lane state, the hybrid switch.
 //!
-//! Set-up (validation, local frame, first bins) is the scalar walker's own, per lane, and
-//! the step arithmetic mirrors the scalar families operation for operation: with `f64`
-//! lanes a packet reports exactly what the scalar walker reports for each of its rays.
-//! With `f32` lanes the local times are single precision (see [`crate::packet`] for the
-//! error bound); times are converted to ray time in `f64`.
+//! Set-up (validation, local frame, first bins) is the scalar walker's own, per lane (the
+//! direction's terms once for an orthographic packet), and the step arithmetic mirrors the
+//! scalar families operation for operation: with `f64` lanes a packet reports exactly what
+//! the scalar walker reports for each of its rays. With `f32` lanes the local times are
+//! single precision (see [`crate::packet`] for the error bound); times are converted to
+//! ray time in `f64`.
 
 use super::lanes::{Lanes, MAX_LANES, lanes_of};
 use super::output::LaneVisits;
