@@ -216,6 +216,9 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
                     t_enter: lanes.t_enter[i],
                     cur: (cur_arr[0][i], cur_arr[1][i], cur_arr[2][i]),
                     inside: lanes.inside & (1 << i) != 0,
+                    // The packet counts crossings for all lanes together, so the lane's
+                    // own count starts afresh: the limit guards against a walk that never
+                    // ends, which no valid walk comes near.
                     steps: 0,
                 };
                 let mut put = |v| {
