@@ -28,19 +28,8 @@ use std::f64::consts::{FRAC_PI_2, PI};
 pub(crate) struct ConeAxis {
     n: i32,
     /// `cos theta_k`, exact at 0, pi/2 and pi.
-    cos: Vec<f64>,
-    /// `sin theta_k`, exact at 0, pi/2 and pi.
-    sin: Vec<f64>,
-    cos2: Vec<f64>,
-    sin2: Vec<f64>,
-    /// The same four as tables for packet lanes.
-    lanes: ConeTables,
-}
-
-/// [`ConeAxis`]'s edge terms as lane tables.
-#[derive(Clone, Debug)]
-struct ConeTables {
     cos: Table,
+    /// `sin theta_k`, exact at 0, pi/2 and pi.
     sin: Table,
     cos2: Table,
     sin2: Table,
@@ -82,20 +71,12 @@ impl ConeAxis {
         if let Some(index) = (0..edges.len() - 1).find(|&k| !distinct(k)) {
             return Err(GridError::EdgesTooClose { axis, index });
         }
-        let cos2: Vec<f64> = cos.iter().map(|c| c * c).collect();
-        let sin2: Vec<f64> = sin.iter().map(|s| s * s).collect();
         Ok(ConeAxis {
             n: edges.len() as i32 - 1,
-            lanes: ConeTables {
-                cos: Table::new(cos.clone()),
-                sin: Table::new(sin.clone()),
-                cos2: Table::new(cos2.clone()),
-                sin2: Table::new(sin2.clone()),
-            },
-            cos2,
-            sin2,
-            cos,
-            sin,
+            cos2: Table::new(cos.iter().map(|c| c * c).collect()),
+            sin2: Table::new(sin.iter().map(|s| s * s).collect()),
+            cos: Table::new(cos),
+            sin: Table::new(sin),
         })
     }
 
@@ -441,11 +422,11 @@ impl<'g, L: Lanes> ConeLanes<'g, L> {
         let zero = L::splat(0.0);
         let inf = L::splat(f64::INFINITY);
         let in_phase = |s: L| L::select(self.second, self.s_ext.lt(s), s.lt(self.s_ext));
-        let c = ax.lanes.cos.gather(k);
+        let c = ax.cos.gather(k);
         // The equator: the plane z = 0.
         let s_plane = -self.z0 / self.dz;
         let plane = !self.dz.eq(zero) & in_phase(s_plane);
-        let (c2, s2) = (ax.lanes.cos2.gather(k), ax.lanes.sin2.gather(k));
+        let (c2, s2) = (ax.cos2.gather(k), ax.sin2.gather(k));
         let qa = s2 * self.dzdz - c2 * self.dd;
         let qb = s2 * self.z0dz - c2 * self.fd;
         let qc = s2 * self.z0z0 - c2 * self.ff;
@@ -475,7 +456,7 @@ impl<'g, L: Lanes> ConeLanes<'g, L> {
             let crossable = !self.dir.eq(zero)
                 & !k.lt(zero)
                 & !self.n.lt(k)
-                & !self.axis.lanes.sin.gather(k).eq(zero);
+                & !self.axis.sin.gather(k).eq(zero);
             let (s, ok) = self.root(k);
             let found = crossable & ok;
             self.next = L::select(todo & found, s, self.next);

@@ -11,12 +11,20 @@ pub(crate) mod shells;
 
 use glam::DVec3;
 
-/// A lookup table for packet lanes, in both precisions: `f64` lanes gather from the
-/// `f64` copy, `f32` lanes from their own (one gather instruction for all lanes).
+/// A lookup table in both precisions: scalar code and `f64` lanes read the `f64` values
+/// (the table derefs to them), `f32` lanes gather from their own copy (one gather
+/// instruction for all lanes).
 #[derive(Clone, Debug)]
 pub(crate) struct Table {
     f64: Vec<f64>,
     f32: Vec<f32>,
+}
+
+impl std::ops::Deref for Table {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        &self.f64
+    }
 }
 
 impl Table {
