@@ -317,14 +317,14 @@ impl<'g> Batch<'g> {
         &self,
         rays: &(impl Rays + ?Sized),
         range: std::ops::Range<usize>,
-        out: &mut LaneVisits,
+        out: &mut Scratch,
         sink: &mut impl Sink,
     ) {
         match self.kernel.resolve_for(self.grid) {
-            Kernel::F64x4 => self.walk_packets::<f64x4>(rays, range, out, sink),
-            Kernel::F32x8 => self.walk_packets::<f32x8>(rays, range, out, sink),
-            Kernel::F64x8 => self.walk_packets::<f64x8>(rays, range, out, sink),
-            Kernel::F32x16 => self.walk_packets::<f32x16>(rays, range, out, sink),
+            Kernel::F64x4 => self.walk_packets::<f64x4>(rays, range, &mut out.lanes, sink),
+            Kernel::F32x8 => self.walk_packets::<f32x8>(rays, range, &mut out.lanes, sink),
+            Kernel::F64x8 => self.walk_packets::<f64x8>(rays, range, &mut out.lanes, sink),
+            Kernel::F32x16 => self.walk_packets::<f32x16>(rays, range, &mut out.lanes, sink),
             Kernel::Scalar | Kernel::Auto => {
                 let buf = &mut out.scalar;
                 for i in range {
@@ -473,9 +473,14 @@ impl<'g> Batch<'g> {
     }
 }
 
-/// Scratch space of one worker: the packet kernels' lane buffers and the scalar walker's
-/// buffer, kept from chunk to chunk.
-type Scratch = LaneVisits;
+/// Scratch space of one worker, kept from chunk to chunk.
+#[derive(Default)]
+struct Scratch {
+    /// The packet kernels' lane buffers.
+    lanes: LaneVisits,
+    /// The scalar walker's visits of one ray.
+    scalar: Vec<Visit>,
+}
 
 /// A sampling worker's accumulator, the errors it met and its scratch space.
 type SampleState<A> = (A, Vec<(usize, WalkError)>, Scratch);

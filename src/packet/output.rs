@@ -1,8 +1,8 @@
 //! Where a packet writes its visits: one region per lane in a flat buffer.
 //!
 //! The step loop writes a visit for every lane in every step that changes some lane's
-//! voxel, and keeps only those that count (`put` with `keep`), so it needs no branch per
-//! lane. Each such step needs one free slot per lane: [`LaneVisits::make_room`] grows the
+//! voxel, and keeps only those that count ([`LaneVisits::put_step`] with `keep`), so it
+//! needs no branch per lane; a single lane appends with [`LaneVisits::push`]. Each such step needs one free slot per lane: [`LaneVisits::make_room`] grows the
 //! buffer when the lanes could be full. The buffer is reused from packet to packet.
 
 use super::lanes::MAX_LANES;
@@ -29,10 +29,8 @@ pub(crate) struct LaneVisits {
     stride: usize,
     /// Index in `buf` of each lane's next slot (`lane * stride` plus its visit count).
     next: [usize; MAX_LANES],
-    /// Slots handed out per lane since the last `clear`: no lane holds more visits.
+    /// Slots handed out per lane since the last `clear` (at least every lane's count).
     handed: usize,
-    /// A buffer for the scalar walker's visits of one ray.
-    pub scalar: Vec<Visit>,
 }
 
 impl Default for LaneVisits {
@@ -43,7 +41,6 @@ impl Default for LaneVisits {
             stride: 0,
             next: [0; MAX_LANES],
             handed: 0,
-            scalar: Vec::new(),
         }
     }
 }
@@ -85,13 +82,16 @@ impl LaneVisits {
         self.stride = stride;
     }
 
-    /// Writes `visit` to lane `lane`'s next slot and keeps it if `keep` (a slot must have
-    /// been made by [`LaneVisits::make_room`]).
-    #[inline(always)]
-    pub fn put(&mut self, lane: usize, visit: Visit, keep: bool) {
+    /// Appends `visit` to lane `lane` alone (growing the buffer if that lane is full).
+    #[inline]
+    pub fn push(&mut self, lane: usize, visit: Visit) {
+        if self.count(lane) == self.cap {
+            self.grow();
+        }
         let at = self.next[lane];
         self.buf[at] = visit;
-        self.next[lane] = at + keep as usize;
+        self.next[lane] = at + 1;
+        self.handed = self.handed.max(self.count(lane));
     }
 
     /// Writes one step of the first `width` lanes: lane `i` gets the visit of voxel
@@ -141,17 +141,28 @@ mod tests {
         for round in 0..2 {
             out.clear();
             for k in 0..300u32 {
+                // Lane `lane` keeps every visit whose number is a multiple of lane + 1.
+                let keep = (0..MAX_LANES)
+                    .filter(|&lane| k % (lane as u32 + 1) == 0)
+                    .fold(0u32, |m, lane| m | 1 << lane);
+                let bins = [[k as i32; MAX_LANES], [0; MAX_LANES], [0; MAX_LANES]];
+                let enter = [k as f64; MAX_LANES];
+                let exit = [k as f64 + 1.0; MAX_LANES];
                 out.make_room();
-                for lane in 0..MAX_LANES {
-                    // Lane `lane` keeps every visit whose number is a multiple of lane + 1.
-                    out.put(lane, visit(k), k % (lane as u32 + 1) == 0);
-                }
+                out.put_step(MAX_LANES, keep, &bins, &enter, &exit);
+            }
+            // One lane alone goes on past the capacity: the buffer grows for it.
+            for k in 300..700u32 {
+                out.push(3, visit(k));
             }
             for lane in 0..MAX_LANES {
-                let want: Vec<Visit> = (0..300u32)
+                let mut want: Vec<Visit> = (0..300u32)
                     .filter(|k| k % (lane as u32 + 1) == 0)
                     .map(visit)
                     .collect();
+                if lane == 3 {
+                    want.extend((300..700u32).map(visit));
+                }
                 assert_eq!(out.lane(lane), &want[..], "round {round}, lane {lane}");
             }
         }

@@ -221,10 +221,7 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
                     // ends, which no valid walk comes near.
                     steps: 0,
                 };
-                let mut put = |v| {
-                    out.make_room();
-                    out.put(i, v, true);
-                };
+                let mut put = |v| out.push(i, v);
                 let (s, mut p_, mut a) = (sh.lane(i), po.lane(i), az.lane(i));
                 if !L::DOUBLE {
                     // Pending angular crossings in double precision too, so that edges
@@ -255,13 +252,12 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
             cur_r.store_ints(&mut cur_arr[0]);
             cur_p.store_ints(&mut cur_arr[1]);
             cur_a.store_ints(&mut cur_arr[2]);
-            out.make_room();
             for i in lanes_of(stop & lanes.inside) {
                 let t_end = lanes.t_end[i];
                 if !t_end.is_finite() {
                     status[i] = Err(WalkError::StepLimit);
                 } else if t_end > lanes.t_enter[i] {
-                    out.put(i, visit(&cur_arr, i, lanes.t_enter[i], t_end), true);
+                    out.push(i, visit(&cur_arr, i, lanes.t_enter[i], t_end));
                 }
             }
             lanes.active &= !stop;
