@@ -6,7 +6,7 @@
 //! (the factored form keeps full relative accuracy for nearly tangent rays). A shell with
 //! `r <= h` is never crossed: a tangent touch is not a crossing.
 
-use super::{Family, LaneFamily, LocalRay};
+use super::{Family, LaneFamily, LocalRay, Table};
 use crate::grid::edges::search;
 use crate::numeric::max;
 use crate::packet::lanes::{Lanes, MAX_LANES};
@@ -15,7 +15,7 @@ use crate::packet::lanes::{Lanes, MAX_LANES};
 #[derive(Clone, Debug)]
 pub(crate) struct ShellAxis {
     /// `r_0 < r_1 < ... < r_N`, scaled.
-    pub radii: Vec<f64>,
+    pub radii: Table,
     /// For uniform edges: how to recompute `radii[k]` bit for bit without a table.
     pub uniform: Option<UniformRadii>,
 }
@@ -161,7 +161,7 @@ impl Family for Shells<'_> {
 /// double-precision lanes reproduce it bit for bit). Indices are kept as whole numbers in
 /// lanes; uniform radii are recomputed in lanes, explicit ones gathered from the table.
 pub(crate) struct ShellLanes<'g, L> {
-    radii: &'g [f64],
+    table: &'g Table,
     uniform: Option<UniformRadii>,
     n: L,
     h: L,
@@ -194,7 +194,7 @@ impl<'g, L: Lanes> ShellLanes<'g, L> {
             }
         }
         ShellLanes {
-            radii: &axis.radii,
+            table: &axis.radii,
             uniform: axis.uniform,
             n: L::splat(axis.bins() as f64),
             h: L::load(&v[0]),
@@ -216,7 +216,7 @@ impl<'g, L: Lanes> ShellLanes<'g, L> {
                     (L::splat(u.lo) + L::splat(u.width) * k / L::splat(u.n)) * L::splat(u.scale);
                 L::select(k.eq(self.n), L::splat(u.outer), r)
             }
-            None => L::gather(self.radii, k),
+            None => self.table.gather(k),
         }
     }
 }
@@ -226,7 +226,7 @@ impl<'g, L: Lanes> LaneFamily<L> for ShellLanes<'g, L> {
 
     fn lane(&self, i: usize) -> Shells<'g> {
         Shells {
-            radii: self.radii,
+            radii: self.table,
             h: self.h.lane(i),
             inv_len: self.inv_len.lane(i),
             s_closest: self.s_closest.lane(i),
@@ -268,6 +268,6 @@ impl<'g, L: Lanes> LaneFamily<L> for ShellLanes<'g, L> {
 
     #[inline(always)]
     fn count(&self) -> f64 {
-        self.radii.len() as f64 - 1.0
+        self.table.len() as f64 - 1.0
     }
 }

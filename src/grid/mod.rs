@@ -6,6 +6,7 @@ pub(crate) mod error;
 pub use edges::Edges;
 pub use error::{Axis, GridError};
 
+use crate::families::Table;
 use crate::families::cones::ConeAxis;
 use crate::families::fans::{FanAxis, FanPlane};
 use crate::families::shells::{ShellAxis, UniformRadii};
@@ -223,7 +224,7 @@ impl GridBuilder {
                     }
                     _ => None,
                 },
-                radii: scaled,
+                radii: Table::new(scaled),
             },
             polar,
             azimuthal,

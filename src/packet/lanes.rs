@@ -4,6 +4,7 @@
 //!
 //! A mask is a vector of the same type whose lanes are all ones (true) or all zeros.
 
+use super::gather::{gather_f32x8, gather_f32x16, gather_f64x4, gather_f64x8, lane_by_lane};
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 use wide::{f32x8, f32x16, f64x4, f64x8};
 
@@ -60,8 +61,8 @@ pub trait Lanes:
     fn le(self, other: Self) -> Self;
     /// Mask of `self == other`.
     fn eq(self, other: Self) -> Self;
-    /// `table[idx]` per lane (`idx` holds whole numbers; out-of-range lanes, such as
-    /// inactive ones, read the nearest end of the table).
+    /// `table[idx]` per lane (`idx` holds whole numbers; any other lane, such as an
+    /// inactive one, reads some entry of the table; see `gather.rs`).
     fn gather(table: &[f64], idx: Self) -> Self;
     /// [`Lanes::gather`] from a single-precision table (for `f32` lanes, whose tables are
     /// kept in their own precision so that one gather instruction serves all lanes).
@@ -86,25 +87,8 @@ pub trait Lanes:
     }
 }
 
-/// `table[index(idx[i])]` for every lane, clamped to the table (float to integer casts
-/// saturate: negative and NaN lanes read entry 0), converted to the lane type.
-#[inline(always)]
-fn gather_lanes<T: Copy, S: Copy + Default, const W: usize>(
-    table: &[T],
-    idx: [S; W],
-    index: impl Fn(S) -> usize,
-    convert: impl Fn(T) -> S,
-) -> [S; W] {
-    let last = table.len() - 1;
-    let mut a = [S::default(); W];
-    for (d, k) in a.iter_mut().zip(idx) {
-        *d = convert(table[index(k).min(last)]);
-    }
-    a
-}
-
 macro_rules! impl_lanes {
-    ($t:ty, $s:ty, $w:expr, $double:expr) => {
+    ($t:ty, $s:ty, $w:expr, $double:expr, $g64:expr, $g32:expr) => {
         impl sealed::Sealed for $t {}
         impl Lanes for $t {
             const WIDTH: usize = $w;
@@ -171,21 +155,11 @@ macro_rules! impl_lanes {
             }
             #[inline(always)]
             fn gather(table: &[f64], idx: Self) -> Self {
-                <$t>::new(gather_lanes(
-                    table,
-                    idx.to_array(),
-                    |k| k as usize,
-                    |v| v as $s,
-                ))
+                $g64(table, idx)
             }
             #[inline(always)]
             fn gather_f32(table: &[f32], idx: Self) -> Self {
-                <$t>::new(gather_lanes(
-                    table,
-                    idx.to_array(),
-                    |k| k as usize,
-                    |v| v as $s,
-                ))
+                $g32(table, idx)
             }
             #[inline(always)]
             fn select(mask: Self, if_true: Self, if_false: Self) -> Self {
@@ -217,10 +191,53 @@ macro_rules! impl_lanes {
     };
 }
 
-impl_lanes!(f64x4, f64, 4, true);
-impl_lanes!(f64x8, f64, 8, true);
-impl_lanes!(f32x8, f32, 8, false);
-impl_lanes!(f32x16, f32, 16, false);
+/// Lane by lane from a table of the other precision (not used in the step loops, whose
+/// tables are kept in the lanes' own precision).
+macro_rules! other_precision {
+    ($t:ty, $s:ty) => {
+        |table: &[_], idx: $t| {
+            <$t>::new(lane_by_lane(
+                table,
+                idx.to_array(),
+                |k| k as usize,
+                |v| v as $s,
+            ))
+        }
+    };
+}
+
+impl_lanes!(
+    f64x4,
+    f64,
+    4,
+    true,
+    gather_f64x4,
+    other_precision!(f64x4, f64)
+);
+impl_lanes!(
+    f64x8,
+    f64,
+    8,
+    true,
+    gather_f64x8,
+    other_precision!(f64x8, f64)
+);
+impl_lanes!(
+    f32x8,
+    f32,
+    8,
+    false,
+    other_precision!(f32x8, f32),
+    gather_f32x8
+);
+impl_lanes!(
+    f32x16,
+    f32,
+    16,
+    false,
+    other_precision!(f32x16, f32),
+    gather_f32x16
+);
 
 /// Iterates over the set bits of `m`, lowest first.
 #[inline(always)]

@@ -47,6 +47,9 @@
 //! kernels with the hybrid switch are level with the scalar walker (see the README).
 //! [`crate::Kernel::Auto`] picks accordingly.
 
+// Hardware gathers; the reason for its `unsafe` is in the module.
+#[allow(unsafe_code)]
+pub(crate) mod gather;
 pub(crate) mod lanes;
 pub(crate) mod output;
 pub(crate) mod walker;

@@ -1,0 +1,137 @@
+//! Table lookups for every lane at once: one hardware gather instruction where the build
+//! has it (AVX2 for 4 x f64 and 8 x f32, AVX-512 for 8 x f64 and 16 x f32; without
+//! AVX-512 the wide types gather in two AVX2 halves), a load per lane elsewhere.
+//!
+//! Indices are lanes holding whole numbers. Every lookup is clamped into the table, so a
+//! lane holding anything else (an inactive lane, NaN, a negative or huge value) reads some
+//! entry of the table: which one is unspecified, but never out of bounds.
+//!
+//! This is the crate's only `unsafe` code: the gather intrinsics take a raw pointer (and
+//! `std::arch` intrinsics are `unsafe` to call). Each block is sound for the same two
+//! reasons, written beside it: the instruction set is enabled at compile time (the block
+//! is behind its `cfg`), and every index is clamped to `0..table.len()` before the gather,
+//! so every element loaded lies inside `table`. Lane by lane, the same lookups cost a
+//! conversion, a clamp, a load and an insert per lane, which made table lookups the most
+//! expensive part of a fan's step.
+
+use wide::{f32x8, f32x16, f64x4, f64x8};
+
+#[cfg(target_arch = "x86_64")]
+#[allow(unused_imports)]
+use std::arch::x86_64::*;
+
+/// Lane by lane: `table[idx[i]]`, with the index clamped into the table (float-to-integer
+/// casts saturate, so negative and NaN lanes read entry 0).
+#[inline(always)]
+pub(crate) fn lane_by_lane<T: Copy, S: Copy + Default, const W: usize>(
+    table: &[T],
+    idx: [S; W],
+    index: impl Fn(S) -> usize,
+    convert: impl Fn(T) -> S,
+) -> [S; W] {
+    let last = table.len() - 1;
+    let mut a = [S::default(); W];
+    for (d, k) in a.iter_mut().zip(idx) {
+        *d = convert(table[index(k).min(last)]);
+    }
+    a
+}
+
+/// Largest valid index of `table` as an `i32` (tables are far shorter than `i32::MAX`).
+#[inline(always)]
+#[allow(dead_code)]
+fn last_index<T>(table: &[T]) -> i32 {
+    debug_assert!(!table.is_empty() && table.len() <= i32::MAX as usize);
+    (table.len() - 1) as i32
+}
+
+/// `table[idx]` for 8 `f32` lanes.
+#[inline(always)]
+pub(crate) fn gather_f32x8(table: &[f32], idx: f32x8) -> f32x8 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    {
+        let last = last_index(table);
+        // SAFETY: AVX2 is enabled at compile time, and every index is clamped to
+        // 0..table.len() before the gather, so each load reads an element of `table`.
+        bytemuck::cast(unsafe {
+            let k = _mm256_cvttps_epi32(bytemuck::cast(idx));
+            let k = _mm256_min_epi32(
+                _mm256_max_epi32(k, _mm256_setzero_si256()),
+                _mm256_set1_epi32(last),
+            );
+            _mm256_i32gather_ps::<4>(table.as_ptr(), k)
+        })
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+    {
+        f32x8::new(lane_by_lane(table, idx.to_array(), |k| k as usize, |v| v))
+    }
+}
+
+/// `table[idx]` for 16 `f32` lanes.
+#[inline(always)]
+pub(crate) fn gather_f32x16(table: &[f32], idx: f32x16) -> f32x16 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+    {
+        let last = last_index(table);
+        // SAFETY: AVX-512F is enabled at compile time, and every index is clamped to
+        // 0..table.len() before the gather, so each load reads an element of `table`.
+        bytemuck::cast(unsafe {
+            let k = _mm512_cvttps_epi32(bytemuck::cast(idx));
+            let k = _mm512_min_epi32(
+                _mm512_max_epi32(k, _mm512_setzero_si512()),
+                _mm512_set1_epi32(last),
+            );
+            _mm512_i32gather_ps::<4>(k, table.as_ptr())
+        })
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
+    {
+        let [a, b]: [wide::f32x8; 2] = bytemuck::cast(idx);
+        bytemuck::cast([gather_f32x8(table, a), gather_f32x8(table, b)])
+    }
+}
+
+/// `table[idx]` for 4 `f64` lanes.
+#[inline(always)]
+pub(crate) fn gather_f64x4(table: &[f64], idx: f64x4) -> f64x4 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    {
+        let last = last_index(table);
+        // SAFETY: AVX2 is enabled at compile time, and every index is clamped to
+        // 0..table.len() before the gather, so each load reads an element of `table`.
+        bytemuck::cast(unsafe {
+            let k = _mm256_cvttpd_epi32(bytemuck::cast(idx));
+            let k = _mm_min_epi32(_mm_max_epi32(k, _mm_setzero_si128()), _mm_set1_epi32(last));
+            _mm256_i32gather_pd::<8>(table.as_ptr(), k)
+        })
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+    {
+        f64x4::new(lane_by_lane(table, idx.to_array(), |k| k as usize, |v| v))
+    }
+}
+
+/// `table[idx]` for 8 `f64` lanes.
+#[inline(always)]
+pub(crate) fn gather_f64x8(table: &[f64], idx: f64x8) -> f64x8 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+    {
+        let last = last_index(table);
+        // SAFETY: AVX-512F is enabled at compile time, and every index is clamped to
+        // 0..table.len() before the gather, so each load reads an element of `table`.
+        bytemuck::cast(unsafe {
+            let k = _mm512_cvttpd_epi32(bytemuck::cast(idx));
+            let k = _mm256_min_epi32(
+                _mm256_max_epi32(k, _mm256_setzero_si256()),
+                _mm256_set1_epi32(last),
+            );
+            _mm512_i32gather_pd::<8>(k, table.as_ptr())
+        })
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
+    {
+        let [a, b]: [wide::f64x4; 2] = bytemuck::cast(idx);
+        bytemuck::cast([gather_f64x4(table, a), gather_f64x4(table, b)])
+    }
+}
