@@ -63,6 +63,15 @@ pub struct Visit {
     pub t_exit: f64,
 }
 
+// SAFETY: `Visit` is `repr(C)` and holds only `u32`s and `f64`s, for which every bit
+// pattern is a value (its padding holds none), so any 32 bytes are a valid `Visit` and all
+// zeros are one. The packet kernels write visits as 64-bit words and read them back as
+// `Visit`s through these.
+#[allow(unsafe_code)]
+unsafe impl bytemuck::Zeroable for Visit {}
+#[allow(unsafe_code)]
+unsafe impl bytemuck::AnyBitPattern for Visit {}
+
 impl Visit {
     /// Length of the interval in time units (`t_exit - t_enter`).
     pub fn dt(&self) -> f64 {

@@ -6,23 +6,34 @@
 //! buffer when the lanes could be full. The buffer is reused from packet to packet.
 
 use super::lanes::MAX_LANES;
-use crate::voxel::{Visit, VoxelIndex};
+use crate::voxel::Visit;
 
-const EMPTY: Visit = Visit {
-    index: VoxelIndex {
-        radial: 0,
-        polar: 0,
-        azimuthal: 0,
-    },
-    t_enter: 0.0,
-    t_exit: 0.0,
-};
+/// A visit as the four 64-bit words of its `repr(C)` layout: radial and polar index, the
+/// azimuthal index (and padding), `t_enter`, `t_exit`. The buffer holds words so that a
+/// step can write each lane's visit as one 32-byte vector; it is read back as `Visit`s
+/// (any 32 bytes are a valid `Visit`).
+type Words = [u64; 4];
+
+/// The words of `v` (see [`Words`]).
+#[inline(always)]
+fn words(v: &Visit) -> Words {
+    let [r, p, a] = v.index.to_array().map(u32::to_ne_bytes);
+    let pair = |lo: [u8; 4], hi: [u8; 4]| {
+        u64::from_ne_bytes([lo[0], lo[1], lo[2], lo[3], hi[0], hi[1], hi[2], hi[3]])
+    };
+    [
+        pair(r, p),
+        pair(a, [0; 4]),
+        v.t_enter.to_bits(),
+        v.t_exit.to_bits(),
+    ]
+}
 
 /// The visits of the lanes of one packet.
 #[derive(Debug)]
 pub(crate) struct LaneVisits {
     /// Lane `i` owns `buf[i * stride..i * stride + cap]`.
-    buf: Vec<Visit>,
+    buf: Vec<Words>,
     cap: usize,
     /// `cap` plus two: an odd number of cache lines between lanes, so that the lanes'
     /// current slots do not compete for the same cache sets.
@@ -71,7 +82,7 @@ impl LaneVisits {
     fn grow(&mut self) {
         let cap = (self.cap * 2).max(64);
         let stride = cap + 2;
-        let mut buf = vec![EMPTY; stride * MAX_LANES];
+        let mut buf = vec![[0; 4]; stride * MAX_LANES];
         for lane in 0..MAX_LANES {
             let (old, n) = (lane * self.stride, self.count(lane));
             buf[lane * stride..lane * stride + n].copy_from_slice(&self.buf[old..old + n]);
@@ -89,7 +100,7 @@ impl LaneVisits {
             self.grow();
         }
         let at = self.next[lane];
-        self.buf[at] = visit;
+        self.buf[at] = words(&visit);
         self.next[lane] = at + 1;
         self.handed = self.handed.max(self.count(lane));
     }
@@ -106,26 +117,87 @@ impl LaneVisits {
         t_enter: &[f64; MAX_LANES],
         t_exit: &[f64; MAX_LANES],
     ) {
+        debug_assert!(width.is_multiple_of(4) && width <= MAX_LANES);
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+        {
+            // The lanes in groups of four.
+            let quads = |b: &[i32; MAX_LANES]| -> [[i32; 4]; MAX_LANES / 4] { bytemuck::cast(*b) };
+            let (r, p, a) = (quads(&bins[0]), quads(&bins[1]), quads(&bins[2]));
+            let t0: [[f64; 4]; MAX_LANES / 4] = bytemuck::cast(*t_enter);
+            let t1: [[f64; 4]; MAX_LANES / 4] = bytemuck::cast(*t_exit);
+            for q in 0..(width / 4).min(MAX_LANES / 4) {
+                let records = records4(r[q], p[q], a[q], t0[q], t1[q]);
+                for (k, record) in records.into_iter().enumerate() {
+                    let i = 4 * q + k;
+                    let at = self.next[i];
+                    self.buf[at] = record;
+                    self.next[i] = at + ((keep >> i) & 1) as usize;
+                }
+            }
+        }
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
         for i in 0..width {
             let at = self.next[i];
-            self.buf[at] = Visit {
-                index: VoxelIndex::new(bins[0][i] as u32, bins[1][i] as u32, bins[2][i] as u32),
+            self.buf[at] = words(&Visit {
+                index: crate::voxel::VoxelIndex::new(
+                    bins[0][i] as u32,
+                    bins[1][i] as u32,
+                    bins[2][i] as u32,
+                ),
                 t_enter: t_enter[i],
                 t_exit: t_exit[i],
-            };
+            });
             self.next[i] = at + ((keep >> i) & 1) as usize;
         }
     }
 
     /// The visits of lane `lane`, in order.
     pub fn lane(&self, lane: usize) -> &[Visit] {
-        &self.buf[lane * self.stride..self.next[lane]]
+        bytemuck::cast_slice(&self.buf[lane * self.stride..self.next[lane]])
     }
+}
+
+/// The visits of four lanes of one step as their [`Words`], built in AVX2 registers:
+/// indices widened and paired, then a 4 x 4 transposition of the four words.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+#[inline(always)]
+#[allow(unsafe_code)]
+fn records4(
+    r: [i32; 4],
+    p: [i32; 4],
+    a: [i32; 4],
+    t_enter: [f64; 4],
+    t_exit: [f64; 4],
+) -> [Words; 4] {
+    use bytemuck::cast;
+    use std::arch::x86_64::*;
+    // SAFETY: AVX2 is enabled at compile time; these intrinsics only combine register
+    // values (no memory is touched).
+    let records = unsafe {
+        let r = _mm256_cvtepu32_epi64(cast(r));
+        let p = _mm256_cvtepu32_epi64(cast(p));
+        let a = _mm256_cvtepu32_epi64(cast(a));
+        let index = _mm256_or_si256(r, _mm256_slli_epi64::<32>(p));
+        let (t0, t1): (__m256i, __m256i) = (cast(t_enter), cast(t_exit));
+        // Lanes 0 and 2 in the low words of each half, lanes 1 and 3 in the high ones.
+        let index_even = _mm256_unpacklo_epi64(index, a);
+        let index_odd = _mm256_unpackhi_epi64(index, a);
+        let times_even = _mm256_unpacklo_epi64(t0, t1);
+        let times_odd = _mm256_unpackhi_epi64(t0, t1);
+        [
+            _mm256_permute2x128_si256::<0x20>(index_even, times_even),
+            _mm256_permute2x128_si256::<0x20>(index_odd, times_odd),
+            _mm256_permute2x128_si256::<0x31>(index_even, times_even),
+            _mm256_permute2x128_si256::<0x31>(index_odd, times_odd),
+        ]
+    };
+    records.map(bytemuck::cast::<__m256i, Words>)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::voxel::VoxelIndex;
 
     fn visit(k: u32) -> Visit {
         Visit {

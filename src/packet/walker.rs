@@ -25,6 +25,7 @@ use crate::grid::{PolarAxis, SphericalGrid};
 use crate::ray::{Ray, WalkError};
 use crate::voxel::Visit;
 use crate::walk::{DirectionTerms, Prepared, WalkState, make_visit, prepare_with, resume, start};
+use wide::f64x4;
 
 /// Per-lane bookkeeping that is not a family's.
 struct LaneState {
@@ -289,14 +290,13 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
         cur_r.store_ints(&mut cur_arr[0]);
         cur_p.store_ints(&mut cur_arr[1]);
         cur_a.store_ints(&mut cur_arr[2]);
-        // Ray times of the step, and which lanes spent time in the voxel they leave; in
-        // plain loops over all lanes, which the compiler vectorises.
-        let mut t_e = [0.0; MAX_LANES];
-        let mut later = 0u32;
-        for i in 0..L::WIDTH {
-            t_e[i] = (lanes.tau_closest[i] + s_e_arr[i]) * lanes.time_scale[i];
-            later |= ((t_e[i] > lanes.t_enter[i]) as u32) << i;
-        }
+        // Ray times of the step, and which lanes spent time in the voxel they leave.
+        let (t_e, later) = ray_times::<L>(
+            &s_e_arr,
+            &lanes.tau_closest,
+            &lanes.time_scale,
+            &lanes.t_enter,
+        );
         // Every lane writes a slot; the lanes that changed voxel, were inside it and spent
         // time in it keep theirs.
         out.make_room();
@@ -307,11 +307,7 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
             &lanes.t_enter,
             &t_e,
         );
-        for (i, (enter, t)) in lanes.t_enter.iter_mut().zip(t_e).enumerate() {
-            if changed & (1 << i) != 0 {
-                *enter = t;
-            }
-        }
+        update_where(&mut lanes.t_enter, &t_e, changed, L::WIDTH);
         let now_inside =
             L::bits(inside_of(rb, counts.0) & inside_of(pb, counts.1) & inside_of(ab, counts.2));
         lanes.inside = (lanes.inside & !changed) | (now_inside & changed);
@@ -319,6 +315,60 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
         cur_p = L::select(changed_mask, pb, cur_p);
         cur_a = L::select(changed_mask, ab, cur_a);
     }
+}
+
+/// Ray times `(tau_closest + s) * time_scale` of the first `L::WIDTH` lanes, and the bits
+/// of the lanes where that is later than `t_enter`; four lanes at a time.
+#[inline(always)]
+fn ray_times<L: Lanes>(
+    s: &[f64; MAX_LANES],
+    tau_closest: &[f64; MAX_LANES],
+    time_scale: &[f64; MAX_LANES],
+    t_enter: &[f64; MAX_LANES],
+) -> ([f64; MAX_LANES], u32) {
+    let quads = |a: &[f64; MAX_LANES]| -> [f64x4; MAX_LANES / 4] { bytemuck::cast(*a) };
+    let (s, tau, scale, enter) = (
+        quads(s),
+        quads(tau_closest),
+        quads(time_scale),
+        quads(t_enter),
+    );
+    let mut t = [f64x4::ZERO; MAX_LANES / 4];
+    let mut later = 0;
+    for q in 0..(L::WIDTH / 4).min(MAX_LANES / 4) {
+        t[q] = (tau[q] + s[q]) * scale[q];
+        later |= t[q].simd_gt(enter[q]).to_bitmask() << (4 * q);
+    }
+    (bytemuck::cast(t), later)
+}
+
+/// `dst[i] = src[i]` for the lanes `i < width` whose bit is set in `bits`; four lanes at a
+/// time.
+#[inline(always)]
+fn update_where(dst: &mut [f64; MAX_LANES], src: &[f64; MAX_LANES], bits: u32, width: usize) {
+    /// The mask of each four bits.
+    const MASKS: [[u64; 4]; 16] = {
+        let mut m = [[0; 4]; 16];
+        let mut b = 0;
+        while b < 16 {
+            let mut k = 0;
+            while k < 4 {
+                if b & (1 << k) != 0 {
+                    m[b][k] = u64::MAX;
+                }
+                k += 1;
+            }
+            b += 1;
+        }
+        m
+    };
+    let mut d: [f64x4; MAX_LANES / 4] = bytemuck::cast(*dst);
+    let s: [f64x4; MAX_LANES / 4] = bytemuck::cast(*src);
+    for q in 0..(width / 4).min(MAX_LANES / 4) {
+        let mask: f64x4 = bytemuck::cast(MASKS[((bits >> (4 * q)) & 15) as usize]);
+        d[q] = wide::Select::select(mask, s[q], d[q]);
+    }
+    *dst = bytemuck::cast(d);
 }
 
 /// Lane `i`'s visit of the voxel `bins[..][i]`.
