@@ -172,6 +172,9 @@ pub(crate) struct ShellLanes<'g, L> {
     /// Mask of the lanes past their closest approach.
     outbound: L,
     next: L,
+    /// The crossing after `next`, computed a step ahead so that the division and square
+    /// root are off the step loop's critical path.
+    after: L,
 }
 
 impl<'g, L: Lanes> ShellLanes<'g, L> {
@@ -193,7 +196,7 @@ impl<'g, L: Lanes> ShellLanes<'g, L> {
                 outbound |= (sh.outbound as u32) << i;
             }
         }
-        ShellLanes {
+        let mut lanes = ShellLanes {
             table: &axis.radii,
             uniform: axis.uniform,
             n: L::splat(axis.bins() as f64),
@@ -201,10 +204,36 @@ impl<'g, L: Lanes> ShellLanes<'g, L> {
             inv_len: L::load(&v[1]),
             s_closest: L::load(&v[2]),
             next: L::load(&v[3]),
+            after: L::splat(f64::INFINITY),
             innermost: L::load(&v[4]),
             idx: L::load(&v[5]),
             outbound: L::mask(outbound),
-        }
+        };
+        let (idx, outbound) = lanes.stepped(lanes.idx, lanes.outbound);
+        lanes.after = lanes.crossing(idx, outbound);
+        lanes
+    }
+
+    /// The state after crossing the next shell from `(idx, outbound)`, in every lane.
+    #[inline(always)]
+    fn stepped(&self, idx: L, outbound: L) -> (L, L) {
+        let one = L::splat(1.0);
+        let idx = idx + L::select(outbound, one, -one);
+        (idx, outbound | idx.eq(self.innermost))
+    }
+
+    /// The next crossing from the state `(idx, outbound)`, in every lane: the scalar
+    /// family's `crossing_after`.
+    #[inline(always)]
+    fn crossing(&self, idx: L, outbound: L) -> L {
+        let gone = outbound & !idx.lt(self.n);
+        let k = L::select(outbound, idx + L::splat(1.0), idx);
+        let r = self.radius(k);
+        // Never negative for f64 lanes (r > h); f32 rounding may put h past r, where the
+        // shell is taken as touched at the closest approach.
+        let half = ((r - self.h) * (r + self.h)).max(L::splat(0.0)).sqrt() * self.inv_len;
+        let crossing = L::select(outbound, self.s_closest + half, self.s_closest - half);
+        L::select(gone, L::splat(f64::INFINITY), crossing)
     }
 
     /// `radii[k]` per lane.
@@ -245,20 +274,12 @@ impl<'g, L: Lanes> LaneFamily<L> for ShellLanes<'g, L> {
 
     #[inline(always)]
     fn advance(&mut self, mask: L, _bits: u32) {
-        let one = L::splat(1.0);
-        let step = L::select(self.outbound, one, -one);
-        let idx = L::select(mask, self.idx + step, self.idx);
-        self.outbound = self.outbound | (mask & idx.eq(self.innermost));
-        let gone = self.outbound & !idx.lt(self.n);
-        let k = L::select(self.outbound, idx + one, idx);
-        let r = self.radius(k);
-        // Never negative for f64 lanes (r > h); f32 rounding may put h past r, where the
-        // shell is taken as touched at the closest approach.
-        let half = ((r - self.h) * (r + self.h)).max(L::splat(0.0)).sqrt() * self.inv_len;
-        let crossing = L::select(self.outbound, self.s_closest + half, self.s_closest - half);
-        let crossing = L::select(gone, L::splat(f64::INFINITY), crossing);
-        self.next = L::select(mask, crossing, self.next);
-        self.idx = idx;
+        let (idx, outbound) = self.stepped(self.idx, self.outbound);
+        self.idx = L::select(mask, idx, self.idx);
+        self.outbound = L::select(mask, outbound, self.outbound);
+        self.next = L::select(mask, self.after, self.next);
+        let (idx, outbound) = self.stepped(self.idx, self.outbound);
+        self.after = L::select(mask, self.crossing(idx, outbound), self.after);
     }
 
     #[inline(always)]
