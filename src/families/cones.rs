@@ -345,13 +345,36 @@ pub(crate) struct ConeLanes<'g, L> {
     /// Mask of the lanes whose line passes through the centre.
     through_center: L,
     s_ext: L,
+    jump_idx: L,
+    /// Each lane's phase, direction, cone and next crossing.
+    now: Phase<L>,
+    /// The same after the next crossing, computed a step ahead so that the square root
+    /// and the divisions are off the step loop's critical path.
+    ahead: Phase<L>,
+}
+
+/// The part of a cone family's lane state that changes from step to step.
+#[derive(Clone, Copy)]
+struct Phase<L> {
     /// Mask of the lanes in their second phase.
     second: L,
     /// +1, -1 or 0 per lane.
     dir: L,
     idx: L,
     next: L,
-    jump_idx: L,
+}
+
+impl<L: Lanes> Phase<L> {
+    /// `a` in the lanes of `mask`, `b` elsewhere.
+    #[inline(always)]
+    fn select(mask: L, a: Self, b: Self) -> Self {
+        Phase {
+            second: L::select(mask, a.second, b.second),
+            dir: L::select(mask, a.dir, b.dir),
+            idx: L::select(mask, a.idx, b.idx),
+            next: L::select(mask, a.next, b.next),
+        }
+    }
 }
 
 impl<'g, L: Lanes> ConeLanes<'g, L> {
@@ -390,7 +413,13 @@ impl<'g, L: Lanes> ConeLanes<'g, L> {
                 second |= (c.second as u32) << i;
             }
         }
-        ConeLanes {
+        let now = Phase {
+            dir: L::load(&v[10]),
+            idx: L::load(&v[12]),
+            next: L::load(&v[13]),
+            second: L::mask(second),
+        };
+        let mut lanes = ConeLanes {
             axis,
             count: axis.n as f64,
             n: L::splat(axis.n as f64),
@@ -404,24 +433,27 @@ impl<'g, L: Lanes> ConeLanes<'g, L> {
             dd: L::load(&v[7]),
             ww: L::load(&v[8]),
             xx: L::load(&v[9]),
-            dir: L::load(&v[10]),
             s_ext: L::load(&v[11]),
-            idx: L::load(&v[12]),
-            next: L::load(&v[13]),
             jump_idx: L::load(&v[14]),
             through_center: L::mask(through),
-            second: L::mask(second),
-        }
+            now,
+            ahead: now,
+        };
+        // Lanes with no crossing left get a meaningless state ahead, never taken.
+        let mut ahead = now;
+        lanes.step(&mut ahead, L::splat(0.0).eq(L::splat(0.0)));
+        lanes.ahead = ahead;
+        lanes
     }
 
     /// [`Cone::root`] of edge `k` in every lane: the crossing time, and the mask of the
     /// lanes that have one in their current phase.
     #[inline(always)]
-    fn root(&self, k: L) -> (L, L) {
+    fn root(&self, second: L, k: L) -> (L, L) {
         let ax = self.axis;
         let zero = L::splat(0.0);
         let inf = L::splat(f64::INFINITY);
-        let in_phase = |s: L| L::select(self.second, self.s_ext.lt(s), s.lt(self.s_ext));
+        let in_phase = |s: L| L::select(second, self.s_ext.lt(s), s.lt(self.s_ext));
         let c = ax.cos.gather(k);
         // The equator: the plane z = 0.
         let s_plane = -self.z0 / self.dz;
@@ -445,30 +477,39 @@ impl<'g, L: Lanes> ConeLanes<'g, L> {
         )
     }
 
-    /// [`Cone::find_next`] in the lanes of `todo`.
+    /// [`Cone::find_next`] of the state `st` in the lanes of `todo`.
     #[inline(always)]
-    fn find_next(&mut self, mut todo: L) {
+    fn find_next(&self, st: &mut Phase<L>, mut todo: L) {
         let zero = L::splat(0.0);
         let one = L::splat(1.0);
         let inf = L::splat(f64::INFINITY);
         loop {
-            let k = L::select(zero.lt(self.dir), self.idx + one, self.idx);
-            let crossable = !self.dir.eq(zero)
-                & !k.lt(zero)
-                & !self.n.lt(k)
-                & !self.axis.sin.gather(k).eq(zero);
-            let (s, ok) = self.root(k);
+            let k = L::select(zero.lt(st.dir), st.idx + one, st.idx);
+            let crossable =
+                !st.dir.eq(zero) & !k.lt(zero) & !self.n.lt(k) & !self.axis.sin.gather(k).eq(zero);
+            let (s, ok) = self.root(st.second, k);
             let found = crossable & ok;
-            self.next = L::select(todo & found, s, self.next);
-            let switch = todo & !found & !self.second & self.s_ext.is_finite();
-            self.next = L::select(todo & !found & !switch, inf, self.next);
+            st.next = L::select(todo & found, s, st.next);
+            let switch = todo & !found & !st.second & self.s_ext.is_finite();
+            st.next = L::select(todo & !found & !switch, inf, st.next);
             if L::bits(switch) == 0 {
                 return;
             }
-            self.second = self.second | switch;
-            self.dir = L::select(switch, -self.dir, self.dir);
+            st.second = st.second | switch;
+            st.dir = L::select(switch, -st.dir, st.dir);
             todo = switch;
         }
+    }
+
+    /// The scalar family's `advance` of the state `st` in the lanes of `mask`.
+    #[inline(always)]
+    fn step(&self, st: &mut Phase<L>, mask: L) {
+        let jump = mask & self.through_center;
+        st.idx = L::select(jump, self.jump_idx, st.idx);
+        st.next = L::select(jump, L::splat(f64::INFINITY), st.next);
+        let sweep = mask & !self.through_center;
+        st.idx = L::select(sweep, st.idx + st.dir, st.idx);
+        self.find_next(st, sweep);
     }
 }
 
@@ -490,32 +531,30 @@ impl<'g, L: Lanes> LaneFamily<L> for ConeLanes<'g, L> {
             xx: self.xx.lane(i),
             through_center: self.through_center.lane_set(i),
             s_ext: self.s_ext.lane(i),
-            second: self.second.lane_set(i),
-            dir: self.dir.lane(i) as i32,
-            idx: self.idx.lane(i) as i32,
-            next: self.next.lane(i),
+            second: self.now.second.lane_set(i),
+            dir: self.now.dir.lane(i) as i32,
+            idx: self.now.idx.lane(i) as i32,
+            next: self.now.next.lane(i),
             jump_idx: self.jump_idx.lane(i) as i32,
         }
     }
 
     #[inline(always)]
     fn next(&self) -> L {
-        self.next
+        self.now.next
     }
 
     #[inline(always)]
     fn advance(&mut self, mask: L, _bits: u32) {
-        let jump = mask & self.through_center;
-        self.idx = L::select(jump, self.jump_idx, self.idx);
-        self.next = L::select(jump, L::splat(f64::INFINITY), self.next);
-        let sweep = mask & !self.through_center;
-        self.idx = L::select(sweep, self.idx + self.dir, self.idx);
-        self.find_next(sweep);
+        self.now = Phase::select(mask, self.ahead, self.now);
+        let mut ahead = self.now;
+        self.step(&mut ahead, mask);
+        self.ahead = Phase::select(mask, ahead, self.ahead);
     }
 
     #[inline(always)]
     fn bins(&self) -> L {
-        self.idx
+        self.now.idx
     }
 
     #[inline(always)]
