@@ -13,6 +13,7 @@
 //! carries its bin, or [`OUTSIDE`] for the part of a sector's circle outside its range.
 
 use super::{Family, LaneFamily, LocalRay, Table};
+use crate::grid::edges::search_from;
 use crate::grid::error::{Axis, GridError};
 use crate::numeric::diff_of_products;
 use crate::packet::lanes::{Lanes, MAX_LANES};
@@ -95,6 +96,9 @@ pub(crate) struct FanAxis {
     simple: bool,
     /// Whether every ring gap's bin is its own position (a full circle, no extra entries).
     bin_is_gap: bool,
+    /// Whether ring entry `g` lies within a gap of `g / len` of the turn (as for uniform
+    /// edges), so that the gap of an angle can be guessed by a multiplication.
+    near_uniform: bool,
 }
 
 impl FanAxis {
@@ -166,6 +170,10 @@ impl FanAxis {
             gap_bin_f: Table::new(gap_bin.iter().map(|&b| b as f64).collect()),
             changes_f: Table::new(changes.iter().map(|&c| c as u8 as f64).collect()),
             simple: changes.iter().all(|&c| c),
+            near_uniform: ring_rel
+                .iter()
+                .enumerate()
+                .all(|(g, &r)| (r - g as f64 * TAU / len as f64).abs() < 0.5 * TAU / len as f64),
             bin_is_gap: gap_bin.iter().enumerate().all(|(g, &b)| b == g as i32),
             ring,
             ring_rel,
@@ -206,10 +214,14 @@ impl FanAxis {
         } else {
             rel.rem_euclid(TAU)
         };
-        let mut g = self
-            .ring_rel
-            .partition_point(|&r| r <= rel)
-            .saturating_sub(1);
+        let mut g = if self.near_uniform {
+            let guess = (rel * (self.ring.len() as f64 / TAU)) as i32;
+            search_from(&self.ring_rel, rel, guess).max(0) as usize
+        } else {
+            self.ring_rel
+                .partition_point(|&r| r <= rel)
+                .saturating_sub(1)
+        };
         // atan2 is accurate to an ulp or so; settle the gap with the exact edge predicates.
         for _ in 0..4 {
             if cross(self.ring[g], p) < 0.0 {

@@ -7,7 +7,7 @@
 //! `r <= h` is never crossed: a tangent touch is not a crossing.
 
 use super::{Family, LaneFamily, LocalRay, Table};
-use crate::grid::edges::search;
+use crate::grid::edges::{search, search_from};
 use crate::numeric::max;
 use crate::packet::lanes::{Lanes, MAX_LANES};
 
@@ -44,7 +44,15 @@ impl ShellAxis {
 
     /// Shell of radius `r`: `-1` in the hollow core, `N` at or outside the outer sphere.
     pub fn bin(&self, r: f64) -> i32 {
-        search(&self.radii, r)
+        match self.uniform {
+            // The bin the uniform spacing predicts, settled against the radii.
+            Some(u) => search_from(
+                &self.radii,
+                r,
+                ((r / u.scale - u.lo) * u.n / u.width) as i32,
+            ),
+            None => search(&self.radii, r),
+        }
     }
 
     /// Local times at which the ray enters and leaves the outer sphere, or `None` if it

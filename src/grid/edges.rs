@@ -91,3 +91,62 @@ impl Edges {
 pub(crate) fn search(edges: &[f64], x: f64) -> i32 {
     edges.partition_point(|&e| e <= x) as i32 - 1
 }
+
+/// [`search`] from a guess: the same result, found by walking from `guess` (any value;
+/// clamped), in a step or two when the guess is within a bin or two of the answer, as it
+/// is for nearly uniform edges. The binary search's chain of dependent loads is what it
+/// saves.
+pub(crate) fn search_from(edges: &[f64], x: f64, guess: i32) -> i32 {
+    let last = edges.len() - 1;
+    // Also NaN: below every edge, as for `search`.
+    if x.is_nan() || x < edges[0] {
+        return -1;
+    }
+    if x >= edges[last] {
+        return last as i32;
+    }
+    // Now edges[0] <= x < edges[last]: the answer is in 0..last, and both walks stop.
+    let mut k = (guess.max(0) as usize).min(last - 1);
+    while edges[k] > x {
+        k -= 1;
+    }
+    while edges[k + 1] <= x {
+        k += 1;
+    }
+    k as i32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn search_from_any_guess_agrees_with_search() {
+        let edges = [0.0, 0.5, 0.75, 2.0, 3.0];
+        let xs = [
+            -1.0,
+            0.0,
+            0.1,
+            0.5,
+            0.6,
+            0.75,
+            1.0,
+            2.0,
+            2.5,
+            3.0,
+            9.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for x in xs {
+            for guess in [-100, -1, 0, 1, 2, 3, 4, 5, 100, i32::MIN, i32::MAX] {
+                assert_eq!(
+                    search_from(&edges, x, guess),
+                    search(&edges, x),
+                    "x {x}, guess {guess}"
+                );
+            }
+        }
+    }
+}
