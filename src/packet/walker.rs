@@ -74,23 +74,22 @@ pub(crate) fn walk_packet<L: Lanes>(
     }
     let preps = &prepared[..rays.len()];
     // Each lane's scalar families at its start, in fixed arrays (no allocation per packet).
-    let per_lane = |f: &mut dyn FnMut(&Prepared, usize)| {
-        for (i, p) in preps.iter().enumerate() {
-            if let Some(p) = p {
-                f(p, i);
-            }
-        }
-    };
     let mut shells: [Option<Shells>; MAX_LANES] = [const { None }; MAX_LANES];
     let mut azimuthal: [Option<Fan>; MAX_LANES] = [const { None }; MAX_LANES];
-    per_lane(&mut |p, i| {
-        shells[i] = Some(Shells::new(&grid.shells, &p.local, p.s_start));
-        azimuthal[i] = Some(Fan::new(&grid.azimuthal, &p.local, p.s_start));
-    });
+    for (i, p) in preps.iter().enumerate() {
+        if let Some(p) = p {
+            shells[i] = Some(Shells::new(&grid.shells, &p.local, p.s_start));
+            azimuthal[i] = Some(Fan::new(&grid.azimuthal, &p.local, p.s_start));
+        }
+    }
     match &grid.polar {
         PolarAxis::Fan(axis) => {
             let mut polar: [Option<Fan>; MAX_LANES] = [const { None }; MAX_LANES];
-            per_lane(&mut |p, i| polar[i] = Some(Fan::new(axis, &p.local, p.s_start)));
+            for (i, p) in preps.iter().enumerate() {
+                if let Some(p) = p {
+                    polar[i] = Some(Fan::new(axis, &p.local, p.s_start));
+                }
+            }
             let lanes = begin(preps, &mut shells, &mut polar, &mut azimuthal);
             let sh = ShellLanes::<L>::new(&grid.shells, &shells);
             let po = FanLanes::<L>::new(axis, &polar);
@@ -99,7 +98,11 @@ pub(crate) fn walk_packet<L: Lanes>(
         }
         PolarAxis::Cone(axis) => {
             let mut polar: [Option<Cone>; MAX_LANES] = [const { None }; MAX_LANES];
-            per_lane(&mut |p, i| polar[i] = Some(Cone::new(axis, &p.local, p.s_start)));
+            for (i, p) in preps.iter().enumerate() {
+                if let Some(p) = p {
+                    polar[i] = Some(Cone::new(axis, &p.local, p.s_start));
+                }
+            }
             let lanes = begin(preps, &mut shells, &mut polar, &mut azimuthal);
             let sh = ShellLanes::<L>::new(&grid.shells, &shells);
             let po = ConeLanes::<L>::new(axis, &polar);
