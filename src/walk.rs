@@ -89,9 +89,23 @@ pub(crate) fn prepare_with(
     ray: &Ray,
     terms: &DirectionTerms,
 ) -> Result<Option<Prepared>, WalkError> {
+    let mut out = None;
+    prepare_into(grid, ray, terms, &mut out)?;
+    Ok(out)
+}
+
+/// [`prepare_with`] writing its result into `out` (left `None` on an error), which a
+/// packet's set-up uses to build each lane's state in place rather than copy it.
+pub(crate) fn prepare_into(
+    grid: &SphericalGrid,
+    ray: &Ray,
+    terms: &DirectionTerms,
+    out: &mut Option<Prepared>,
+) -> Result<(), WalkError> {
+    *out = None;
     let (local, tau_closest, time_scale, tol) = local_frame_with(grid, ray, terms)?;
     let Some((s_in, s_out)) = grid.shells.span(&local) else {
-        return Ok(None);
+        return Ok(());
     };
     let tau_begin = scale_pow2(ray.t_begin, -exponent(time_scale));
     let tau_end = scale_pow2(ray.t_end, -exponent(time_scale));
@@ -105,9 +119,9 @@ pub(crate) fn prepare_with(
     let starts_at_begin = s_begin + tol >= s_in;
     let s_start = max(s_begin, s_in);
     if s_start + tol >= s_out || s_end - tol <= s_start {
-        return Ok(None);
+        return Ok(());
     }
-    Ok(Some(Prepared {
+    *out = Some(Prepared {
         local,
         tau_closest,
         time_scale,
@@ -117,7 +131,8 @@ pub(crate) fn prepare_with(
         tol,
         t_begin: ray.t_begin,
         t_end: ray.t_end,
-    }))
+    });
+    Ok(())
 }
 
 /// The terms of a ray's local frame that depend on its direction alone, computed once

@@ -324,6 +324,61 @@ impl Family for Cone<'_> {
     }
 }
 
+/// Per-lane scalar cone states, collected lane by lane (field by field, so that no whole
+/// state is copied) and then loaded into [`ConeLanes`]. Unset lanes are unused: never
+/// advanced.
+pub(crate) struct ConeLanesBuilder<'g> {
+    axis: &'g ConeAxis,
+    v: [[f64; MAX_LANES]; 15],
+    through: u32,
+    second: u32,
+}
+
+impl<'g> ConeLanesBuilder<'g> {
+    /// No lane set yet.
+    pub fn new(axis: &'g ConeAxis) -> Self {
+        let mut v = [[0.0; MAX_LANES]; 15];
+        v[11] = [f64::INFINITY; MAX_LANES];
+        v[13] = [f64::INFINITY; MAX_LANES];
+        v[12] = [-1.0; MAX_LANES];
+        ConeLanesBuilder {
+            axis,
+            v,
+            through: 0,
+            second: 0,
+        }
+    }
+
+    /// Lane `i` takes the state `c`.
+    #[inline(always)]
+    pub fn set(&mut self, i: usize, c: &Cone<'g>) {
+        for (k, x) in [
+            c.z0,
+            c.dz,
+            c.z0z0,
+            c.z0dz,
+            c.dzdz,
+            c.ff,
+            c.fd,
+            c.dd,
+            c.ww,
+            c.xx,
+            c.dir as f64,
+            c.s_ext,
+            c.idx as f64,
+            c.next,
+            c.jump_idx as f64,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            self.v[k][i] = x;
+        }
+        self.through |= (c.through_center as u32) << i;
+        self.second |= (c.second as u32) << i;
+    }
+}
+
 /// The cone family for the lanes of a packet, with the scalar family's arithmetic (so
 /// double-precision lanes reproduce it bit for bit): the per-ray products, phase and
 /// direction are lanes, edge terms are gathered, and the quadratic's two roots and the
@@ -378,41 +433,9 @@ impl<L: Lanes> Phase<L> {
 }
 
 impl<'g, L: Lanes> ConeLanes<'g, L> {
-    /// Lanes from per-lane scalar states (`None`: an unused lane, never advanced).
-    pub fn new(axis: &'g ConeAxis, lanes: &[Option<Cone<'g>>]) -> Self {
-        let mut v = [[0.0; MAX_LANES]; 15];
-        v[11] = [f64::INFINITY; MAX_LANES];
-        v[13] = [f64::INFINITY; MAX_LANES];
-        v[12] = [-1.0; MAX_LANES];
-        let (mut through, mut second) = (0, 0);
-        for (i, c) in lanes.iter().enumerate() {
-            if let Some(c) = c {
-                for (k, x) in [
-                    c.z0,
-                    c.dz,
-                    c.z0z0,
-                    c.z0dz,
-                    c.dzdz,
-                    c.ff,
-                    c.fd,
-                    c.dd,
-                    c.ww,
-                    c.xx,
-                    c.dir as f64,
-                    c.s_ext,
-                    c.idx as f64,
-                    c.next,
-                    c.jump_idx as f64,
-                ]
-                .into_iter()
-                .enumerate()
-                {
-                    v[k][i] = x;
-                }
-                through |= (c.through_center as u32) << i;
-                second |= (c.second as u32) << i;
-            }
-        }
+    /// Lanes from the per-lane scalar states collected in `b`.
+    pub fn new(b: &ConeLanesBuilder<'g>) -> Self {
+        let (axis, v, through, second) = (b.axis, &b.v, b.through, b.second);
         let now = Phase {
             dir: L::load(&v[10]),
             idx: L::load(&v[12]),

@@ -372,6 +372,39 @@ impl Family for Fan<'_> {
     }
 }
 
+/// Per-lane scalar fan states, collected lane by lane (field by field, so that no whole
+/// state is copied) and then loaded into [`FanLanes`]. Unset lanes are unused: never
+/// advanced.
+pub(crate) struct FanLanesBuilder<'g> {
+    axis: &'g FanAxis,
+    v: [[f64; MAX_LANES]; 9],
+}
+
+impl<'g> FanLanesBuilder<'g> {
+    /// No lane set yet.
+    pub fn new(axis: &'g FanAxis) -> Self {
+        let mut v = [[0.0; MAX_LANES]; 9];
+        v[4] = [f64::INFINITY; MAX_LANES];
+        v[7] = [OUTSIDE as f64; MAX_LANES];
+        FanLanesBuilder { axis, v }
+    }
+
+    /// Lane `i` takes the state `f`.
+    #[inline(always)]
+    pub fn set(&mut self, i: usize, f: &Fan<'g>) {
+        let v = &mut self.v;
+        v[0][i] = f.p0.x;
+        v[1][i] = f.p0.y;
+        v[2][i] = f.d.x;
+        v[3][i] = f.d.y;
+        v[4][i] = f.next;
+        v[5][i] = f.sense as f64;
+        v[6][i] = f.gap as f64;
+        v[7][i] = f.bin as f64;
+        v[8][i] = f.jump_gap as f64;
+    }
+}
+
 /// The fan family for the lanes of a packet, with the scalar family's arithmetic (so
 /// double-precision lanes reproduce it bit for bit). Gaps, senses and bins are whole
 /// numbers in lanes; ring entries are gathered per lane. Rings with extra entries skip
@@ -392,24 +425,9 @@ pub(crate) struct FanLanes<'g, L> {
 }
 
 impl<'g, L: Lanes> FanLanes<'g, L> {
-    /// Lanes from per-lane scalar states (`None`: an unused lane, never advanced).
-    pub fn new(axis: &'g FanAxis, lanes: &[Option<Fan<'g>>]) -> Self {
-        let mut v = [[0.0; MAX_LANES]; 9];
-        v[4] = [f64::INFINITY; MAX_LANES];
-        v[7] = [OUTSIDE as f64; MAX_LANES];
-        for (i, fan) in lanes.iter().enumerate() {
-            if let Some(f) = fan {
-                v[0][i] = f.p0.x;
-                v[1][i] = f.p0.y;
-                v[2][i] = f.d.x;
-                v[3][i] = f.d.y;
-                v[4][i] = f.next;
-                v[5][i] = f.sense as f64;
-                v[6][i] = f.gap as f64;
-                v[7][i] = f.bin as f64;
-                v[8][i] = f.jump_gap as f64;
-            }
-        }
+    /// Lanes from the per-lane scalar states collected in `b`.
+    pub fn new(b: &FanLanesBuilder<'g>) -> Self {
+        let (axis, v) = (b.axis, &b.v);
         FanLanes {
             axis,
             len: L::splat(axis.ring.len() as f64),

@@ -165,6 +165,43 @@ impl Family for Shells<'_> {
     }
 }
 
+/// Per-lane scalar shell states, collected lane by lane (field by field, so that no
+/// whole state is copied) and then loaded into [`ShellLanes`]. Unset lanes are unused:
+/// never advanced.
+pub(crate) struct ShellLanesBuilder<'g> {
+    axis: &'g ShellAxis,
+    v: [[f64; MAX_LANES]; 6],
+    outbound: u32,
+}
+
+impl<'g> ShellLanesBuilder<'g> {
+    /// No lane set yet.
+    pub fn new(axis: &'g ShellAxis) -> Self {
+        let mut v = [[0.0; MAX_LANES]; 6];
+        v[1] = [1.0; MAX_LANES];
+        v[3] = [f64::INFINITY; MAX_LANES];
+        v[5] = [axis.bins() as f64; MAX_LANES];
+        ShellLanesBuilder {
+            axis,
+            v,
+            outbound: 0,
+        }
+    }
+
+    /// Lane `i` takes the state `sh`.
+    #[inline(always)]
+    pub fn set(&mut self, i: usize, sh: &Shells<'g>) {
+        let v = &mut self.v;
+        v[0][i] = sh.h;
+        v[1][i] = sh.inv_len;
+        v[2][i] = sh.s_closest;
+        v[3][i] = sh.next;
+        v[4][i] = sh.innermost as f64;
+        v[5][i] = sh.idx as f64;
+        self.outbound |= (sh.outbound as u32) << i;
+    }
+}
+
 /// The shell family for the lanes of a packet, with the scalar family's arithmetic (so
 /// double-precision lanes reproduce it bit for bit). Indices are kept as whole numbers in
 /// lanes; uniform radii are recomputed in lanes, explicit ones gathered from the table.
@@ -186,24 +223,9 @@ pub(crate) struct ShellLanes<'g, L> {
 }
 
 impl<'g, L: Lanes> ShellLanes<'g, L> {
-    /// Lanes from per-lane scalar states (`None`: an unused lane, never advanced).
-    pub fn new(axis: &'g ShellAxis, lanes: &[Option<Shells<'g>>]) -> Self {
-        let mut v = [[0.0; MAX_LANES]; 6];
-        v[1] = [1.0; MAX_LANES];
-        v[3] = [f64::INFINITY; MAX_LANES];
-        v[5] = [axis.bins() as f64; MAX_LANES];
-        let mut outbound = 0;
-        for (i, sh) in lanes.iter().enumerate() {
-            if let Some(sh) = sh {
-                v[0][i] = sh.h;
-                v[1][i] = sh.inv_len;
-                v[2][i] = sh.s_closest;
-                v[3][i] = sh.next;
-                v[4][i] = sh.innermost as f64;
-                v[5][i] = sh.idx as f64;
-                outbound |= (sh.outbound as u32) << i;
-            }
-        }
+    /// Lanes from the per-lane scalar states collected in `b`.
+    pub fn new(b: &ShellLanesBuilder<'g>) -> Self {
+        let (axis, v, outbound) = (b.axis, &b.v, b.outbound);
         let mut lanes = ShellLanes {
             table: &axis.radii,
             uniform: axis.uniform,

@@ -17,14 +17,14 @@
 
 use super::lanes::{Lanes, MAX_LANES, lanes_of};
 use super::output::LaneVisits;
-use crate::families::cones::{Cone, ConeLanes};
-use crate::families::fans::{Fan, FanLanes};
-use crate::families::shells::{ShellLanes, Shells};
+use crate::families::cones::{Cone, ConeLanes, ConeLanesBuilder};
+use crate::families::fans::{Fan, FanLanes, FanLanesBuilder};
+use crate::families::shells::{ShellLanes, ShellLanesBuilder, Shells};
 use crate::families::{Family, LaneFamily};
 use crate::grid::{PolarAxis, SphericalGrid};
 use crate::ray::{Ray, WalkError};
 use crate::voxel::Visit;
-use crate::walk::{DirectionTerms, Prepared, WalkState, make_visit, prepare_with, resume, start};
+use crate::walk::{DirectionTerms, Prepared, WalkState, make_visit, prepare_into, resume, start};
 use wide::f64x4;
 
 /// Per-lane bookkeeping that is not a family's.
@@ -64,61 +64,60 @@ pub(crate) fn walk_packet<L: Lanes>(
             own = DirectionTerms::new(grid, ray.direction);
             &own
         };
-        status[i] = match prepare_with(grid, ray, terms) {
-            Ok(p) => {
-                prepared[i] = p;
-                Ok(())
-            }
-            Err(e) => Err(e),
-        };
+        status[i] = prepare_into(grid, ray, terms, &mut prepared[i]);
     }
     let preps = &prepared[..rays.len()];
-    // Each lane's scalar families at its start, in fixed arrays (no allocation per packet).
-    let mut shells: [Option<Shells>; MAX_LANES] = [const { None }; MAX_LANES];
-    let mut azimuthal: [Option<Fan>; MAX_LANES] = [const { None }; MAX_LANES];
-    for (i, p) in preps.iter().enumerate() {
-        if let Some(p) = p {
-            shells[i] = Some(Shells::new(&grid.shells, &p.local, p.s_start));
-            azimuthal[i] = Some(Fan::new(&grid.azimuthal, &p.local, p.s_start));
-        }
-    }
+    // Each lane's scalar families, brought to its start and loaded field by field into
+    // the lane builders.
+    let mut sh = ShellLanesBuilder::new(&grid.shells);
+    let mut az = FanLanesBuilder::new(&grid.azimuthal);
     match &grid.polar {
         PolarAxis::Fan(axis) => {
-            let mut polar: [Option<Fan>; MAX_LANES] = [const { None }; MAX_LANES];
-            for (i, p) in preps.iter().enumerate() {
-                if let Some(p) = p {
-                    polar[i] = Some(Fan::new(axis, &p.local, p.s_start));
-                }
-            }
-            let lanes = begin(preps, &mut shells, &mut polar, &mut azimuthal);
-            let sh = ShellLanes::<L>::new(&grid.shells, &shells);
-            let po = FanLanes::<L>::new(axis, &polar);
-            let az = FanLanes::<L>::new(&grid.azimuthal, &azimuthal);
+            let mut po = FanLanesBuilder::new(axis);
+            let lanes = begin(preps, |i, p, steps| {
+                let mut s = Shells::new(&grid.shells, &p.local, p.s_start);
+                let mut f = Fan::new(axis, &p.local, p.s_start);
+                let mut a = Fan::new(&grid.azimuthal, &p.local, p.s_start);
+                let started = start(p, &mut s, &mut f, &mut a, steps);
+                sh.set(i, &s);
+                po.set(i, &f);
+                az.set(i, &a);
+                started
+            });
+            let (sh, po, az) = (
+                ShellLanes::<L>::new(&sh),
+                FanLanes::<L>::new(&po),
+                FanLanes::<L>::new(&az),
+            );
             run(grid, preps, lanes, sh, po, az, status, out);
         }
         PolarAxis::Cone(axis) => {
-            let mut polar: [Option<Cone>; MAX_LANES] = [const { None }; MAX_LANES];
-            for (i, p) in preps.iter().enumerate() {
-                if let Some(p) = p {
-                    polar[i] = Some(Cone::new(axis, &p.local, p.s_start));
-                }
-            }
-            let lanes = begin(preps, &mut shells, &mut polar, &mut azimuthal);
-            let sh = ShellLanes::<L>::new(&grid.shells, &shells);
-            let po = ConeLanes::<L>::new(axis, &polar);
-            let az = FanLanes::<L>::new(&grid.azimuthal, &azimuthal);
+            let mut po = ConeLanesBuilder::new(axis);
+            let lanes = begin(preps, |i, p, steps| {
+                let mut s = Shells::new(&grid.shells, &p.local, p.s_start);
+                let mut c = Cone::new(axis, &p.local, p.s_start);
+                let mut a = Fan::new(&grid.azimuthal, &p.local, p.s_start);
+                let started = start(p, &mut s, &mut c, &mut a, steps);
+                sh.set(i, &s);
+                po.set(i, &c);
+                az.set(i, &a);
+                started
+            });
+            let (sh, po, az) = (
+                ShellLanes::<L>::new(&sh),
+                ConeLanes::<L>::new(&po),
+                FanLanes::<L>::new(&az),
+            );
             run(grid, preps, lanes, sh, po, az, status, out);
         }
     }
 }
 
-/// Brings each lane's scalar families to its start ([`start`]); returns the lane
-/// bookkeeping.
-fn begin<P: Family, A: Family>(
+/// Brings each lane's scalar families to its start with `start_lane(i, prepared, steps)`
+/// (which returns [`start`]'s result); returns the lane bookkeeping.
+fn begin(
     preps: &[Option<Prepared>],
-    shells: &mut [Option<Shells<'_>>],
-    polar: &mut [Option<P>],
-    azimuthal: &mut [Option<A>],
+    mut start_lane: impl FnMut(usize, &Prepared, &mut usize) -> (f64, (i32, i32, i32), bool),
 ) -> LaneState {
     let mut lanes = LaneState {
         tau_closest: [0.0; MAX_LANES],
@@ -129,13 +128,9 @@ fn begin<P: Family, A: Family>(
         inside: 0,
     };
     for (i, p) in preps.iter().enumerate() {
-        let (Some(p), Some(sh), Some(po), Some(az)) =
-            (p, &mut shells[i], &mut polar[i], &mut azimuthal[i])
-        else {
-            continue;
-        };
+        let Some(p) = p else { continue };
         let mut steps = 0;
-        let (t_enter, _, inside) = start(p, sh, po, az, &mut steps);
+        let (t_enter, _, inside) = start_lane(i, p, &mut steps);
         lanes.tau_closest[i] = p.tau_closest;
         lanes.time_scale[i] = p.time_scale;
         lanes.t_end[i] = p.t_end;
