@@ -29,6 +29,10 @@ pub(crate) struct UniformRadii {
     pub n: f64,
     pub scale: f64,
     pub outer: f64,
+    /// `n / (width * scale)` and `lo * n / width`: a radius `r` lies about
+    /// `r * bins_per_unit - bins_below` bins out (a guess that [`search_from`] settles).
+    pub bins_per_unit: f64,
+    pub bins_below: f64,
 }
 
 impl ShellAxis {
@@ -46,11 +50,7 @@ impl ShellAxis {
     pub fn bin(&self, r: f64) -> i32 {
         match self.uniform {
             // The bin the uniform spacing predicts, settled against the radii.
-            Some(u) => search_from(
-                &self.radii,
-                r,
-                ((r / u.scale - u.lo) * u.n / u.width) as i32,
-            ),
+            Some(u) => search_from(&self.radii, r, (r * u.bins_per_unit - u.bins_below) as i32),
             None => search(&self.radii, r),
         }
     }

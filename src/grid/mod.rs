@@ -220,6 +220,8 @@ impl GridBuilder {
                             n: n as f64,
                             scale: pow2(scale_exp),
                             outer: scaled[n],
+                            bins_per_unit: n as f64 / ((hi - lo) * pow2(scale_exp)),
+                            bins_below: lo * n as f64 / (hi - lo),
                         })
                     }
                     _ => None,
