@@ -99,6 +99,48 @@ pub(crate) struct FanAxis {
     /// Whether ring entry `g` lies within a gap of `g / len` of the turn (as for uniform
     /// edges), so that the gap of an angle can be guessed by a multiplication.
     near_uniform: bool,
+    /// `len / 2 pi`, the guess' factor.
+    gaps_per_radian: f64,
+    /// Whether every ring gap is wider than `1000 *` [`APPROX_ATAN2_ERROR`], so that an
+    /// angle from [`approx_atan2`] puts a direction at most one gap from its own.
+    fast_angle: bool,
+}
+
+/// Bound on the error of [`approx_atan2`], in radians (3.7e-8 measured).
+pub(crate) const APPROX_ATAN2_ERROR: f64 = 1e-7;
+
+/// `atan2(y, x)` to within [`APPROX_ATAN2_ERROR`] (for `(x, y) != 0`), in a handful of
+/// multiply-adds: a first guess of a direction's ring gap, which the exact predicates
+/// settle. The polynomial in `t^2` approximates `atan(t) / t` on `[0, 1]` (a weighted
+/// least-squares fit).
+#[inline]
+pub(crate) fn approx_atan2(y: f64, x: f64) -> f64 {
+    const C: [f64; 8] = [
+        0.9999993356473169,
+        -0.33329860911010056,
+        0.19946566316094375,
+        -0.1390863064122965,
+        0.0964219648705875,
+        -0.055912281768854835,
+        0.021862910323978156,
+        -0.004054550787279718,
+    ];
+    let (ax, ay) = (x.abs(), y.abs());
+    let steep = ay > ax;
+    let t = if steep { ax / ay } else { ay / ax };
+    let s = t * t;
+    let mut poly = C[7];
+    for &c in C[..7].iter().rev() {
+        poly = poly.mul_add(s, c);
+    }
+    let mut a = t * poly;
+    if steep {
+        a = FRAC_PI_2 - a;
+    }
+    if x < 0.0 {
+        a = std::f64::consts::PI - a;
+    }
+    if y < 0.0 { -a } else { a }
 }
 
 impl FanAxis {
@@ -170,6 +212,11 @@ impl FanAxis {
             gap_bin_f: Table::new(gap_bin.iter().map(|&b| b as f64).collect()),
             changes_f: Table::new(changes.iter().map(|&c| c as u8 as f64).collect()),
             simple: changes.iter().all(|&c| c),
+            gaps_per_radian: len as f64 / TAU,
+            fast_angle: (0..len).all(|g| {
+                let next = if g + 1 == len { TAU } else { ring_rel[g + 1] };
+                next - ring_rel[g] > 1000.0 * APPROX_ATAN2_ERROR
+            }),
             near_uniform: ring_rel
                 .iter()
                 .enumerate()
@@ -197,6 +244,12 @@ impl FanAxis {
     /// gap counter-clockwise of it, except on a sector's top edge, which closes the last
     /// bin). The zero vector has angle 0.
     pub fn classify(&self, p: DVec2) -> usize {
+        self.classify_with(p, self.fast_angle)
+    }
+
+    /// [`FanAxis::classify`], with the first guess from [`approx_atan2`] (`fast`, for
+    /// rings whose gaps allow it) or from `atan2`: the same result either way.
+    fn classify_with(&self, p: DVec2, fast: bool) -> usize {
         let p = if p == DVec2::ZERO {
             DVec2::new(1.0, 0.0)
         } else {
@@ -204,7 +257,12 @@ impl FanAxis {
         };
         // A first guess (the exact predicates below settle it). For the usual ranges one
         // addition brings it into [0, 2 pi), far more cheaply than `rem_euclid`.
-        let rel = p.y.atan2(p.x) - self.lo;
+        let angle = if fast {
+            approx_atan2(p.y, p.x)
+        } else {
+            p.y.atan2(p.x)
+        };
+        let rel = angle - self.lo;
         let rel = if (0.0..TAU).contains(&rel) {
             rel
         } else if (-TAU..0.0).contains(&rel) {
@@ -215,14 +273,15 @@ impl FanAxis {
             rel.rem_euclid(TAU)
         };
         let mut g = if self.near_uniform {
-            let guess = (rel * (self.ring.len() as f64 / TAU)) as i32;
+            let guess = (rel * self.gaps_per_radian) as i32;
             search_from(&self.ring_rel, rel, guess).max(0) as usize
         } else {
             self.ring_rel
                 .partition_point(|&r| r <= rel)
                 .saturating_sub(1)
         };
-        // atan2 is accurate to an ulp or so; settle the gap with the exact edge predicates.
+        // The guess is at most one gap off (atan2 is accurate to an ulp or so, the
+        // approximation to far less than a gap); settle it with the exact edge predicates.
         for _ in 0..4 {
             if cross(self.ring[g], p) < 0.0 {
                 g = self.prev_gap(g);
@@ -527,5 +586,64 @@ impl<'g, L: Lanes> LaneFamily<L> for FanLanes<'g, L> {
     #[inline(always)]
     fn count(&self) -> f64 {
         self.axis.n as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic sequence of points spread over the plane (a simple LCG).
+    fn points(n: usize) -> Vec<DVec2> {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        (0..n).map(|_| DVec2::new(next(), next())).collect()
+    }
+
+    #[test]
+    fn approximate_angle_is_within_its_bound() {
+        let mut worst: f64 = 0.0;
+        let axes = [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0), (1.0, 1.0)];
+        for p in points(200_000)
+            .into_iter()
+            .chain(axes.map(|(x, y)| DVec2::new(x, y)))
+        {
+            let err = (approx_atan2(p.y, p.x) - p.y.atan2(p.x)).abs();
+            worst = worst.max(err);
+        }
+        assert!(worst < 0.5 * APPROX_ATAN2_ERROR, "worst error {worst:e}");
+        assert_eq!(approx_atan2(1.0, 0.0), FRAC_PI_2);
+        assert_eq!(approx_atan2(0.0, 1.0), 0.0);
+    }
+
+    #[test]
+    fn fast_and_exact_classification_agree() {
+        let uniform: Vec<f64> = (0..=64).map(|k| TAU * k as f64 / 64.0).collect();
+        let sector = [0.3, 0.5, 1.0, 2.5, 2.6];
+        for edges in [&uniform[..], &sector[..]] {
+            let axis = FanAxis::new(FanPlane::Xy, edges, Axis::Azimuthal).expect("valid");
+            assert!(axis.fast_angle);
+            let mut probes = points(20_000);
+            // Points on every ring entry and a hair to either side.
+            for e in &axis.ring {
+                let normal = DVec2::new(-e.y, e.x);
+                for off in [0.0, 1e-12, -1e-12, 1e-9, -1e-9] {
+                    probes.push(*e + normal * off);
+                    probes.push((*e + normal * off) * 1e-3);
+                }
+            }
+            for p in probes {
+                assert_eq!(
+                    axis.classify_with(p, true),
+                    axis.classify_with(p, false),
+                    "p {p:?}"
+                );
+            }
+        }
     }
 }
