@@ -270,9 +270,17 @@ impl<'g, L: Lanes> ShellLanes<'g, L> {
     #[inline(always)]
     fn radius(&self, k: L) -> L {
         match self.uniform {
-            Some(u) => {
+            // f64 lanes repeat the table's expression, bit for bit; f32 lanes, which round
+            // every radius anyway, take the shorter chain of one multiply-add (no
+            // division on the way to the crossing's square root).
+            Some(u) if L::DOUBLE => {
                 let r =
                     (L::splat(u.lo) + L::splat(u.width) * k / L::splat(u.n)) * L::splat(u.scale);
+                L::select(k.eq(self.n), L::splat(u.outer), r)
+            }
+            Some(u) => {
+                let step = L::splat(u.width * u.scale / u.n);
+                let r = k * step + L::splat(u.lo * u.scale);
                 L::select(k.eq(self.n), L::splat(u.outer), r)
             }
             None => self.table.gather(k),
