@@ -25,7 +25,7 @@ use crate::grid::{PolarAxis, SphericalGrid};
 use crate::ray::{Ray, WalkError};
 use crate::voxel::Visit;
 use crate::walk::{DirectionTerms, Prepared, WalkState, make_visit, prepare_into, resume, start};
-use wide::f64x4;
+use wide::{f64x4, f64x8, i64x4, i64x8};
 
 /// Per-lane bookkeeping that is not a family's.
 struct LaneState {
@@ -316,7 +316,8 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
 }
 
 /// Ray times `(tau_closest + s) * time_scale` of the first `L::WIDTH` lanes, and the bits
-/// of the lanes where that is later than `t_enter`; four lanes at a time.
+/// of the lanes where that is later than `t_enter`; four lanes at a time (groups of eight,
+/// `f64x8`, measured 10% slower on AVX-512).
 #[inline(always)]
 fn ray_times<L: Lanes>(
     s: &[f64; MAX_LANES],
@@ -340,33 +341,28 @@ fn ray_times<L: Lanes>(
     (bytemuck::cast(t), later)
 }
 
-/// `dst[i] = src[i]` for the lanes `i < width` whose bit is set in `bits`; four lanes at a
-/// time.
+/// `dst[i] = src[i]` for the lanes `i < width` whose bit is set in `bits`; in groups of
+/// eight lanes or, for four-lane packets, of four.
 #[inline(always)]
 fn update_where(dst: &mut [f64; MAX_LANES], src: &[f64; MAX_LANES], bits: u32, width: usize) {
-    /// The mask of each four bits.
-    const MASKS: [[u64; 4]; 16] = {
-        let mut m = [[0; 4]; 16];
-        let mut b = 0;
-        while b < 16 {
-            let mut k = 0;
-            while k < 4 {
-                if b & (1 << k) != 0 {
-                    m[b][k] = u64::MAX;
-                }
-                k += 1;
+    macro_rules! in_groups {
+        ($g:ty, $i:ty, $n:expr) => {{
+            let mut d: [$g; MAX_LANES / $n] = bytemuck::cast(*dst);
+            let s: [$g; MAX_LANES / $n] = bytemuck::cast(*src);
+            let lane_bit = <$i>::new(std::array::from_fn(|k| 1 << k));
+            for q in 0..(width / $n).min(MAX_LANES / $n) {
+                let set = <$i>::splat(((bits >> ($n * q)) & ((1 << $n) - 1)) as i64) & lane_bit;
+                let mask: $g = bytemuck::cast(!set.simd_eq(<$i>::ZERO));
+                d[q] = wide::Select::select(mask, s[q], d[q]);
             }
-            b += 1;
-        }
-        m
-    };
-    let mut d: [f64x4; MAX_LANES / 4] = bytemuck::cast(*dst);
-    let s: [f64x4; MAX_LANES / 4] = bytemuck::cast(*src);
-    for q in 0..(width / 4).min(MAX_LANES / 4) {
-        let mask: f64x4 = bytemuck::cast(MASKS[((bits >> (4 * q)) & 15) as usize]);
-        d[q] = wide::Select::select(mask, s[q], d[q]);
+            *dst = bytemuck::cast(d);
+        }};
     }
-    *dst = bytemuck::cast(d);
+    if width >= 8 {
+        in_groups!(f64x8, i64x8, 8)
+    } else {
+        in_groups!(f64x4, i64x4, 4)
+    }
 }
 
 /// Lane `i`'s visit of the voxel `bins[..][i]`.
