@@ -48,13 +48,12 @@ pub enum Kernel {
     F64x8,
     /// Packets of 16 rays in `f32` lanes (one AVX-512 register, two halves elsewhere).
     F32x16,
-    /// The fastest kernel of this build that reproduces the scalar walker bit for bit, for
-    /// the grid at hand ([`Kernel::resolve_for`]): `f64x8` where it is one AVX-512
-    /// register and the grid has theta cones (physics convention), whose arithmetic packets
-    /// share best (1.2 times the scalar walker in the README's measurements); the scalar
-    /// walker otherwise (fans and shells alone: the two are level, and the scalar walker
-    /// needs no wide registers). Choose an `f32` kernel explicitly to trade precision for
-    /// speed.
+    /// The fastest kernel of this build that reproduces the scalar walker bit for bit
+    /// ([`Kernel::resolve`]): `f64x8` where it is one AVX-512 register (1.3 times the
+    /// scalar walker on the seed benchmark, 1.6 times on the physics grid, 1.1 times on
+    /// incoherent rays in the README's measurements), the scalar walker otherwise (in
+    /// AVX2 halves the `f64` packets are slower than it). Choose an `f32` kernel
+    /// explicitly to trade precision for speed.
     Auto,
 }
 
@@ -86,22 +85,20 @@ impl Kernel {
         Kernel::ALL.iter().copied().find(|k| k.name() == name)
     }
 
-    /// The concrete kernel `Auto` stands for in this build on grids without cones (the
-    /// seed convention); others are themselves.
+    /// The concrete kernel `Auto` stands for in this build; others are themselves.
     pub fn resolve(self) -> Kernel {
         match self {
+            Kernel::Auto if cfg!(target_feature = "avx512f") => Kernel::F64x8,
             Kernel::Auto => Kernel::Scalar,
             k => k,
         }
     }
 
-    /// The concrete kernel `Auto` stands for in this build on `grid`; others are
-    /// themselves.
+    /// The concrete kernel `Auto` stands for in this build on `grid` (the same for every
+    /// grid at present: [`Kernel::resolve`]); others are themselves.
     pub fn resolve_for(self, grid: &SphericalGrid) -> Kernel {
-        match self {
-            Kernel::Auto if cfg!(target_feature = "avx512f") && grid.has_cones() => Kernel::F64x8,
-            k => k.resolve(),
-        }
+        let _ = grid;
+        self.resolve()
     }
 
     /// Whether the kernel computes in double precision (and so reproduces the scalar

@@ -120,11 +120,6 @@ impl SphericalGrid {
     pub fn r_max(&self) -> f64 {
         self.radial_edges[self.radial_edges.len() - 1]
     }
-
-    /// Whether the polar axis is theta cones (the physics convention).
-    pub(crate) fn has_cones(&self) -> bool {
-        matches!(self.polar, PolarAxis::Cone(_))
-    }
 }
 
 /// Collects the parts of a [`SphericalGrid`]; [`GridBuilder::build`] validates them.
