@@ -2,20 +2,27 @@
 //!
 //! A packet kernel walks up to `L::WIDTH` rays at once ([`Lanes`]: `f64x4`, `f32x8`,
 //! `f64x8`, `f32x16` from `wide`), one walker generic over the lane type (`walker.rs`).
-//! * Set-up is the scalar walker's, lane by lane; the rays of an orthographic packet (one
-//!   direction for all) share the direction's terms of the local frame.
+//! * Set-up is the scalar walker's, lane by lane, written field by field into the lanes'
+//!   builders (no whole-state copies); the rays of an orthographic packet (one direction
+//!   for all) share the direction's terms of the local frame.
 //! * The step loop keeps every family's next crossing, bin and state as lane vectors and
 //!   updates them under masks with `select`: shells (uniform radii recomputed exactly),
 //!   fans (rings with extra entries skip them in masked passes) and cones (both roots of
 //!   the quadratic, the equator plane and the change of phase as masked selects). No lane
 //!   branches; a family's step runs only when some lane crosses it. Simultaneous crossings
 //!   merge within the scalar walker's tolerance, lane by lane.
+//! * Shells and cones compute the crossing after the next one a step ahead, so that the
+//!   square roots and divisions are off the loop's chain of dependent operations (the
+//!   same look-ahead for fans measured no faster). Table lookups (ring and cone edge
+//!   terms, explicit radii) are one hardware gather per family step where the build has
+//!   AVX2 or AVX-512 (`gather.rs`).
 //! * Lanes retire when they leave the grid for good or reach `t_end`. Once at most half of
 //!   a packet's lanes are still walking, they finish with the scalar walker from their lane
 //!   state (the hybrid switch; measured in `walker.rs`).
 //! * Visits go to one reused buffer with a region per lane; every lane writes a slot in
 //!   each step that changes some voxel and keeps it when it counts, so emission has no
-//!   branch per lane either.
+//!   branch per lane either. With AVX2 each lane's 32-byte visit is built in registers
+//!   (a 4 x 4 transposition) and stored whole.
 //!
 //! Kernels are chosen through [`crate::Batch::kernel`].
 //!
@@ -41,11 +48,11 @@
 //!   with their pending angular crossings recomputed in `f64`.
 //!
 //! # Speed
-//! On the seed benchmark (parallel rays, one thread) `f32x16` is about 1.2 times the
-//! scalar walker and `f64x8` about level with it; on the physics convention, whose cones
-//! cost more arithmetic, `f32x16` reaches 1.6 and `f64x8` 1.2 times; on incoherent rays the
-//! kernels with the hybrid switch are level with the scalar walker (see the README).
-//! [`crate::Kernel::Auto`] picks accordingly.
+//! One thread, `target-cpu=native` on an AVX-512 machine (the README's tables): on the seed
+//! benchmark (parallel rays) `f32x16` is about 2.0 times the scalar walker and `f64x8`
+//! about 1.4 times; on the physics convention 2.5 and 1.7 times; on incoherent rays 1.4
+//! and 1.1 times. In AVX2 halves the `f64` kernels are slower than the scalar walker and
+//! the `f32` ones about 1.4 times it. [`crate::Kernel::Auto`] picks accordingly.
 
 // Hardware gathers; the reason for its `unsafe` is in the module.
 #[allow(unsafe_code)]
