@@ -587,6 +587,10 @@ impl<'g, L: Lanes> LaneFamily<L> for FanLanes<'g, L> {
     fn count(&self) -> f64 {
         self.axis.n as f64
     }
+
+    fn always_inside(&self) -> bool {
+        self.axis.top.is_none()
+    }
 }
 
 #[cfg(test)]

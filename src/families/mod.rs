@@ -118,4 +118,9 @@ pub(crate) trait LaneFamily<L: crate::packet::Lanes> {
     fn bins(&self) -> L;
     /// Number of bins.
     fn count(&self) -> f64;
+    /// Whether every bin the family can report is inside its range (a full circle of
+    /// fans), so that the walker need not test it.
+    fn always_inside(&self) -> bool {
+        false
+    }
 }

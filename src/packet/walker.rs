@@ -193,6 +193,8 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
     let mut s_cur = L::load(&arr[1]);
     let s_stop = L::load(&arr[2]);
     let counts = (sh.count(), po.count(), az.count());
+    // Full circles of fans need no test of whether their bins are inside.
+    let always_inside = (po.always_inside(), az.always_inside());
     let (mut cur_r, mut cur_p, mut cur_a) = (sh.bins(), po.bins(), az.bins());
     let limit = grid.step_limit() * L::WIDTH;
     let mut steps = 0usize;
@@ -306,8 +308,14 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
             &t_e,
         );
         update_where(&mut lanes.t_enter, &t_e, changed, L::WIDTH);
-        let now_inside =
-            L::bits(inside_of(rb, counts.0) & inside_of(pb, counts.1) & inside_of(ab, counts.2));
+        let mut now_inside = inside_of(rb, counts.0);
+        if !always_inside.0 {
+            now_inside = now_inside & inside_of(pb, counts.1);
+        }
+        if !always_inside.1 {
+            now_inside = now_inside & inside_of(ab, counts.2);
+        }
+        let now_inside = L::bits(now_inside);
         lanes.inside = (lanes.inside & !changed) | (now_inside & changed);
         cur_r = L::select(changed_mask, rb, cur_r);
         cur_p = L::select(changed_mask, pb, cur_p);
