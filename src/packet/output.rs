@@ -125,7 +125,28 @@ impl LaneVisits {
             let (r, p, a) = (quads(&bins[0]), quads(&bins[1]), quads(&bins[2]));
             let t0: [[f64; 4]; MAX_LANES / 4] = bytemuck::cast(*t_enter);
             let t1: [[f64; 4]; MAX_LANES / 4] = bytemuck::cast(*t_exit);
-            for q in 0..(width / 4).min(MAX_LANES / 4) {
+            // With AVX-512, eight lanes at a time (fewer shuffles per visit).
+            #[cfg(target_feature = "avx512f")]
+            let first_quad = {
+                let octs =
+                    |b: &[i32; MAX_LANES]| -> [[i32; 8]; MAX_LANES / 8] { bytemuck::cast(*b) };
+                let (r, p, a) = (octs(&bins[0]), octs(&bins[1]), octs(&bins[2]));
+                let t0: [[f64; 8]; MAX_LANES / 8] = bytemuck::cast(*t_enter);
+                let t1: [[f64; 8]; MAX_LANES / 8] = bytemuck::cast(*t_exit);
+                for o in 0..(width / 8).min(MAX_LANES / 8) {
+                    let records = records8(r[o], p[o], a[o], t0[o], t1[o]);
+                    for (k, record) in records.into_iter().enumerate() {
+                        let i = 8 * o + k;
+                        let at = self.next[i];
+                        self.buf[at] = record;
+                        self.next[i] = at + ((keep >> i) & 1) as usize;
+                    }
+                }
+                2 * (width / 8)
+            };
+            #[cfg(not(target_feature = "avx512f"))]
+            let first_quad = 0;
+            for q in first_quad..(width / 4).min(MAX_LANES / 4) {
                 let records = records4(r[q], p[q], a[q], t0[q], t1[q]);
                 for (k, record) in records.into_iter().enumerate() {
                     let i = 4 * q + k;
@@ -155,6 +176,51 @@ impl LaneVisits {
     pub fn lane(&self, lane: usize) -> &[Visit] {
         bytemuck::cast_slice(&self.buf[lane * self.stride..self.next[lane]])
     }
+}
+
+/// The visits of eight lanes of one step as their [`Words`], built in AVX-512 registers:
+/// indices widened and paired, then the words of each pair of lanes gathered by two-source
+/// permutations (two visits per register).
+#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+#[inline(always)]
+#[allow(unsafe_code)]
+fn records8(
+    r: [i32; 8],
+    p: [i32; 8],
+    a: [i32; 8],
+    t_enter: [f64; 8],
+    t_exit: [f64; 8],
+) -> [Words; 8] {
+    use bytemuck::cast;
+    use std::arch::x86_64::*;
+    // SAFETY: AVX-512F is enabled at compile time; these intrinsics only combine register
+    // values (no memory is touched).
+    let pairs: [__m512i; 4] = unsafe {
+        let r = _mm512_cvtepu32_epi64(cast(r));
+        let p = _mm512_cvtepu32_epi64(cast(p));
+        let a = _mm512_cvtepu32_epi64(cast(a));
+        let index = _mm512_or_si512(r, _mm512_slli_epi64::<32>(p));
+        let (t0, t1): (__m512i, __m512i) = (cast(t_enter), cast(t_exit));
+        // 128-bit chunk c holds lane 2c's words (even) or lane 2c + 1's (odd).
+        let index_even = _mm512_unpacklo_epi64(index, a);
+        let index_odd = _mm512_unpackhi_epi64(index, a);
+        let times_even = _mm512_unpacklo_epi64(t0, t1);
+        let times_odd = _mm512_unpackhi_epi64(t0, t1);
+        // Chunks 0 and 1 (or 2 and 3) of the index words, each followed by the same chunk
+        // of the time words: two whole visits.
+        let low = _mm512_set_epi64(11, 10, 3, 2, 9, 8, 1, 0);
+        let high = _mm512_set_epi64(15, 14, 7, 6, 13, 12, 5, 4);
+        [
+            _mm512_permutex2var_epi64(index_even, low, times_even),
+            _mm512_permutex2var_epi64(index_odd, low, times_odd),
+            _mm512_permutex2var_epi64(index_even, high, times_even),
+            _mm512_permutex2var_epi64(index_odd, high, times_odd),
+        ]
+    };
+    let [l02, l13, l46, l57]: [[Words; 2]; 4] = pairs.map(cast);
+    [
+        l02[0], l13[0], l02[1], l13[1], l46[0], l57[0], l46[1], l57[1],
+    ]
 }
 
 /// The visits of four lanes of one step as their [`Words`], built in AVX2 registers:
