@@ -50,7 +50,7 @@ pub enum Kernel {
     F32x16,
     /// The fastest kernel of this build that reproduces the scalar walker bit for bit
     /// ([`Kernel::resolve`]): `f64x8` where it is one AVX-512 register (1.4 times the
-    /// scalar walker on the seed benchmark, 1.7 times on the physics grid, 1.1 times on
+    /// scalar walker on the seed benchmark, 1.6 times on the physics grid, 1.2 times on
     /// incoherent rays in the README's measurements), the scalar walker otherwise (in
     /// AVX2 halves the `f64` packets are slower than it). Choose an `f32` kernel
     /// explicitly to trade precision for speed.

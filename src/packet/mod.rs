@@ -22,7 +22,8 @@
 //! * Visits go to one reused buffer with a region per lane; every lane writes a slot in
 //!   each step that changes some voxel and keeps it when it counts, so emission has no
 //!   branch per lane either. With AVX2 each lane's 32-byte visit is built in registers
-//!   (a 4 x 4 transposition) and stored whole.
+//!   (a 4 x 4 transposition; eight lanes at a time by two-source permutations with
+//!   AVX-512) and stored whole.
 //!
 //! Kernels are chosen through [`crate::Batch::kernel`].
 //!
@@ -50,8 +51,8 @@
 //! # Speed
 //! One thread, `target-cpu=native` on an AVX-512 machine (the README's tables): on the seed
 //! benchmark (parallel rays) `f32x16` is about 2.0 times the scalar walker and `f64x8`
-//! about 1.4 times; on the physics convention 2.5 and 1.7 times; on incoherent rays 1.4
-//! and 1.1 times. In AVX2 halves the `f64` kernels are slower than the scalar walker and
+//! about 1.4 times; on the physics convention 2.5 and 1.6 times; on incoherent rays 1.4
+//! and 1.2 times. In AVX2 halves the `f64` kernels are slower than the scalar walker and
 //! the `f32` ones about 1.4 times it. [`crate::Kernel::Auto`] picks accordingly.
 
 // Hardware gathers; the reason for its `unsafe` is in the module.
