@@ -6,8 +6,9 @@
 //! lane holding anything else (an inactive lane, NaN, a negative or huge value) reads some
 //! entry of the table: which one is unspecified, but never out of bounds.
 //!
-//! This is the crate's only `unsafe` code: the gather intrinsics take a raw pointer (and
-//! `std::arch` intrinsics are `unsafe` to call). Each block is sound for the same two
+//! The gather intrinsics take a raw pointer (and `std::arch` intrinsics are `unsafe` to
+//! call; the crate's other `unsafe` code builds visits in registers, `output.rs`, and lets
+//! their buffer be read as `Visit`s, `voxel.rs`). Each block here is sound for the same two
 //! reasons, written beside it: the instruction set is enabled at compile time (the block
 //! is behind its `cfg`), and every index is clamped to `0..table.len()` before the gather,
 //! so every element loaded lies inside `table`. Lane by lane, the same lookups cost a
