@@ -74,15 +74,9 @@ pub(crate) fn walk_packet<L: Lanes>(
     match &grid.polar {
         PolarAxis::Fan(axis) => {
             let mut po = FanLanesBuilder::new(axis);
-            let lanes = begin(preps, |i, p, steps| {
-                let mut s = Shells::new(&grid.shells, &p.local, p.s_start);
-                let mut f = Fan::new(axis, &p.local, p.s_start);
-                let mut a = Fan::new(&grid.azimuthal, &p.local, p.s_start);
-                let started = start(p, &mut s, &mut f, &mut a, steps);
-                sh.set(i, &s);
-                po.set(i, &f);
-                az.set(i, &a);
-                started
+            let new_polar = |p: &Prepared| Fan::new(axis, &p.local, p.s_start);
+            let lanes = begin(grid, preps, &mut sh, &mut az, new_polar, |i, f| {
+                po.set(i, f)
             });
             let (sh, po, az) = (
                 ShellLanes::<L>::new(&sh),
@@ -93,15 +87,9 @@ pub(crate) fn walk_packet<L: Lanes>(
         }
         PolarAxis::Cone(axis) => {
             let mut po = ConeLanesBuilder::new(axis);
-            let lanes = begin(preps, |i, p, steps| {
-                let mut s = Shells::new(&grid.shells, &p.local, p.s_start);
-                let mut c = Cone::new(axis, &p.local, p.s_start);
-                let mut a = Fan::new(&grid.azimuthal, &p.local, p.s_start);
-                let started = start(p, &mut s, &mut c, &mut a, steps);
-                sh.set(i, &s);
-                po.set(i, &c);
-                az.set(i, &a);
-                started
+            let new_polar = |p: &Prepared| Cone::new(axis, &p.local, p.s_start);
+            let lanes = begin(grid, preps, &mut sh, &mut az, new_polar, |i, c| {
+                po.set(i, c)
             });
             let (sh, po, az) = (
                 ShellLanes::<L>::new(&sh),
@@ -113,11 +101,16 @@ pub(crate) fn walk_packet<L: Lanes>(
     }
 }
 
-/// Brings each lane's scalar families to its start with `start_lane(i, prepared, steps)`
-/// (which returns [`start`]'s result); returns the lane bookkeeping.
-fn begin(
+/// Brings each lane's scalar families to its start ([`start`]), the polar one made by
+/// `new_polar`, and hands them to the lane builders (the polar one to `set_polar`);
+/// returns the lane bookkeeping.
+fn begin<'g, P: Family>(
+    grid: &'g SphericalGrid,
     preps: &[Option<Prepared>],
-    mut start_lane: impl FnMut(usize, &Prepared, &mut usize) -> (f64, (i32, i32, i32), bool),
+    sh: &mut ShellLanesBuilder<'g>,
+    az: &mut FanLanesBuilder<'g>,
+    new_polar: impl Fn(&Prepared) -> P,
+    mut set_polar: impl FnMut(usize, &P),
 ) -> LaneState {
     let mut lanes = LaneState {
         tau_closest: [0.0; MAX_LANES],
@@ -129,8 +122,14 @@ fn begin(
     };
     for (i, p) in preps.iter().enumerate() {
         let Some(p) = p else { continue };
+        let mut s = Shells::new(&grid.shells, &p.local, p.s_start);
+        let mut po = new_polar(p);
+        let mut a = Fan::new(&grid.azimuthal, &p.local, p.s_start);
         let mut steps = 0;
-        let (t_enter, _, inside) = start_lane(i, p, &mut steps);
+        let (t_enter, _, inside) = start(p, &mut s, &mut po, &mut a, &mut steps);
+        sh.set(i, &s);
+        set_polar(i, &po);
+        az.set(i, &a);
         lanes.tau_closest[i] = p.tau_closest;
         lanes.time_scale[i] = p.time_scale;
         lanes.t_end[i] = p.t_end;
