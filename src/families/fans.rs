@@ -86,11 +86,12 @@ pub(crate) struct FanAxis {
     pub(crate) changes: Vec<bool>,
     /// Ring position of a sector's top edge (whose own points belong to the last bin).
     top: Option<usize>,
-    /// The ring's unit vectors and gap bins as flat tables, for packet lanes.
+    /// The ring's unit vectors, gap bins and `changes` (as 1.0 and 0.0) as flat tables
+    /// for packet lanes, each three turns of the ring long: entry `g + len` is ring
+    /// position `g` for any `g` in `-len..2 * len` (see [`FanLanes`]).
     ring_x: Table,
     ring_y: Table,
     gap_bin_f: Table,
-    /// `changes` as 1.0 and 0.0.
     changes_f: Table,
     /// Whether every ring entry is a bin boundary (no extra entries to skip).
     simple: bool,
@@ -141,6 +142,11 @@ pub(crate) fn approx_atan2(y: f64, x: f64) -> f64 {
         a = std::f64::consts::PI - a;
     }
     if y < 0.0 { -a } else { a }
+}
+
+/// A table of three turns of a ring's `values` (see [`FanAxis::ring_x`]).
+fn three_turns(values: impl Iterator<Item = f64> + Clone) -> Table {
+    Table::new(values.clone().chain(values.clone()).chain(values).collect())
 }
 
 impl FanAxis {
@@ -207,10 +213,10 @@ impl FanAxis {
             plane,
             n: n as i32,
             lo,
-            ring_x: Table::new(ring.iter().map(|e| e.x).collect()),
-            ring_y: Table::new(ring.iter().map(|e| e.y).collect()),
-            gap_bin_f: Table::new(gap_bin.iter().map(|&b| b as f64).collect()),
-            changes_f: Table::new(changes.iter().map(|&c| c as u8 as f64).collect()),
+            ring_x: three_turns(ring.iter().map(|e| e.x)),
+            ring_y: three_turns(ring.iter().map(|e| e.y)),
+            gap_bin_f: three_turns(gap_bin.iter().map(|&b| b as f64)),
+            changes_f: three_turns(changes.iter().map(|&c| c as u8 as f64)),
             simple: changes.iter().all(|&c| c),
             gaps_per_radian: len as f64 / TAU,
             fast_angle: (0..len).all(|g| {
@@ -468,6 +474,10 @@ impl<'g> FanLanesBuilder<'g> {
 /// double-precision lanes reproduce it bit for bit). Gaps, senses and bins are whole
 /// numbers in lanes; ring entries are gathered per lane. Rings with extra entries skip
 /// them in lanes too, one masked pass per entry.
+///
+/// A lane's gap is not taken modulo the ring length as it sweeps: a line crosses each
+/// ring entry at most once, so from a start in `0..len` it stays in `-len..2 * len`,
+/// where the three-turn tables of [`FanAxis`] hold it. Only the bin is wrapped.
 pub(crate) struct FanLanes<'g, L> {
     axis: &'g FanAxis,
     len: L,
@@ -477,6 +487,9 @@ pub(crate) struct FanLanes<'g, L> {
     dy: L,
     /// +1, -1 or 0 per lane.
     sense: L,
+    /// Offset from a lane's gap to the table entry of the next edge it sweeps to: `len`
+    /// plus 1 counter-clockwise (the gap's upper edge), `len` clockwise (its lower one).
+    edge_base: L,
     gap: L,
     bin: L,
     jump_gap: L,
@@ -487,22 +500,27 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
     /// Lanes from the per-lane scalar states collected in `b`.
     pub fn new(b: &FanLanesBuilder<'g>) -> Self {
         let (axis, v) = (b.axis, &b.v);
+        let len = L::splat(axis.ring.len() as f64);
+        let sense = L::load(&v[5]);
+        let zero = L::splat(0.0);
+        let ccw = zero.lt(sense);
         FanLanes {
             axis,
-            len: L::splat(axis.ring.len() as f64),
+            len,
             p0x: L::load(&v[0]),
             p0y: L::load(&v[1]),
             dx: L::load(&v[2]),
             dy: L::load(&v[3]),
             next: L::load(&v[4]),
-            sense: L::load(&v[5]),
+            sense,
+            edge_base: L::select(ccw, len + L::splat(1.0), len),
             gap: L::load(&v[6]),
             bin: L::load(&v[7]),
             jump_gap: L::load(&v[8]),
         }
     }
 
-    /// `g` taken modulo the ring length, for `g` in `-1..=len`.
+    /// `g` taken modulo the ring length, for `g` in `-len..2 * len`.
     #[inline(always)]
     fn wrap(&self, g: L) -> L {
         let g = L::select(g.lt(L::splat(0.0)), g + self.len, g);
@@ -517,14 +535,14 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
         let zero = L::splat(0.0);
         let inf = L::splat(f64::INFINITY);
         let sweeping = !self.sense.eq(zero);
-        let stepped = L::select(sweeping, self.wrap(self.gap + self.sense), self.jump_gap);
-        self.gap = L::select(mask, stepped, self.gap);
-        self.next = L::select(mask & !sweeping, inf, self.next);
         let ccw = zero.lt(self.sense);
         let cw = self.sense.lt(zero);
+        let stepped = L::select(sweeping, self.gap + self.sense, self.jump_gap);
+        self.gap = L::select(mask, stepped, self.gap);
+        self.next = L::select(mask & !sweeping, inf, self.next);
         let mut todo = mask & sweeping;
         loop {
-            let e_idx = L::select(ccw, self.wrap(self.gap + L::splat(1.0)), self.gap);
+            let e_idx = self.gap + self.edge_base;
             let ex = self.axis.ring_x.gather(e_idx);
             let ey = self.axis.ring_y.gather(e_idx);
             let ed = ex * self.dy - ey * self.dx;
@@ -540,13 +558,22 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
             if self.axis.simple || L::bits(skip) == 0 {
                 break;
             }
-            self.gap = L::select(skip, self.wrap(self.gap + self.sense), self.gap);
+            self.gap = L::select(skip, self.gap + self.sense, self.gap);
             todo = skip;
         }
+        debug_assert_eq!(
+            L::bits(mask & (self.gap.lt(-self.len) | !self.gap.lt(self.len + self.len))),
+            0,
+            "a lane's gap left the three-turn tables"
+        );
         self.bin = if self.axis.bin_is_gap {
-            self.gap
+            self.wrap(self.gap)
         } else {
-            L::select(mask, self.axis.gap_bin_f.gather(self.gap), self.bin)
+            L::select(
+                mask,
+                self.axis.gap_bin_f.gather(self.gap + self.len),
+                self.bin,
+            )
         };
     }
 }
@@ -561,7 +588,7 @@ impl<'g, L: Lanes> LaneFamily<L> for FanLanes<'g, L> {
             p0: DVec2::new(self.p0x.lane(i), self.p0y.lane(i)),
             d: DVec2::new(self.dx.lane(i), self.dy.lane(i)),
             sense: self.sense.lane(i) as i32,
-            gap: self.gap.lane(i) as usize,
+            gap: (self.gap.lane(i) as i64).rem_euclid(self.axis.ring.len() as i64) as usize,
             bin: self.bin.lane(i) as i32,
             next: self.next.lane(i),
             jump_gap: self.jump_gap.lane(i) as usize,
