@@ -1,6 +1,7 @@
 //! Small exact floating-point helpers: power-of-two scaling and an accurate
 //! difference of products (Kahan's algorithm with a fused multiply-add).
 
+use crate::packet::Lanes;
 use glam::DVec3;
 
 /// `2^k` for `k` in the normal exponent range `[-1022, 1023]`.
@@ -61,6 +62,34 @@ pub(crate) fn two_product(a: f64, b: f64) -> (f64, f64) {
 pub(crate) fn diff_of_products(a: f64, b: f64, c: f64, d: f64) -> f64 {
     let (p, ep) = two_product(a, b);
     let (q, eq) = two_product(c, d);
+    (p - q) + (ep - eq)
+}
+
+/// [`two_product`] in every lane, with the same operations (so the same results).
+#[inline(always)]
+pub(crate) fn two_product_lanes<L: Lanes>(a: L, b: L) -> (L, L) {
+    let p = a * b;
+    #[cfg(target_feature = "fma")]
+    let e = a.mul_add(b, -p);
+    #[cfg(not(target_feature = "fma"))]
+    let e = {
+        let split = |x: L| {
+            let c = L::splat(134_217_729.0) * x;
+            let hi = c - (c - x);
+            (hi, x - hi)
+        };
+        let (ah, al) = split(a);
+        let (bh, bl) = split(b);
+        ((ah * bh - p) + ah * bl + al * bh) + al * bl
+    };
+    (p, e)
+}
+
+/// [`diff_of_products`] in every lane, with the same operations.
+#[inline(always)]
+pub(crate) fn diff_of_products_lanes<L: Lanes>(a: L, b: L, c: L, d: L) -> L {
+    let (p, ep) = two_product_lanes(a, b);
+    let (q, eq) = two_product_lanes(c, d);
     (p - q) + (ep - eq)
 }
 

@@ -95,7 +95,7 @@ pub(crate) fn prepare_with(
 }
 
 /// [`prepare_with`] writing its result into `out` (left `None` on an error), which a
-/// packet's set-up uses to build each lane's state in place rather than copy it.
+/// packet's set-up uses for the lanes it leaves to the scalar code.
 pub(crate) fn prepare_into(
     grid: &SphericalGrid,
     ray: &Ray,
@@ -140,13 +140,13 @@ pub(crate) fn prepare_into(
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct DirectionTerms {
     /// The direction scaled by a power of two into `[1, 2)` in its largest component.
-    dir: DVec3,
+    pub dir: DVec3,
     /// Exponent of the time scale: local time = ray time * 2^(-k_t).
-    k_t: i32,
+    pub k_t: i32,
     /// `dir . dir`.
-    a: f64,
+    pub a: f64,
     /// `1 / |dir|`.
-    inv_len: f64,
+    pub inv_len: f64,
 }
 
 impl DirectionTerms {
@@ -309,7 +309,7 @@ impl SphericalGrid {
 
 /// Crosses every boundary of `f` up to local time `lim`.
 #[inline(always)]
-fn settle<T: Family>(f: &mut T, lim: f64, steps: &mut usize) {
+pub(crate) fn settle<T: Family>(f: &mut T, lim: f64, steps: &mut usize) {
     while f.next() <= lim {
         f.advance();
         *steps += 1;

@@ -13,10 +13,12 @@
 //! carries its bin, or [`OUTSIDE`] for the part of a sector's circle outside its range.
 
 use super::{Family, LaneFamily, LocalRay, Table};
-use crate::grid::edges::search_from;
+use crate::grid::edges::{search_from, search_from_lanes};
 use crate::grid::error::{Axis, GridError};
-use crate::numeric::diff_of_products;
-use crate::packet::lanes::{Lanes, MAX_LANES};
+use crate::numeric::{diff_of_products, diff_of_products_lanes};
+use crate::packet::lanes::{Lanes, MAX_LANES, lanes_of};
+use crate::packet::setup::{Frames, GROUP_LANES};
+use crate::walk::{Prepared, settle};
 use glam::{DVec2, DVec3};
 use std::f64::consts::{FRAC_PI_2, TAU};
 
@@ -110,22 +112,25 @@ pub(crate) struct FanAxis {
 /// Bound on the error of [`approx_atan2`], in radians (3.7e-8 measured).
 pub(crate) const APPROX_ATAN2_ERROR: f64 = 1e-7;
 
+/// The polynomial of [`approx_atan2`]: `atan(t) / t` in powers of `t^2`.
+const APPROX_ATAN2_COEFFICIENTS: [f64; 8] = [
+    0.9999993356473169,
+    -0.33329860911010056,
+    0.19946566316094375,
+    -0.1390863064122965,
+    0.0964219648705875,
+    -0.055912281768854835,
+    0.021862910323978156,
+    -0.004054550787279718,
+];
+
 /// `atan2(y, x)` to within [`APPROX_ATAN2_ERROR`] (for `(x, y) != 0`), in a handful of
 /// multiply-adds: a first guess of a direction's ring gap, which the exact predicates
 /// settle. The polynomial in `t^2` approximates `atan(t) / t` on `[0, 1]` (a weighted
 /// least-squares fit).
 #[inline]
 pub(crate) fn approx_atan2(y: f64, x: f64) -> f64 {
-    const C: [f64; 8] = [
-        0.9999993356473169,
-        -0.33329860911010056,
-        0.19946566316094375,
-        -0.1390863064122965,
-        0.0964219648705875,
-        -0.055912281768854835,
-        0.021862910323978156,
-        -0.004054550787279718,
-    ];
+    const C: [f64; 8] = APPROX_ATAN2_COEFFICIENTS;
     let (ax, ay) = (x.abs(), y.abs());
     let steep = ay > ax;
     let t = if steep { ax / ay } else { ay / ax };
@@ -470,6 +475,208 @@ impl<'g> FanLanesBuilder<'g> {
     }
 }
 
+/// [`approx_atan2`] in every lane, with the same operations.
+#[inline(always)]
+fn approx_atan2_lanes<G: Lanes>(y: G, x: G) -> G {
+    const C: [f64; 8] = APPROX_ATAN2_COEFFICIENTS;
+    let zero = G::splat(0.0);
+    let (ax, ay) = (x.abs(), y.abs());
+    let steep = ax.lt(ay);
+    let t = G::select(steep, ax / ay, ay / ax);
+    let s = t * t;
+    let mut poly = G::splat(C[7]);
+    for &c in C[..7].iter().rev() {
+        poly = poly.mul_add(s, G::splat(c));
+    }
+    let a = t * poly;
+    let a = G::select(steep, G::splat(FRAC_PI_2) - a, a);
+    let a = G::select(x.lt(zero), G::splat(std::f64::consts::PI) - a, a);
+    G::select(y.lt(zero), -a, a)
+}
+
+impl FanAxis {
+    /// `g + 1` cyclically, in lanes.
+    #[inline(always)]
+    fn next_gap_lanes<G: Lanes>(&self, g: G) -> G {
+        let up = g + G::splat(1.0);
+        G::select(up.eq(G::splat(self.ring.len() as f64)), G::splat(0.0), up)
+    }
+
+    /// `g - 1` cyclically, in lanes.
+    #[inline(always)]
+    fn prev_gap_lanes<G: Lanes>(&self, g: G) -> G {
+        let len = G::splat(self.ring.len() as f64);
+        G::select(g.eq(G::splat(0.0)), len - G::splat(1.0), g - G::splat(1.0))
+    }
+
+    /// Ring entry `g` (for `g` in `0..len`), in lanes.
+    #[inline(always)]
+    fn entry_lanes<G: Lanes>(&self, g: G) -> (G, G) {
+        let at = g + G::splat(self.ring.len() as f64);
+        (self.ring_x.gather(at), self.ring_y.gather(at))
+    }
+
+    /// [`FanAxis::classify`] of the directions `(x, y)` in the lanes of `live`, for rings
+    /// that are `fast_angle` and `near_uniform`: the same gaps. Also returns the lanes
+    /// whose first guess falls outside the ranges handled here (to be classified one by
+    /// one).
+    #[inline(always)]
+    fn classify_lanes<G: Lanes>(&self, x: G, y: G, live: u32) -> (G, u32) {
+        debug_assert!(self.fast_angle && self.near_uniform);
+        let (zero, one) = (G::splat(0.0), G::splat(1.0));
+        let origin = x.eq(zero) & y.eq(zero);
+        let (x, y) = (G::select(origin, one, x), G::select(origin, zero, y));
+        let rel = approx_atan2_lanes(y, x) - G::splat(self.lo);
+        let tau = G::splat(TAU);
+        let within = zero.le(rel) & rel.lt(tau);
+        let below = (-tau).le(rel) & rel.lt(zero);
+        let above = tau.le(rel) & rel.lt(tau + tau);
+        let rel = G::select(
+            below,
+            (rel + tau).min(G::splat(TAU.next_down())),
+            G::select(above, rel - tau, rel),
+        );
+        let odd = G::bits(!(within | below | above)) & live;
+        let live = live & !odd;
+        let guess = (rel * G::splat(self.gaps_per_radian)).floor();
+        let mut g = search_from_lanes(&self.ring_rel, rel, guess, live).max(zero);
+        // The exact edge predicates, as in the scalar loop: at most four moves.
+        let cross_at = |g: G| {
+            let (ex, ey) = self.entry_lanes(g);
+            ex * y - ey * x
+        };
+        let mut moving = G::mask(live);
+        for _ in 0..4 {
+            let back = moving & cross_at(g).lt(zero);
+            let next = self.next_gap_lanes(g);
+            let forward = moving & !back & zero.le(cross_at(next));
+            g = G::select(back, self.prev_gap_lanes(g), G::select(forward, next, g));
+            moving = back | forward;
+            if G::bits(moving) == 0 {
+                break;
+            }
+        }
+        if let Some(top) = self.top {
+            let on_top = g.eq(G::splat(top as f64)) & cross_at(g).eq(zero);
+            g = G::select(on_top, self.prev_gap_lanes(g), g);
+        }
+        (g, odd)
+    }
+
+    /// [`Fan::find_next`] in the lanes of `live` (all sweeping: `sense` is +1 or -1):
+    /// returns the next crossing (`+inf` in the other lanes) and the gap (moved past the
+    /// ring's extra entries).
+    #[inline(always)]
+    fn find_next_lanes<G: Lanes>(
+        &self,
+        mut gap: G,
+        sense: G,
+        p0: (G, G),
+        d: (G, G),
+        live: u32,
+    ) -> (G, G) {
+        let zero = G::splat(0.0);
+        let inf = G::splat(f64::INFINITY);
+        let ccw = zero.lt(sense);
+        let mut next = inf;
+        let mut pending = G::mask(live);
+        loop {
+            let e_idx = G::select(ccw, self.next_gap_lanes(gap), gap);
+            let (ex, ey) = self.entry_lanes(e_idx);
+            let ed = ex * d.1 - ey * d.0;
+            let crossed = (ccw & zero.lt(ed)) | (!ccw & ed.lt(zero));
+            let skip = if self.simple {
+                zero.lt(zero)
+            } else {
+                let at = e_idx + G::splat(self.ring.len() as f64);
+                crossed & self.changes_f.gather(at).eq(zero)
+            };
+            let t = -(ex * p0.1 - ey * p0.0) / ed;
+            next = G::select(pending & !skip, G::select(crossed, t, inf), next);
+            pending = pending & skip;
+            if G::bits(pending) == 0 {
+                return (next, gap);
+            }
+            gap = G::select(
+                pending,
+                G::select(ccw, e_idx, self.prev_gap_lanes(e_idx)),
+                gap,
+            );
+        }
+    }
+}
+
+impl<'g> FanLanesBuilder<'g> {
+    /// Every lane of `fr.live` takes the state [`Fan::new`] gives at the lane's start
+    /// (`preps`: the lanes' prepared walks), brought to the start as the scalar walker's
+    /// `start` does: computed in lanes of `G` with the same operations where the ring
+    /// allows it (a fast, near-uniform ring; a line that sweeps or is parallel to the
+    /// axis), by the scalar family itself elsewhere.
+    pub fn start_lanes<G: Lanes>(&mut self, fr: &Frames, preps: &[Option<Prepared>]) {
+        let axis = self.axis;
+        let zero = G::splat(0.0);
+        let one = G::splat(1.0);
+        let in_lanes = axis.fast_angle && axis.near_uniform;
+        for o in (0..fr.count).step_by(G::WIDTH) {
+            let live = (fr.live >> o) & ((1u32 << G::WIDTH) - 1);
+            if live == 0 {
+                continue;
+            }
+            let mut one_by_one = live;
+            if in_lanes {
+                let at = |x: &[f64; MAX_LANES]| G::load(&x[o..]);
+                let (a, b) = match axis.plane {
+                    FanPlane::Xy => (0, 1),
+                    FanPlane::Xz => (0, 2),
+                };
+                let p0 = (at(&fr.foot[a]), at(&fr.foot[b]));
+                let d = (at(&fr.dir[a]), at(&fr.dir[b]));
+                let s0 = at(&fr.s_start);
+                let c = diff_of_products_lanes(p0.0, d.1, p0.1, d.0);
+                // Parallel to the axis: a constant angle, that of `p0`. Through the axis:
+                // one by one.
+                let parallel = d.0.eq(zero) & d.1.eq(zero);
+                let through = !parallel & c.eq(zero);
+                let sense = G::select(parallel, zero, G::select(zero.lt(c), one, -one));
+                let start = (
+                    G::select(parallel, p0.0, p0.0 + d.0 * s0),
+                    G::select(parallel, p0.1, p0.1 + d.1 * s0),
+                );
+                let in_lanes = live & !G::bits(through);
+                let (gap, odd) = axis.classify_lanes(start.0, start.1, in_lanes);
+                let in_lanes = in_lanes & !odd;
+                let sweeps = in_lanes & !G::bits(parallel);
+                let (next, gap) = axis.find_next_lanes(gap, sense, p0, d, sweeps);
+                let bin = axis
+                    .gap_bin_f
+                    .gather(gap + G::splat(axis.ring.len() as f64));
+                // The scalar walker's `start`: crossings within the tolerance of the start.
+                let fields = [p0.0, p0.1, d.0, d.1, next, sense, gap, bin, zero];
+                let mut lanes = FanLanes::<G>::from_fields(axis, fields);
+                lanes.settle(s0 + at(&fr.tol), G::mask(sweeps));
+                let mut out = [[0.0; GROUP_LANES]; 9];
+                for (k, x) in lanes.fields().into_iter().enumerate() {
+                    x.store(&mut out[k]);
+                }
+                for j in lanes_of(in_lanes) {
+                    for (field, values) in self.v.iter_mut().zip(&out) {
+                        field[o + j] = values[j];
+                    }
+                }
+                one_by_one &= !in_lanes;
+            }
+            for j in lanes_of(one_by_one) {
+                let p = preps[o + j]
+                    .as_ref()
+                    .expect("a live lane has a prepared walk");
+                let mut fan = Fan::new(axis, &p.local, p.s_start);
+                settle(&mut fan, p.s_start + p.tol, &mut 0);
+                self.set(o + j, &fan);
+            }
+        }
+    }
+}
+
 /// The fan family for the lanes of a packet, with the scalar family's arithmetic (so
 /// double-precision lanes reproduce it bit for bit). Gaps, senses and bins are whole
 /// numbers in lanes; ring entries are gathered per lane. Rings with extra entries skip
@@ -499,25 +706,46 @@ pub(crate) struct FanLanes<'g, L> {
 impl<'g, L: Lanes> FanLanes<'g, L> {
     /// Lanes from the per-lane scalar states collected in `b`.
     pub fn new(b: &FanLanesBuilder<'g>) -> Self {
-        let (axis, v) = (b.axis, &b.v);
+        Self::from_fields(b.axis, std::array::from_fn(|k| L::load(&b.v[k])))
+    }
+
+    /// Lanes from the fields of [`FanLanesBuilder`] (`p0x, p0y, dx, dy, next, sense, gap,
+    /// bin, jump_gap`).
+    #[inline(always)]
+    fn from_fields(axis: &'g FanAxis, v: [L; 9]) -> Self {
+        let [p0x, p0y, dx, dy, next, sense, gap, bin, jump_gap] = v;
         let len = L::splat(axis.ring.len() as f64);
-        let sense = L::load(&v[5]);
-        let zero = L::splat(0.0);
-        let ccw = zero.lt(sense);
+        let ccw = L::splat(0.0).lt(sense);
         FanLanes {
             axis,
             len,
-            p0x: L::load(&v[0]),
-            p0y: L::load(&v[1]),
-            dx: L::load(&v[2]),
-            dy: L::load(&v[3]),
-            next: L::load(&v[4]),
+            p0x,
+            p0y,
+            dx,
+            dy,
+            next,
             sense,
             edge_base: L::select(ccw, len + L::splat(1.0), len),
-            gap: L::load(&v[6]),
-            bin: L::load(&v[7]),
-            jump_gap: L::load(&v[8]),
+            gap,
+            bin,
+            jump_gap,
         }
+    }
+
+    /// The fields of [`FanLanesBuilder`], as [`FanLanes::from_fields`] takes them.
+    #[inline(always)]
+    fn fields(&self) -> [L; 9] {
+        [
+            self.p0x,
+            self.p0y,
+            self.dx,
+            self.dy,
+            self.next,
+            self.sense,
+            self.gap,
+            self.bin,
+            self.jump_gap,
+        ]
     }
 
     /// `g` taken modulo the ring length, for `g` in `-len..2 * len`.

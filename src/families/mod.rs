@@ -123,4 +123,19 @@ pub(crate) trait LaneFamily<L: crate::packet::Lanes> {
     fn always_inside(&self) -> bool {
         false
     }
+    /// Crosses every boundary up to `lim` in the lanes of the mask `active`; returns the
+    /// number of crossings.
+    #[inline(always)]
+    fn settle(&mut self, lim: L, active: L) -> usize {
+        let mut steps = 0;
+        loop {
+            let m = self.next().le(lim) & active;
+            let bits = L::bits(m);
+            if bits == 0 {
+                return steps;
+            }
+            self.advance(m, bits);
+            steps += bits.count_ones() as usize;
+        }
+    }
 }

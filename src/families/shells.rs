@@ -7,9 +7,10 @@
 //! `r <= h` is never crossed: a tangent touch is not a crossing.
 
 use super::{Family, LaneFamily, LocalRay, Table};
-use crate::grid::edges::{search, search_from};
+use crate::grid::edges::{search, search_from, search_from_lanes};
 use crate::numeric::max;
-use crate::packet::lanes::{Lanes, MAX_LANES};
+use crate::packet::lanes::{Lanes, MAX_LANES, lanes_of};
+use crate::packet::setup::{Frames, GROUP_LANES};
 
 /// Radial edges in grid-local units.
 #[derive(Clone, Debug)]
@@ -187,18 +188,90 @@ impl<'g> ShellLanesBuilder<'g> {
             outbound: 0,
         }
     }
+}
 
-    /// Lane `i` takes the state `sh`.
+impl ShellAxis {
+    /// [`ShellAxis::bin`] in the lanes of `live` (other lanes unspecified).
     #[inline(always)]
-    pub fn set(&mut self, i: usize, sh: &Shells<'g>) {
-        let v = &mut self.v;
-        v[0][i] = sh.h;
-        v[1][i] = sh.inv_len;
-        v[2][i] = sh.s_closest;
-        v[3][i] = sh.next;
-        v[4][i] = sh.innermost as f64;
-        v[5][i] = sh.idx as f64;
-        self.outbound |= (sh.outbound as u32) << i;
+    fn bin_lanes<G: Lanes>(&self, r: G, live: u32) -> G {
+        match self.uniform {
+            Some(u) => {
+                let guess = (r * G::splat(u.bins_per_unit) - G::splat(u.bins_below)).floor();
+                search_from_lanes(&self.radii, r, guess, live)
+            }
+            None => {
+                let (mut x, mut bins) = ([0.0; MAX_LANES], [0.0; MAX_LANES]);
+                r.store(&mut x);
+                for j in lanes_of(live) {
+                    bins[j] = self.bin(x[j]) as f64;
+                }
+                G::load(&bins)
+            }
+        }
+    }
+}
+
+impl ShellLanesBuilder<'_> {
+    /// Every lane of `fr.live` takes the state [`Shells::new`] gives at the lane's start,
+    /// brought to the start as the scalar walker's `start` does: computed in lanes of `G`
+    /// with the same operations (so the same state).
+    pub fn start_lanes<G: Lanes>(&mut self, fr: &Frames) {
+        let axis = self.axis;
+        let (zero, one) = (G::splat(0.0), G::splat(1.0));
+        let n = G::splat(axis.bins() as f64);
+        for o in (0..fr.count).step_by(G::WIDTH) {
+            let live = (fr.live >> o) & ((1u32 << G::WIDTH) - 1);
+            if live == 0 {
+                continue;
+            }
+            let at = |x: &[f64; MAX_LANES]| G::load(&x[o..]);
+            let (h, inv_len, s_closest, s0) = (
+                at(&fr.h),
+                at(&fr.inv_len),
+                at(&fr.s_closest),
+                at(&fr.s_start),
+            );
+            let p: [G; 3] = std::array::from_fn(|k| at(&fr.foot[k]) + at(&fr.dir[k]) * s0);
+            let r0 = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+            let innermost = axis.bin_lanes(h, live);
+            let idx = axis.bin_lanes(r0, live).max(innermost);
+            let outbound = s_closest.le(s0) | idx.eq(innermost);
+            // Rounding put a point before the exit outside; lag by one crossing instead.
+            let idx = G::select(outbound & idx.eq(n), (idx - one).max(innermost), idx);
+            // `crossing_after`.
+            let k = G::select(outbound, idx + one, idx);
+            let r = G::gather(&axis.radii, k);
+            let d = (r - h) * (r + h);
+            let half = G::select(zero.lt(d), d, zero).sqrt() * inv_len;
+            let next = G::select(
+                outbound,
+                G::select(idx.lt(n), s_closest + half, G::splat(f64::INFINITY)),
+                s_closest - half,
+            );
+            // The scalar walker's `start`: crossings within the tolerance of the start.
+            let fields = [h, inv_len, s_closest, next, innermost, idx];
+            let mut lanes = ShellLanes::<G>::from_fields(axis, fields, outbound);
+            lanes.settle(s0 + at(&fr.tol), G::mask(live));
+            let mut out = [[0.0; GROUP_LANES]; 6];
+            let fields = [
+                lanes.h,
+                lanes.inv_len,
+                lanes.s_closest,
+                lanes.next,
+                lanes.innermost,
+                lanes.idx,
+            ];
+            for (k, x) in fields.into_iter().enumerate() {
+                x.store(&mut out[k]);
+            }
+            let outbound = G::bits(lanes.outbound);
+            for j in lanes_of(live) {
+                for (field, values) in self.v.iter_mut().zip(&out) {
+                    field[o + j] = values[j];
+                }
+                self.outbound |= ((outbound >> j) & 1) << (o + j);
+            }
+        }
     }
 }
 
@@ -225,19 +298,31 @@ pub(crate) struct ShellLanes<'g, L> {
 impl<'g, L: Lanes> ShellLanes<'g, L> {
     /// Lanes from the per-lane scalar states collected in `b`.
     pub fn new(b: &ShellLanesBuilder<'g>) -> Self {
-        let (axis, v, outbound) = (b.axis, &b.v, b.outbound);
+        let v = &b.v;
+        Self::from_fields(
+            b.axis,
+            std::array::from_fn(|k| L::load(&v[k])),
+            L::mask(b.outbound),
+        )
+    }
+
+    /// Lanes from the fields of [`ShellLanesBuilder`] (`h, inv_len, s_closest, next,
+    /// innermost, idx`) and the outbound mask.
+    #[inline(always)]
+    fn from_fields(axis: &'g ShellAxis, v: [L; 6], outbound: L) -> Self {
+        let [h, inv_len, s_closest, next, innermost, idx] = v;
         let mut lanes = ShellLanes {
             table: &axis.radii,
             uniform: axis.uniform,
             n: L::splat(axis.bins() as f64),
-            h: L::load(&v[0]),
-            inv_len: L::load(&v[1]),
-            s_closest: L::load(&v[2]),
-            next: L::load(&v[3]),
+            h,
+            inv_len,
+            s_closest,
+            next,
             after: L::splat(f64::INFINITY),
-            innermost: L::load(&v[4]),
-            idx: L::load(&v[5]),
-            outbound: L::mask(outbound),
+            innermost,
+            idx,
+            outbound,
         };
         let (idx, outbound) = lanes.stepped(lanes.idx, lanes.outbound);
         lanes.after = lanes.crossing(idx, outbound);

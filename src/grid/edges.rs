@@ -1,6 +1,7 @@
 //! Bin edges of one axis: uniform or explicit.
 
 use super::error::{Axis, GridError};
+use crate::packet::Lanes;
 
 /// The bin edges of one axis.
 ///
@@ -116,6 +117,34 @@ pub(crate) fn search_from(edges: &[f64], x: f64, guess: i32) -> i32 {
     k as i32
 }
 
+/// [`search_from`] in every lane of `live` (bit `i`: lane `i`): the same bins, whatever
+/// the guesses (lanes holding whole numbers). Other lanes are unspecified.
+#[inline(always)]
+pub(crate) fn search_from_lanes<L: Lanes>(edges: &[f64], x: L, guess: L, live: u32) -> L {
+    let last = (edges.len() - 1) as f64;
+    // Also NaN: below every edge.
+    let below = !L::splat(edges[0]).le(x);
+    let above = L::splat(edges[edges.len() - 1]).le(x);
+    let walk = L::mask(live) & !below & !above;
+    let one = L::splat(1.0);
+    let mut k = guess.max(L::splat(0.0)).min(L::splat(last - 1.0));
+    loop {
+        let down = walk & x.lt(L::gather(edges, k));
+        if L::bits(down) == 0 {
+            break;
+        }
+        k = L::select(down, k - one, k);
+    }
+    loop {
+        let up = walk & L::gather(edges, k + one).le(x);
+        if L::bits(up) == 0 {
+            break;
+        }
+        k = L::select(up, k + one, k);
+    }
+    L::select(below, -one, L::select(above, L::splat(last), k))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -146,6 +175,21 @@ mod tests {
                     search(&edges, x),
                     "x {x}, guess {guess}"
                 );
+            }
+        }
+        // In lanes: eight of the points at a time, with guesses anywhere (NaN included).
+        let guesses = [-100.0, -1.0, 0.0, 2.0, 4.0, 100.0, f64::NAN, 1e30];
+        for shift in 0..xs.len() {
+            let x: Vec<f64> = (0..8).map(|j| xs[(shift + j) % xs.len()]).collect();
+            let g: Vec<f64> = (0..8).map(|j| guesses[(shift + j) % 8]).collect();
+            let got = search_from_lanes(
+                &edges,
+                wide::f64x8::new(x[..].try_into().unwrap()),
+                wide::f64x8::new(g[..].try_into().unwrap()),
+                0xff,
+            );
+            for (j, &xj) in x.iter().enumerate() {
+                assert_eq!(got.to_array()[j], search(&edges, xj) as f64, "x {xj}");
             }
         }
     }

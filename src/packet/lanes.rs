@@ -45,6 +45,10 @@ pub trait Lanes:
     fn store_ints(self, out: &mut [i32]);
     /// Lane-wise square root.
     fn sqrt(self) -> Self;
+    /// `self * a + b`, fused (one rounding) where the build has FMA, else two roundings.
+    fn mul_add(self, a: Self, b: Self) -> Self;
+    /// Lane-wise floor.
+    fn floor(self) -> Self;
     /// Lane-wise absolute value.
     fn abs(self) -> Self;
     /// The magnitude of `self` with the sign bit of `sign`, lane-wise.
@@ -120,6 +124,14 @@ macro_rules! impl_lanes {
             #[inline(always)]
             fn sqrt(self) -> Self {
                 <$t>::sqrt(self)
+            }
+            #[inline(always)]
+            fn mul_add(self, a: Self, b: Self) -> Self {
+                <$t>::mul_add(self, a, b)
+            }
+            #[inline(always)]
+            fn floor(self) -> Self {
+                <$t>::floor(self)
             }
             #[inline(always)]
             fn abs(self) -> Self {
@@ -299,6 +311,12 @@ mod tests {
         let mut ints = [0; MAX_LANES];
         L::splat(-3.0).store_ints(&mut ints);
         assert_eq!(ints[..L::WIDTH].iter().sum::<i32>(), -3 * L::WIDTH as i32);
+        (v * v).sqrt().store(&mut out);
+        assert_eq!(out[2], 0.5);
+        v.mul_add(L::splat(2.0), L::splat(1.0))
+            .floor()
+            .store(&mut out);
+        assert_eq!(&out[..3], &[-2.0, 0.0, 2.0]);
         (v * v).sqrt().store(&mut out);
         assert_eq!(out[2], 0.5);
         v.min(zero).max(L::splat(-1.0)).store(&mut out);

@@ -2,9 +2,14 @@
 //!
 //! A packet kernel walks up to `L::WIDTH` rays at once ([`Lanes`]: `f64x4`, `f32x8`,
 //! `f64x8`, `f32x16` from `wide`), one walker generic over the lane type (`walker.rs`).
-//! * Set-up is the scalar walker's, lane by lane, written field by field into the lanes'
-//!   builders (no whole-state copies); the rays of an orthographic packet (one direction
-//!   for all) share the direction's terms of the local frame.
+//! * Set-up runs in `f64` lanes (`setup.rs`; eight at a time with AVX-512, else four):
+//!   the local frame and start of every ray, then the shells' and fans' first states and
+//!   their crossings within the tolerance of the start, each with the scalar walker's
+//!   operations in its order, so each lane's state is the scalar walker's own. Cones and
+//!   the rare lanes that need a scalar special case (a frame out of range, a line
+//!   through a fan's axis, a ring that is not near-uniform) are set up by the scalar
+//!   code. The rays of an orthographic packet (one direction for all) share the
+//!   direction's terms of the local frame.
 //! * The step loop keeps every family's next crossing, bin and state as lane vectors and
 //!   updates them under masks with `select`: shells (uniform radii recomputed exactly),
 //!   fans (rings with extra entries skip them in masked passes) and cones (both roots of
@@ -60,6 +65,7 @@
 pub(crate) mod gather;
 pub(crate) mod lanes;
 pub(crate) mod output;
+pub(crate) mod setup;
 pub(crate) mod walker;
 
 pub use lanes::Lanes;

@@ -8,23 +8,24 @@
 //! `t_end`; once at most half the lanes are left, they finish with the scalar walker's own
 //! loop ([`resume`]) from their lane state, the hybrid switch.
 //!
-//! Set-up (validation, local frame, first bins) is the scalar walker's own, per lane (the
-//! direction's terms once for an orthographic packet), and the step arithmetic mirrors the
-//! scalar families operation for operation: with `f64` lanes a packet reports exactly what
-//! the scalar walker reports for each of its rays. With `f32` lanes the local times are
+//! Set-up (validation, local frame, first bins) computes the scalar walker's own values
+//! in `f64` lanes (`setup.rs`; the direction's terms once for an orthographic packet), and
+//! the step arithmetic mirrors the scalar families operation for operation: with `f64`
+//! lanes a packet reports exactly what the scalar walker reports for each of its rays. With `f32` lanes the local times are
 //! single precision (see [`crate::packet`] for the error bound); times are converted to
 //! ray time in `f64`.
 
 use super::lanes::{Lanes, MAX_LANES, lanes_of};
 use super::output::LaneVisits;
+use super::setup::{self, Wide};
 use crate::families::cones::{Cone, ConeLanes, ConeLanesBuilder};
-use crate::families::fans::{Fan, FanLanes, FanLanesBuilder};
-use crate::families::shells::{ShellLanes, ShellLanesBuilder, Shells};
+use crate::families::fans::{FanLanes, FanLanesBuilder};
+use crate::families::shells::{ShellLanes, ShellLanesBuilder};
 use crate::families::{Family, LaneFamily};
 use crate::grid::{PolarAxis, SphericalGrid};
 use crate::ray::{Ray, WalkError};
 use crate::voxel::Visit;
-use crate::walk::{DirectionTerms, Prepared, WalkState, make_visit, prepare_into, resume, start};
+use crate::walk::{DirectionTerms, Prepared, WalkState, make_visit, resume, settle};
 use wide::{f64x4, f64x8, i64x4, i64x8};
 
 /// Per-lane bookkeeping that is not a family's.
@@ -48,70 +49,80 @@ pub(crate) fn walk_packet<L: Lanes>(
     status: &mut [Result<(), WalkError>],
     out: &mut LaneVisits,
 ) {
+    if L::WIDTH >= Wide::WIDTH {
+        walk_packet_with::<L, Wide>(grid, rays, status, out);
+    } else {
+        walk_packet_with::<L, f64x4>(grid, rays, status, out);
+    }
+}
+
+/// [`walk_packet`], set up in lanes of `G`.
+fn walk_packet_with<L: Lanes, G: Lanes>(
+    grid: &SphericalGrid,
+    rays: &[Ray],
+    status: &mut [Result<(), WalkError>],
+    out: &mut LaneVisits,
+) {
     debug_assert!(rays.len() <= L::WIDTH);
     out.clear();
     let mut prepared: [Option<Prepared>; MAX_LANES] = [None; MAX_LANES];
     // Orthographic packets (one direction for every ray) compute the direction's terms
     // once.
     let Some(first) = rays.first() else { return };
-    let shared = rays.iter().all(|r| r.direction == first.direction);
-    let first = DirectionTerms::new(grid, first.direction);
-    for (i, ray) in rays.iter().enumerate() {
-        let own;
-        let terms = if shared {
-            &first
-        } else {
-            own = DirectionTerms::new(grid, ray.direction);
-            &own
-        };
-        status[i] = prepare_into(grid, ray, terms, &mut prepared[i]);
-    }
+    let shared = rays
+        .iter()
+        .all(|r| r.direction == first.direction)
+        .then(|| DirectionTerms::new(grid, first.direction));
+    let frames = setup::frames::<G>(grid, rays, shared.as_ref(), &mut prepared, status);
     let preps = &prepared[..rays.len()];
-    // Each lane's scalar families, brought to its start and loaded field by field into
-    // the lane builders.
+    let lanes = lane_state(preps);
+    // The families' first states at each lane's start, in lanes where the scalar cases
+    // allow it.
     let mut sh = ShellLanesBuilder::new(&grid.shells);
+    sh.start_lanes::<G>(&frames);
     let mut az = FanLanesBuilder::new(&grid.azimuthal);
+    az.start_lanes::<G>(&frames, preps);
+    let (sh, az) = (ShellLanes::<L>::new(&sh), FanLanes::<L>::new(&az));
     match &grid.polar {
         PolarAxis::Fan(axis) => {
             let mut po = FanLanesBuilder::new(axis);
-            let new_polar = |p: &Prepared| Fan::new(axis, &p.local, p.s_start);
-            let lanes = begin(grid, preps, &mut sh, &mut az, new_polar, |i, f| {
-                po.set(i, f)
-            });
-            let (sh, po, az) = (
-                ShellLanes::<L>::new(&sh),
+            po.start_lanes::<G>(&frames, preps);
+            run(
+                grid,
+                preps,
+                lanes,
+                sh,
                 FanLanes::<L>::new(&po),
-                FanLanes::<L>::new(&az),
+                az,
+                status,
+                out,
             );
-            run(grid, preps, lanes, sh, po, az, status, out);
         }
         PolarAxis::Cone(axis) => {
             let mut po = ConeLanesBuilder::new(axis);
-            let new_polar = |p: &Prepared| Cone::new(axis, &p.local, p.s_start);
-            let lanes = begin(grid, preps, &mut sh, &mut az, new_polar, |i, c| {
-                po.set(i, c)
-            });
-            let (sh, po, az) = (
-                ShellLanes::<L>::new(&sh),
+            for i in lanes_of(frames.live) {
+                if let Some(p) = &preps[i] {
+                    let mut cone = Cone::new(axis, &p.local, p.s_start);
+                    settle(&mut cone, p.s_start + p.tol, &mut 0);
+                    po.set(i, &cone);
+                }
+            }
+            run(
+                grid,
+                preps,
+                lanes,
+                sh,
                 ConeLanes::<L>::new(&po),
-                FanLanes::<L>::new(&az),
+                az,
+                status,
+                out,
             );
-            run(grid, preps, lanes, sh, po, az, status, out);
         }
     }
 }
 
-/// Brings each lane's scalar families to its start ([`start`]), the polar one made by
-/// `new_polar`, and hands them to the lane builders (the polar one to `set_polar`);
-/// returns the lane bookkeeping.
-fn begin<'g, P: Family>(
-    grid: &'g SphericalGrid,
-    preps: &[Option<Prepared>],
-    sh: &mut ShellLanesBuilder<'g>,
-    az: &mut FanLanesBuilder<'g>,
-    new_polar: impl Fn(&Prepared) -> P,
-    mut set_polar: impl FnMut(usize, &P),
-) -> LaneState {
+/// The lane bookkeeping of the prepared walks `preps` (`inside` is left for the loop).
+fn lane_state(preps: &[Option<Prepared>]) -> LaneState {
     let mut lanes = LaneState {
         tau_closest: [0.0; MAX_LANES],
         time_scale: [1.0; MAX_LANES],
@@ -122,20 +133,15 @@ fn begin<'g, P: Family>(
     };
     for (i, p) in preps.iter().enumerate() {
         let Some(p) = p else { continue };
-        let mut s = Shells::new(&grid.shells, &p.local, p.s_start);
-        let mut po = new_polar(p);
-        let mut a = Fan::new(&grid.azimuthal, &p.local, p.s_start);
-        let mut steps = 0;
-        let (t_enter, _, inside) = start(p, &mut s, &mut po, &mut a, &mut steps);
-        sh.set(i, &s);
-        set_polar(i, &po);
-        az.set(i, &a);
         lanes.tau_closest[i] = p.tau_closest;
         lanes.time_scale[i] = p.time_scale;
         lanes.t_end[i] = p.t_end;
-        lanes.t_enter[i] = t_enter;
+        lanes.t_enter[i] = if p.starts_at_begin {
+            p.t_begin
+        } else {
+            p.time(p.s_start)
+        };
         lanes.active |= 1 << i;
-        lanes.inside |= (inside as u32) << i;
     }
     lanes
 }
@@ -151,21 +157,6 @@ fn inside_of<L: Lanes>(b: L, count: f64) -> L {
 fn gone<L: Lanes, F: LaneFamily<L>>(f: &F) -> u32 {
     let outside = !inside_of(f.bins(), f.count());
     L::bits(outside & f.next().eq(L::splat(f64::INFINITY)))
-}
-
-/// Crosses every boundary of `f` up to `lim` in the lanes `active`; returns the crossings.
-#[inline(always)]
-fn settle<L: Lanes, F: LaneFamily<L>>(f: &mut F, lim: L, active: L) -> usize {
-    let mut steps = 0;
-    loop {
-        let m = f.next().le(lim) & active;
-        let bits = L::bits(m);
-        if bits == 0 {
-            return steps;
-        }
-        f.advance(m, bits);
-        steps += bits.count_ones() as usize;
-    }
 }
 
 /// The packet loop.
@@ -194,13 +185,24 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
     let counts = (sh.count(), po.count(), az.count());
     // Full circles of fans need no test of whether their bins are inside.
     let always_inside = (po.always_inside(), az.always_inside());
-    let (mut cur_r, mut cur_p, mut cur_a) = (sh.bins(), po.bins(), az.bins());
-    let limit = grid.step_limit() * L::WIDTH;
-    let mut steps = 0usize;
-    let mut s_e_arr = [0.0; MAX_LANES];
-    let mut cur_arr = [[0; MAX_LANES]; 3];
+    let inside = |rb: L, pb: L, ab: L| {
+        let mut inside = inside_of(rb, counts.0);
+        if !always_inside.0 {
+            inside = inside & inside_of(pb, counts.1);
+        }
+        if !always_inside.1 {
+            inside = inside & inside_of(ab, counts.2);
+        }
+        L::bits(inside)
+    };
     // `L::mask(lanes.active)`, rebuilt only when a lane retires.
     let mut active = L::mask(lanes.active);
+    let mut steps = 0;
+    let (mut cur_r, mut cur_p, mut cur_a) = (sh.bins(), po.bins(), az.bins());
+    lanes.inside = inside(cur_r, cur_p, cur_a) & lanes.active;
+    let limit = grid.step_limit() * L::WIDTH;
+    let mut s_e_arr = [0.0; MAX_LANES];
+    let mut cur_arr = [[0; MAX_LANES]; 3];
     let hybrid = hybrid_lanes(L::WIDTH);
     while lanes.active != 0 {
         if lanes.active.count_ones() as usize <= hybrid {
@@ -268,9 +270,9 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
         }
         let s_e = s_next.max(s_cur);
         let lim = s_e + tol;
-        steps += settle(&mut sh, lim, active);
-        steps += settle(&mut po, lim, active);
-        steps += settle(&mut az, lim, active);
+        steps += sh.settle(lim, active);
+        steps += po.settle(lim, active);
+        steps += az.settle(lim, active);
         if steps > limit {
             for i in lanes_of(lanes.active) {
                 status[i] = Err(WalkError::StepLimit);
@@ -307,14 +309,7 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
             &t_e,
         );
         update_where(&mut lanes.t_enter, &t_e, changed, L::WIDTH);
-        let mut now_inside = inside_of(rb, counts.0);
-        if !always_inside.0 {
-            now_inside = now_inside & inside_of(pb, counts.1);
-        }
-        if !always_inside.1 {
-            now_inside = now_inside & inside_of(ab, counts.2);
-        }
-        let now_inside = L::bits(now_inside);
+        let now_inside = inside(rb, pb, ab);
         lanes.inside = (lanes.inside & !changed) | (now_inside & changed);
         cur_r = L::select(changed_mask, rb, cur_r);
         cur_p = L::select(changed_mask, pb, cur_p);

@@ -1,0 +1,263 @@
+//! A packet's set-up in lanes: every ray's local frame and start (the scalar walker's
+//! `prepare`), computed for a group of lanes at once in `f64`, with the scalar walker's
+//! operations in the same order, so that each lane gets exactly the scalar result.
+//!
+//! The families' first states are made from these frames in lanes too
+//! ([`ShellLanesBuilder::start_lanes`], [`FanLanesBuilder::start_lanes`]); cones, and
+//! the few lanes that need one of the scalar walker's special cases (a frame out of
+//! range, a line through a fan's axis), are set up lane by lane by the scalar code.
+//!
+//! [`ShellLanesBuilder::start_lanes`]: crate::families::shells::ShellLanesBuilder::start_lanes
+//! [`FanLanesBuilder::start_lanes`]: crate::families::fans::FanLanesBuilder::start_lanes
+
+use super::lanes::{Lanes, MAX_LANES, lanes_of};
+use crate::families::LocalRay;
+use crate::grid::SphericalGrid;
+use crate::numeric::{diff_of_products_lanes, pow2};
+use crate::ray::{Ray, WalkError};
+use crate::walk::{DirectionTerms, EVENT_TOLERANCE, Prepared, TIME_RESOLUTION, prepare_into};
+
+/// The widest lanes for the set-up of packets of eight lanes or more: `f64x8` where
+/// AVX-512 is compiled in (`f64x4` elsewhere, whose halves are as fast). Packets of four
+/// lanes use `f64x4`.
+#[cfg(target_feature = "avx512f")]
+pub(crate) type Wide = wide::f64x8;
+/// The widest lanes for the set-up of packets of eight lanes or more: `f64x8` where
+/// AVX-512 is compiled in (`f64x4` elsewhere, whose halves are as fast). Packets of four
+/// lanes use `f64x4`.
+#[cfg(not(target_feature = "avx512f"))]
+pub(crate) type Wide = wide::f64x4;
+
+/// Most lanes of any set-up group.
+pub(crate) const GROUP_LANES: usize = 8;
+
+/// The local rays and starts of a packet's lanes, field by field (lane `i` of each array),
+/// for the families' set-up in lanes.
+pub(crate) struct Frames {
+    pub foot: [[f64; MAX_LANES]; 3],
+    pub dir: [[f64; MAX_LANES]; 3],
+    pub h: [f64; MAX_LANES],
+    pub inv_len: [f64; MAX_LANES],
+    pub s_closest: [f64; MAX_LANES],
+    pub s_start: [f64; MAX_LANES],
+    pub tol: [f64; MAX_LANES],
+    /// The lanes with a walk to do (whose `Prepared` is `Some`).
+    pub live: u32,
+    /// Number of lanes in the packet.
+    pub count: usize,
+}
+
+impl Frames {
+    /// Lane `i`'s fields from its prepared walk.
+    fn set(&mut self, i: usize, p: &Prepared) {
+        let l = &p.local;
+        for (k, (f, d)) in [
+            (l.foot.x, l.dir.x),
+            (l.foot.y, l.dir.y),
+            (l.foot.z, l.dir.z),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            self.foot[k][i] = f;
+            self.dir[k][i] = d;
+        }
+        self.h[i] = l.h;
+        self.inv_len[i] = l.inv_len;
+        self.s_closest[i] = l.s_closest;
+        self.s_start[i] = p.s_start;
+        self.tol[i] = p.tol;
+        self.live |= 1 << i;
+    }
+}
+
+/// Validates each of `rays` and prepares its walk into `prepared[i]` (`None` if it visits
+/// nothing), its result in `status[i]`: what [`prepare_into`] gives, for every lane. The
+/// orthographic packet's rays (`shared`) have one direction's terms.
+pub(crate) fn frames<G: Lanes>(
+    grid: &SphericalGrid,
+    rays: &[Ray],
+    shared: Option<&DirectionTerms>,
+    prepared: &mut [Option<Prepared>; MAX_LANES],
+    status: &mut [Result<(), WalkError>],
+) -> Frames {
+    let mut fr = Frames {
+        foot: [[0.0; MAX_LANES]; 3],
+        dir: [[0.0; MAX_LANES]; 3],
+        h: [0.0; MAX_LANES],
+        inv_len: [1.0; MAX_LANES],
+        s_closest: [0.0; MAX_LANES],
+        s_start: [0.0; MAX_LANES],
+        tol: [0.0; MAX_LANES],
+        live: 0,
+        count: rays.len(),
+    };
+    // The rays' fields, lane by lane: origins relative to the centre, the directions'
+    // terms, and the power-of-two time scales.
+    let mut rel = [[0.0; MAX_LANES]; 3];
+    let mut dir = [[0.0; MAX_LANES]; 3];
+    let mut a = [1.0; MAX_LANES];
+    let mut inv_len = [1.0; MAX_LANES];
+    let mut time_scale = [1.0; MAX_LANES];
+    let mut to_local = [1.0; MAX_LANES];
+    let mut t_begin = [0.0; MAX_LANES];
+    let mut t_end = [0.0; MAX_LANES];
+    // Lanes to compute in groups; the others go the scalar way.
+    let mut grouped = 0u32;
+    let mut scalar = 0u32;
+    let center = grid.center();
+    let ks = grid.scale_exp;
+    let scale_in_range = (-1000..=1000).contains(&ks);
+    for (i, ray) in rays.iter().enumerate() {
+        prepared[i] = None;
+        status[i] = ray.validate();
+        if status[i].is_err() {
+            continue;
+        }
+        let own;
+        let terms = match shared {
+            Some(t) => t,
+            None => {
+                own = DirectionTerms::new(grid, ray.direction);
+                &own
+            }
+        };
+        if !(scale_in_range && (-1000..=1000).contains(&terms.k_t)) {
+            scalar |= 1 << i;
+            continue;
+        }
+        let r = ray.origin - center;
+        for (k, (o, d)) in [(r.x, terms.dir.x), (r.y, terms.dir.y), (r.z, terms.dir.z)]
+            .into_iter()
+            .enumerate()
+        {
+            rel[k][i] = o;
+            dir[k][i] = d;
+        }
+        a[i] = terms.a;
+        inv_len[i] = terms.inv_len;
+        // `scale_pow2(t, -exponent(time_scale))` is this one multiplication for an
+        // exponent within +-1000.
+        time_scale[i] = pow2(terms.k_t);
+        to_local[i] = pow2(-terms.k_t);
+        t_begin[i] = ray.t_begin;
+        t_end[i] = ray.t_end;
+        grouped |= 1 << i;
+    }
+    let outer = grid.shells.outer();
+    for o in (0..rays.len()).step_by(G::WIDTH) {
+        let at = |x: &[f64; MAX_LANES]| G::load(&x[o..]);
+        let group_bits = (grouped >> o) & ((1u32 << G::WIDTH) - 1);
+        if group_bits == 0 {
+            continue;
+        }
+        let scale = G::splat(pow2(ks));
+        let q = [
+            at(&rel[0]) * scale,
+            at(&rel[1]) * scale,
+            at(&rel[2]) * scale,
+        ];
+        let d = [at(&dir[0]), at(&dir[1]), at(&dir[2])];
+        let (av, il) = (at(&a), at(&inv_len));
+        let cross = |u: &[G; 3], v: &[G; 3]| {
+            [
+                diff_of_products_lanes(u[1], v[2], u[2], v[1]),
+                diff_of_products_lanes(u[2], v[0], u[0], v[2]),
+                diff_of_products_lanes(u[0], v[1], u[1], v[0]),
+            ]
+        };
+        let dot = |u: &[G; 3], v: &[G; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+        let w = cross(&d, &cross(&q, &d));
+        let foot = [w[0] / av, w[1] / av, w[2] / av];
+        let tau = -dot(&q, &d) / av;
+        let finite = q[0].is_finite()
+            & q[1].is_finite()
+            & q[2].is_finite()
+            & foot[0].is_finite()
+            & foot[1].is_finite()
+            & foot[2].is_finite()
+            & tau.is_finite();
+        let b = dot(&foot, &d);
+        let s_closest = -b / av;
+        let h = dot(&foot, &foot).sqrt();
+        let tol = G::splat(EVENT_TOLERANCE * outer) * il + G::splat(TIME_RESOLUTION) * tau.abs();
+        let r = G::splat(outer);
+        let miss = r.le(h);
+        let half = ((r - h) * (r + h)).sqrt() * il;
+        let (s_in, s_out) = (s_closest - half, s_closest + half);
+        let tau_begin = at(&t_begin) * at(&to_local);
+        let tau_end = at(&t_end) * at(&to_local);
+        let chord_unresolved = (s_out - s_in).le(G::splat(TIME_RESOLUTION) * tau.abs());
+        let s_begin = tau_begin - tau;
+        let s_end = tau_end - tau;
+        let starts_at_begin = s_in.le(s_begin + tol);
+        let s_start = G::select(s_begin.lt(s_in), s_in, s_begin);
+        let empty = s_out.le(s_start + tol) | (s_end - tol).le(s_start);
+        // Out of range, or the chord below the time resolution (an error): the scalar way.
+        let odd = G::bits(!finite | (!miss & chord_unresolved)) & group_bits;
+        scalar |= odd << o;
+        let walks = group_bits & !odd & G::bits(!miss & !empty);
+        if walks == 0 {
+            continue;
+        }
+        let mut v = [[0.0; GROUP_LANES]; 12];
+        for (k, x) in [
+            foot[0],
+            foot[1],
+            foot[2],
+            b,
+            s_closest,
+            h,
+            tau,
+            s_start,
+            s_end,
+            tol,
+            G::select(starts_at_begin, G::splat(1.0), G::splat(0.0)),
+            G::splat(0.0),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            x.store(&mut v[k]);
+        }
+        for j in lanes_of(walks) {
+            let i = o + j;
+            let p = Prepared {
+                local: LocalRay {
+                    foot: glam::DVec3::new(v[0][j], v[1][j], v[2][j]),
+                    dir: glam::DVec3::new(dir[0][i], dir[1][i], dir[2][i]),
+                    a: a[i],
+                    inv_len: inv_len[i],
+                    b: v[3][j],
+                    s_closest: v[4][j],
+                    h: v[5][j],
+                },
+                tau_closest: v[6][j],
+                time_scale: time_scale[i],
+                s_start: v[7][j],
+                starts_at_begin: v[10][j] != 0.0,
+                s_end: v[8][j],
+                tol: v[9][j],
+                t_begin: t_begin[i],
+                t_end: t_end[i],
+            };
+            fr.set(i, &p);
+            prepared[i] = Some(p);
+        }
+    }
+    for i in lanes_of(scalar) {
+        let own;
+        let terms = match shared {
+            Some(t) => t,
+            None => {
+                own = DirectionTerms::new(grid, rays[i].direction);
+                &own
+            }
+        };
+        status[i] = prepare_into(grid, &rays[i], terms, &mut prepared[i]);
+        if let Some(p) = &prepared[i] {
+            fr.set(i, p);
+        }
+    }
+    fr
+}
