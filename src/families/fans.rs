@@ -15,7 +15,7 @@
 use super::{Family, LaneFamily, LocalRay, Table};
 use crate::grid::edges::{search_from, search_from_lanes};
 use crate::grid::error::{Axis, GridError};
-use crate::numeric::{diff_of_products, diff_of_products_lanes};
+use crate::numeric::diff_of_products;
 use crate::packet::lanes::{Lanes, MAX_LANES, lanes_of};
 use crate::packet::setup::{Frames, GROUP_LANES};
 use crate::walk::{Prepared, settle};
@@ -632,7 +632,7 @@ impl<'g> FanLanesBuilder<'g> {
                 let p0 = (at(&fr.foot[a]), at(&fr.foot[b]));
                 let d = (at(&fr.dir[a]), at(&fr.dir[b]));
                 let s0 = at(&fr.s_start);
-                let c = diff_of_products_lanes(p0.0, d.1, p0.1, d.0);
+                let c = diff_of_products(p0.0, d.1, p0.1, d.0);
                 // Parallel to the axis: a constant angle, that of `p0`. Through the axis:
                 // one by one.
                 let parallel = d.0.eq(zero) & d.1.eq(zero);

@@ -30,6 +30,7 @@ pub trait Lanes:
     + BitAnd<Output = Self>
     + BitOr<Output = Self>
     + Not<Output = Self>
+    + crate::numeric::Arith
 {
     /// Number of lanes.
     const WIDTH: usize;
@@ -94,6 +95,16 @@ pub trait Lanes:
 macro_rules! impl_lanes {
     ($t:ty, $s:ty, $w:expr, $double:expr, $g64:expr, $g32:expr) => {
         impl sealed::Sealed for $t {}
+        impl crate::numeric::Arith for $t {
+            #[inline(always)]
+            fn constant(x: f64) -> Self {
+                <$t>::splat(x as $s)
+            }
+            #[inline(always)]
+            fn fused_mul_add(self, a: Self, b: Self) -> Self {
+                <$t>::mul_add(self, a, b)
+            }
+        }
         impl Lanes for $t {
             const WIDTH: usize = $w;
             const DOUBLE: bool = $double;

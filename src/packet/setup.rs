@@ -13,7 +13,7 @@
 use super::lanes::{Lanes, MAX_LANES, lanes_of};
 use crate::families::LocalRay;
 use crate::grid::SphericalGrid;
-use crate::numeric::{diff_of_products_lanes, pow2};
+use crate::numeric::{diff_of_products, pow2};
 use crate::ray::{Ray, WalkError};
 use crate::walk::{DirectionTerms, EVENT_TOLERANCE, Prepared, TIME_RESOLUTION, prepare_into};
 
@@ -161,9 +161,9 @@ pub(crate) fn frames<G: Lanes>(
         let (av, il) = (at(&a), at(&inv_len));
         let cross = |u: &[G; 3], v: &[G; 3]| {
             [
-                diff_of_products_lanes(u[1], v[2], u[2], v[1]),
-                diff_of_products_lanes(u[2], v[0], u[0], v[2]),
-                diff_of_products_lanes(u[0], v[1], u[1], v[0]),
+                diff_of_products(u[1], v[2], u[2], v[1]),
+                diff_of_products(u[2], v[0], u[0], v[2]),
+                diff_of_products(u[0], v[1], u[1], v[0]),
             ]
         };
         let dot = |u: &[G; 3], v: &[G; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
