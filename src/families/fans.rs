@@ -677,6 +677,13 @@ impl<'g> FanLanesBuilder<'g> {
     }
 }
 
+/// Packets of at most this many lanes step fans without extra ring entries with the lazy
+/// look-ahead ([`FanLanes::step_ahead`]). Measured on the seed benchmark (256^2 x 64^3,
+/// one thread, against stepping without it): f64x4 0.92, f32x8 0.955, f64x8 0.91 of the
+/// time, but f32x16 1.06: with sixteen lanes some stale lane crosses again in nearly every
+/// step, so the look-ahead saves no work and costs registers.
+const LAZY_LANES: usize = 8;
+
 /// The fan family for the lanes of a packet, with the scalar family's arithmetic (so
 /// double-precision lanes reproduce it bit for bit). Gaps, senses and bins are whole
 /// numbers in lanes; ring entries are gathered per lane. Rings with extra entries skip
@@ -701,6 +708,13 @@ pub(crate) struct FanLanes<'g, L> {
     bin: L,
     jump_gap: L,
     next: L,
+    /// Rings without extra entries only: the crossing after `next` (the next edge's
+    /// neighbour in the sweep), computed lazily: valid except in the lanes of `stale`
+    /// (bits), which crossed since it was last computed. A step brings `after` up to date
+    /// only when a stale lane crosses again, for all stale lanes at once, so lanes that
+    /// cross the fan in different steps share that work.
+    after: L,
+    stale: u32,
 }
 
 impl<'g, L: Lanes> FanLanes<'g, L> {
@@ -716,7 +730,7 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
         let [p0x, p0y, dx, dy, next, sense, gap, bin, jump_gap] = v;
         let len = L::splat(axis.ring.len() as f64);
         let ccw = L::splat(0.0).lt(sense);
-        FanLanes {
+        let mut lanes = FanLanes {
             axis,
             len,
             p0x,
@@ -729,7 +743,54 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
             gap,
             bin,
             jump_gap,
+            after: L::splat(f64::INFINITY),
+            stale: 0,
+        };
+        if axis.simple && L::WIDTH <= LAZY_LANES {
+            let every = L::splat(0.0).eq(L::splat(0.0));
+            lanes.after = lanes.crossing(lanes.gap + lanes.sense, every, lanes.after);
         }
+        lanes
+    }
+
+    /// The time at which each lane of `mask` crosses the edge it meets on leaving gap `g`
+    /// (`+inf` if it never does); `old` in the other lanes.
+    #[inline(always)]
+    fn crossing(&self, g: L, mask: L, old: L) -> L {
+        let zero = L::splat(0.0);
+        let e_idx = g + self.edge_base;
+        let ex = self.axis.ring_x.gather(e_idx);
+        let ey = self.axis.ring_y.gather(e_idx);
+        let ed = ex * self.dy - ey * self.dx;
+        let crossed = (zero.lt(self.sense) & zero.lt(ed)) | (self.sense.lt(zero) & ed.lt(zero));
+        let t = -(ex * self.p0y - ey * self.p0x) / ed;
+        L::select(mask, L::select(crossed, t, L::splat(f64::INFINITY)), old)
+    }
+
+    /// [`FanLanes::step`] for rings without extra entries, with the lazy look-ahead
+    /// (`after`): the same states.
+    #[inline(always)]
+    fn step_ahead(&mut self, mask: L, bits: u32) {
+        if bits & self.stale != 0 {
+            let stale = L::mask(self.stale);
+            self.after = self.crossing(self.gap + self.sense, stale, self.after);
+            self.stale = 0;
+        }
+        let sweeping = !self.sense.eq(L::splat(0.0));
+        let stepped = L::select(sweeping, self.gap + self.sense, self.jump_gap);
+        self.gap = L::select(mask, stepped, self.gap);
+        let next = L::select(sweeping, self.after, L::splat(f64::INFINITY));
+        self.next = L::select(mask, next, self.next);
+        self.stale |= bits & L::bits(sweeping);
+        self.bin = if self.axis.bin_is_gap {
+            self.wrap(self.gap)
+        } else {
+            L::select(
+                mask,
+                self.axis.gap_bin_f.gather(self.gap + self.len),
+                self.bin,
+            )
+        };
     }
 
     /// The fields of [`FanLanesBuilder`], as [`FanLanes::from_fields`] takes them.
@@ -829,8 +890,12 @@ impl<'g, L: Lanes> LaneFamily<L> for FanLanes<'g, L> {
     }
 
     #[inline(always)]
-    fn advance(&mut self, mask: L, _bits: u32) {
-        self.step(mask);
+    fn advance(&mut self, mask: L, bits: u32) {
+        if self.axis.simple && L::WIDTH <= LAZY_LANES {
+            self.step_ahead(mask, bits);
+        } else {
+            self.step(mask);
+        }
     }
 
     #[inline(always)]
