@@ -767,6 +767,17 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
         L::select(mask, L::select(crossed, t, L::splat(f64::INFINITY)), old)
     }
 
+    /// Checks (in debug builds) that the gaps of the lanes of `mask` lie where the
+    /// three-turn tables hold them.
+    #[inline(always)]
+    fn check_gaps(&self, mask: L) {
+        debug_assert_eq!(
+            L::bits(mask & (self.gap.lt(-self.len) | !self.gap.lt(self.len + self.len))),
+            0,
+            "a lane's gap left the three-turn tables"
+        );
+    }
+
     /// [`FanLanes::step`] for rings without extra entries, with the lazy look-ahead
     /// (`after`): the same states.
     #[inline(always)]
@@ -782,6 +793,7 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
         let next = L::select(sweeping, self.after, L::splat(f64::INFINITY));
         self.next = L::select(mask, next, self.next);
         self.stale |= bits & L::bits(sweeping);
+        self.check_gaps(mask);
         self.bin = if self.axis.bin_is_gap {
             self.wrap(self.gap)
         } else {
@@ -850,11 +862,7 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
             self.gap = L::select(skip, self.gap + self.sense, self.gap);
             todo = skip;
         }
-        debug_assert_eq!(
-            L::bits(mask & (self.gap.lt(-self.len) | !self.gap.lt(self.len + self.len))),
-            0,
-            "a lane's gap left the three-turn tables"
-        );
+        self.check_gaps(mask);
         self.bin = if self.axis.bin_is_gap {
             self.wrap(self.gap)
         } else {
