@@ -7,6 +7,9 @@
 //! bit for bit the same for 1 thread or many; only the order in which rays reach a
 //! callback, and which accumulator of [`Batch::sample`] they land in, depend on scheduling.
 //!
+//! Each thread keeps its scratch buffers (one packet's visits, or one ray's for the scalar
+//! walker) from batch to batch: a few hundred kilobytes per thread for the seed benchmark.
+//!
 //! ```
 //! use spherical_traversal::{Convention, Edges, Ray, SphericalGrid};
 //! use glam::DVec3;
@@ -32,6 +35,7 @@ use crate::ray::{Ray, WalkError};
 use crate::voxel::{Visit, VoxelIndex};
 use glam::DVec3;
 use rayon::prelude::*;
+use std::cell::RefCell;
 use std::fmt;
 use wide::{f32x8, f32x16, f64x4, f64x8};
 
@@ -309,8 +313,18 @@ impl<'g> Batch<'g> {
     }
 
     /// Walks rays `range` with the chosen kernel and hands each ray's visits (or its
-    /// error) to `sink.ray`, in ray order; `out` is scratch space reused between calls.
+    /// error) to `sink.ray`, in ray order, using the thread's scratch space.
     fn walk_range(
+        &self,
+        rays: &(impl Rays + ?Sized),
+        range: std::ops::Range<usize>,
+        sink: &mut impl Sink,
+    ) {
+        with_scratch(|out| self.walk_range_in(rays, range, out, sink));
+    }
+
+    /// [`Batch::walk_range`] with the scratch space `out`.
+    fn walk_range_in(
         &self,
         rays: &(impl Rays + ?Sized),
         range: std::ops::Range<usize>,
@@ -359,23 +373,17 @@ impl<'g> Batch<'g> {
     /// Walks every ray and returns the visits in CSR form.
     pub fn walk_csr(&self, rays: &(impl Rays + ?Sized)) -> Csr {
         let n = rays.len();
-        let chunk_out = |scratch: &mut Scratch, start: usize| {
+        let chunk_out = |start: usize| {
             let end = (start + self.chunk).min(n);
             let mut sink = CsrSink((Vec::new(), Vec::with_capacity(end - start), Vec::new()));
-            self.walk_range(rays, start..end, scratch, &mut sink);
+            self.walk_range(rays, start..end, &mut sink);
             sink.0
         };
         let starts: Vec<usize> = (0..n).step_by(self.chunk).collect();
         let parts: Vec<ChunkOutput> = if self.parallel() {
-            self.run(|| {
-                starts
-                    .par_iter()
-                    .map_init(Scratch::default, |scratch, &s| chunk_out(scratch, s))
-                    .collect()
-            })
+            self.run(|| starts.par_iter().map(|&s| chunk_out(s)).collect())
         } else {
-            let mut scratch = Scratch::default();
-            starts.iter().map(|&s| chunk_out(&mut scratch, s)).collect()
+            starts.iter().map(|&s| chunk_out(s)).collect()
         };
         let total = parts.iter().map(|p| p.0.len()).sum();
         let mut csr = Csr {
@@ -402,22 +410,15 @@ impl<'g> Batch<'g> {
         F: Fn(usize, Result<&[Visit], WalkError>) + Sync,
     {
         let n = rays.len();
-        let chunk = |start: usize, scratch: &mut Scratch| {
+        let chunk = |start: usize| {
             let mut sink = RaySink(&per_ray);
-            self.walk_range(rays, start..(start + self.chunk).min(n), scratch, &mut sink);
+            self.walk_range(rays, start..(start + self.chunk).min(n), &mut sink);
         };
         let starts: Vec<usize> = (0..n).step_by(self.chunk).collect();
         if self.parallel() {
-            self.run(|| {
-                starts
-                    .par_iter()
-                    .for_each_init(Scratch::default, |scratch, &s| chunk(s, scratch))
-            });
+            self.run(|| starts.par_iter().for_each(|&s| chunk(s)));
         } else {
-            let mut scratch = Scratch::default();
-            for &s in &starts {
-                chunk(s, &mut scratch);
-            }
+            starts.iter().for_each(|&s| chunk(s));
         }
     }
 
@@ -445,11 +446,11 @@ impl<'g> Batch<'g> {
                 cell: &cell,
             };
             let range = start..(start + self.chunk).min(n);
-            self.walk_range(rays, range, &mut state.2, &mut sink);
+            self.walk_range(rays, range, &mut sink);
             state
         };
         let starts: Vec<usize> = (0..n).step_by(self.chunk).collect();
-        let fresh = || (init(), Vec::new(), Scratch::default());
+        let fresh = || (init(), Vec::new());
         let mut parts: Vec<SampleState<A>> = if self.parallel() {
             self.run(|| {
                 starts
@@ -470,7 +471,24 @@ impl<'g> Batch<'g> {
     }
 }
 
-/// Scratch space of one worker, kept from chunk to chunk.
+thread_local! {
+    /// Each thread's scratch space, kept from chunk to chunk and from batch to batch. A
+    /// fresh one per piece of rayon's work cost 4-5% on two threads (the seed benchmark's
+    /// 512^2 x 64^3 with `f32x16`: 59.0 against 61.5 ms, best of six interleaved runs):
+    /// its buffers were grown and paged in again each time.
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+}
+
+/// Runs `f` with the thread's scratch space, or with a fresh one if that is in use (a
+/// walk started from a callback of another walk on the same thread).
+fn with_scratch<R>(f: impl FnOnce(&mut Scratch) -> R) -> R {
+    SCRATCH.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut scratch) => f(&mut scratch),
+        Err(_) => f(&mut Scratch::default()),
+    })
+}
+
+/// Scratch space of one worker.
 #[derive(Default)]
 struct Scratch {
     /// The packet kernels' lane buffers.
@@ -479,8 +497,8 @@ struct Scratch {
     scalar: Vec<Visit>,
 }
 
-/// A sampling worker's accumulator, the errors it met and its scratch space.
-type SampleState<A> = (A, Vec<(usize, WalkError)>, Scratch);
+/// A sampling worker's accumulator and the errors it met.
+type SampleState<A> = (A, Vec<(usize, WalkError)>);
 
 /// Where a batch walk delivers its results.
 trait Sink {

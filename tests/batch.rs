@@ -161,6 +161,35 @@ fn per_ray_callback_equals_csr() {
 }
 
 #[test]
+fn a_batch_inside_a_callback_of_another_gives_the_same_visits() {
+    // Each thread keeps one set of scratch buffers; a batch started from a callback on the
+    // same thread, while the outer batch still holds them, must use its own.
+    let grid = &grids()[0];
+    let rays = rays(200, 11);
+    let expected = one_by_one(grid, &rays);
+    for kernel in [Kernel::Scalar, Kernel::F64x4, Kernel::F64x8] {
+        let checked = Mutex::new(0);
+        grid.batch()
+            .kernel(kernel)
+            .threads(1)
+            .for_each_ray(&rays[..], |i, outer| {
+                let inner = grid
+                    .batch()
+                    .kernel(kernel)
+                    .threads(1)
+                    .walk_csr(&rays[i..=i]);
+                assert_eq!(outer.map(|v| v.to_vec()), expected[i], "{kernel:?} ray {i}");
+                match &expected[i] {
+                    Ok(v) => assert_eq!(inner.visits_of(0), &v[..], "{kernel:?} ray {i}"),
+                    Err(_) => assert_eq!(inner.errors.len(), 1, "{kernel:?} ray {i}"),
+                }
+                *checked.lock().unwrap() += 1;
+            });
+        assert_eq!(checked.into_inner().unwrap(), rays.len());
+    }
+}
+
+#[test]
 fn sampler_streams_every_visit_once_in_order() {
     for grid in grids() {
         let rays = rays(1200, 99);
