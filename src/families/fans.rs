@@ -767,6 +767,21 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
         L::select(mask, L::select(crossed, t, L::splat(f64::INFINITY)), old)
     }
 
+    /// The bins of the lanes of `mask`, whose gaps have moved.
+    #[inline(always)]
+    fn moved(&mut self, mask: L) {
+        self.check_gaps(mask);
+        self.bin = if self.axis.bin_is_gap {
+            self.wrap(self.gap)
+        } else {
+            L::select(
+                mask,
+                self.axis.gap_bin_f.gather(self.gap + self.len),
+                self.bin,
+            )
+        };
+    }
+
     /// Checks (in debug builds) that the gaps of the lanes of `mask` lie where the
     /// three-turn tables hold them.
     #[inline(always)]
@@ -793,16 +808,7 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
         let next = L::select(sweeping, self.after, L::splat(f64::INFINITY));
         self.next = L::select(mask, next, self.next);
         self.stale |= bits & L::bits(sweeping);
-        self.check_gaps(mask);
-        self.bin = if self.axis.bin_is_gap {
-            self.wrap(self.gap)
-        } else {
-            L::select(
-                mask,
-                self.axis.gap_bin_f.gather(self.gap + self.len),
-                self.bin,
-            )
-        };
+        self.moved(mask);
     }
 
     /// The fields of [`FanLanesBuilder`], as [`FanLanes::from_fields`] takes them.
@@ -862,16 +868,7 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
             self.gap = L::select(skip, self.gap + self.sense, self.gap);
             todo = skip;
         }
-        self.check_gaps(mask);
-        self.bin = if self.axis.bin_is_gap {
-            self.wrap(self.gap)
-        } else {
-            L::select(
-                mask,
-                self.axis.gap_bin_f.gather(self.gap + self.len),
-                self.bin,
-            )
-        };
+        self.moved(mask);
     }
 }
 
