@@ -55,10 +55,12 @@
 //!
 //! # Speed
 //! One thread, `target-cpu=native` on an AVX-512 machine (the README's tables): on the seed
-//! benchmark (parallel rays) `f32x16` is about 2.0 times the scalar walker and `f64x8`
-//! about 1.4 times; on the physics convention 2.5 and 1.6 times; on incoherent rays 1.4
-//! and 1.2 times. In AVX2 halves the `f64` kernels are slower than the scalar walker and
-//! the `f32` ones about 1.4 times it. [`crate::Kernel::Auto`] picks accordingly.
+//! benchmark (parallel rays) `f32x16` is about 2.3 times the scalar walker and `f64x8`
+//! about 1.6 times; on the physics convention about 2.5 and 1.6 times. On incoherent rays
+//! they were 1.4 and 1.2 times before the set-up moved into lanes, which took every packet
+//! kernel to about 0.88 of its time there. In AVX2 halves the `f64` kernels were slower
+//! than the scalar walker and the `f32` ones about 1.4 times it.
+//! [`crate::Kernel::Auto`] picks accordingly.
 
 // Hardware gathers; the reason for its `unsafe` is in the module.
 #[allow(unsafe_code)]
