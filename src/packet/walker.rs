@@ -11,9 +11,9 @@
 //! Set-up (validation, local frame, first bins) computes the scalar walker's own values
 //! in `f64` lanes (`setup.rs`; the direction's terms once for an orthographic packet), and
 //! the step arithmetic mirrors the scalar families operation for operation: with `f64`
-//! lanes a packet reports exactly what the scalar walker reports for each of its rays. With `f32` lanes the local times are
-//! single precision (see [`crate::packet`] for the error bound); times are converted to
-//! ray time in `f64`.
+//! lanes a packet reports exactly what the scalar walker reports for each of its rays.
+//! With `f32` lanes the local times are single precision (see [`crate::packet`] for the
+//! error bound); times are converted to ray time in `f64`.
 
 use super::lanes::{Lanes, MAX_LANES, lanes_of};
 use super::output::LaneVisits;
@@ -101,11 +101,10 @@ fn walk_packet_with<L: Lanes, G: Lanes>(
         PolarAxis::Cone(axis) => {
             let mut po = ConeLanesBuilder::new(axis);
             for i in lanes_of(frames.live) {
-                if let Some(p) = &preps[i] {
-                    let mut cone = Cone::new(axis, &p.local, p.s_start);
-                    settle(&mut cone, p.s_start + p.tol, &mut 0);
-                    po.set(i, &cone);
-                }
+                let p = preps[i].as_ref().expect("a live lane has a prepared walk");
+                let mut cone = Cone::new(axis, &p.local, p.s_start);
+                settle(&mut cone, p.s_start + p.tol, &mut 0);
+                po.set(i, &cone);
             }
             run(
                 grid,
