@@ -18,7 +18,7 @@ use crate::grid::error::{Axis, GridError};
 use crate::numeric::diff_of_products;
 use crate::packet::lanes::{Lanes, MAX_LANES, lanes_of};
 use crate::packet::setup::{Frames, GROUP_LANES};
-use crate::walk::{Prepared, settle};
+use crate::walk::settle;
 use glam::{DVec2, DVec3};
 use std::f64::consts::{FRAC_PI_2, TAU};
 
@@ -608,11 +608,11 @@ impl FanAxis {
 
 impl<'g> FanLanesBuilder<'g> {
     /// Every lane of `fr.live` takes the state [`Fan::new`] gives at the lane's start
-    /// (`preps`: the lanes' prepared walks), brought to the start as the scalar walker's
+    /// (`fr`: the lanes' prepared walks), brought to the start as the scalar walker's
     /// `start` does: computed in lanes of `G` with the same operations where the ring
     /// allows it (a fast, near-uniform ring; a line that sweeps or is parallel to the
     /// axis), by the scalar family itself elsewhere.
-    pub fn start_lanes<G: Lanes>(&mut self, fr: &Frames, preps: &[Option<Prepared>]) {
+    pub fn start_lanes<G: Lanes>(&mut self, fr: &Frames) {
         let axis = self.axis;
         let zero = G::splat(0.0);
         let one = G::splat(1.0);
@@ -666,12 +666,10 @@ impl<'g> FanLanesBuilder<'g> {
                 one_by_one &= !in_lanes;
             }
             for j in lanes_of(one_by_one) {
-                let p = preps[o + j]
-                    .as_ref()
-                    .expect("a live lane has a prepared walk");
-                let mut fan = Fan::new(axis, &p.local, p.s_start);
-                settle(&mut fan, p.s_start + p.tol, &mut 0);
-                self.set(o + j, &fan);
+                let (i, s_start) = (o + j, fr.s_start[o + j]);
+                let mut fan = Fan::new(axis, &fr.local(i), s_start);
+                settle(&mut fan, s_start + fr.tol[i], &mut 0);
+                self.set(i, &fan);
             }
         }
     }

@@ -31,24 +31,57 @@ pub(crate) type Wide = wide::f64x4;
 /// Most lanes of any set-up group.
 pub(crate) const GROUP_LANES: usize = 8;
 
-/// The local rays and starts of a packet's lanes, field by field (lane `i` of each array),
-/// for the families' set-up in lanes.
+/// The prepared walks of a packet's lanes, field by field (lane `i` of each array): what
+/// [`Prepared`] holds for one ray, kept in this form so that lanes load their fields as
+/// vectors and only the lanes that need the scalar code build a [`Prepared`].
 pub(crate) struct Frames {
     pub foot: [[f64; MAX_LANES]; 3],
     pub dir: [[f64; MAX_LANES]; 3],
-    pub h: [f64; MAX_LANES],
+    pub a: [f64; MAX_LANES],
     pub inv_len: [f64; MAX_LANES],
+    pub b: [f64; MAX_LANES],
+    pub h: [f64; MAX_LANES],
     pub s_closest: [f64; MAX_LANES],
+    pub tau_closest: [f64; MAX_LANES],
+    pub time_scale: [f64; MAX_LANES],
     pub s_start: [f64; MAX_LANES],
+    pub s_end: [f64; MAX_LANES],
     pub tol: [f64; MAX_LANES],
-    /// The lanes with a walk to do (whose `Prepared` is `Some`).
+    pub t_begin: [f64; MAX_LANES],
+    pub t_end: [f64; MAX_LANES],
+    /// The lanes whose walk starts at `t_begin` itself (rather than at the entry).
+    pub starts_at_begin: u32,
+    /// The lanes with a walk to do; the fields of the others mean nothing.
     pub live: u32,
     /// Number of lanes in the packet.
     pub count: usize,
 }
 
 impl Frames {
-    /// Lane `i`'s fields from its prepared walk.
+    /// No lane live yet, of a packet of `count` lanes.
+    fn new(count: usize) -> Self {
+        Frames {
+            foot: [[0.0; MAX_LANES]; 3],
+            dir: [[0.0; MAX_LANES]; 3],
+            a: [1.0; MAX_LANES],
+            inv_len: [1.0; MAX_LANES],
+            b: [0.0; MAX_LANES],
+            h: [0.0; MAX_LANES],
+            s_closest: [0.0; MAX_LANES],
+            tau_closest: [0.0; MAX_LANES],
+            time_scale: [1.0; MAX_LANES],
+            s_start: [0.0; MAX_LANES],
+            s_end: [0.0; MAX_LANES],
+            tol: [0.0; MAX_LANES],
+            t_begin: [0.0; MAX_LANES],
+            t_end: [0.0; MAX_LANES],
+            starts_at_begin: 0,
+            live: 0,
+            count,
+        }
+    }
+
+    /// Lane `i`'s fields from its prepared walk (and the lane made live).
     fn set(&mut self, i: usize, p: &Prepared) {
         let l = &p.local;
         for (k, (f, d)) in [
@@ -62,46 +95,75 @@ impl Frames {
             self.foot[k][i] = f;
             self.dir[k][i] = d;
         }
-        self.h[i] = l.h;
+        self.a[i] = l.a;
         self.inv_len[i] = l.inv_len;
+        self.b[i] = l.b;
+        self.h[i] = l.h;
         self.s_closest[i] = l.s_closest;
+        self.tau_closest[i] = p.tau_closest;
+        self.time_scale[i] = p.time_scale;
         self.s_start[i] = p.s_start;
+        self.s_end[i] = p.s_end;
         self.tol[i] = p.tol;
+        self.t_begin[i] = p.t_begin;
+        self.t_end[i] = p.t_end;
+        self.starts_at_begin |= u32::from(p.starts_at_begin) << i;
         self.live |= 1 << i;
+    }
+
+    /// Lane `i`'s local ray.
+    pub fn local(&self, i: usize) -> LocalRay {
+        let v = |x: &[[f64; MAX_LANES]; 3]| glam::DVec3::new(x[0][i], x[1][i], x[2][i]);
+        LocalRay {
+            foot: v(&self.foot),
+            dir: v(&self.dir),
+            a: self.a[i],
+            inv_len: self.inv_len[i],
+            b: self.b[i],
+            s_closest: self.s_closest[i],
+            h: self.h[i],
+        }
+    }
+
+    /// Lane `i`'s prepared walk (meaningful for a live lane).
+    pub fn prepared(&self, i: usize) -> Prepared {
+        Prepared {
+            local: self.local(i),
+            tau_closest: self.tau_closest[i],
+            time_scale: self.time_scale[i],
+            s_start: self.s_start[i],
+            starts_at_begin: self.starts_at_begin & (1 << i) != 0,
+            s_end: self.s_end[i],
+            tol: self.tol[i],
+            t_begin: self.t_begin[i],
+            t_end: self.t_end[i],
+        }
+    }
+
+    /// Ray time of local time `s_start` in lane `i`: where its walk begins.
+    pub fn t_start(&self, i: usize) -> f64 {
+        if self.starts_at_begin & (1 << i) != 0 {
+            self.t_begin[i]
+        } else {
+            (self.tau_closest[i] + self.s_start[i]) * self.time_scale[i]
+        }
     }
 }
 
-/// Validates each of `rays` and prepares its walk into `prepared[i]` (`None` if it visits
-/// nothing), its result in `status[i]`: what [`prepare_into`] gives, for every lane. The
-/// orthographic packet's rays (`shared`) have one direction's terms.
+/// Validates each of `rays` and prepares its walk into lane `i` of the frames (not live if
+/// it visits nothing), its result in `status[i]`: what [`prepare_into`] gives, for every
+/// lane. The orthographic packet's rays (`shared`) have one direction's terms.
 pub(crate) fn frames<G: Lanes>(
     grid: &SphericalGrid,
     rays: &[Ray],
     shared: Option<&DirectionTerms>,
-    prepared: &mut [Option<Prepared>; MAX_LANES],
     status: &mut [Result<(), WalkError>],
 ) -> Frames {
-    let mut fr = Frames {
-        foot: [[0.0; MAX_LANES]; 3],
-        dir: [[0.0; MAX_LANES]; 3],
-        h: [0.0; MAX_LANES],
-        inv_len: [1.0; MAX_LANES],
-        s_closest: [0.0; MAX_LANES],
-        s_start: [0.0; MAX_LANES],
-        tol: [0.0; MAX_LANES],
-        live: 0,
-        count: rays.len(),
-    };
+    let mut fr = Frames::new(rays.len());
     // The rays' fields, lane by lane: origins relative to the centre, the directions'
     // terms, and the power-of-two time scales.
     let mut rel = [[0.0; MAX_LANES]; 3];
-    let mut dir = [[0.0; MAX_LANES]; 3];
-    let mut a = [1.0; MAX_LANES];
-    let mut inv_len = [1.0; MAX_LANES];
-    let mut time_scale = [1.0; MAX_LANES];
     let mut to_local = [1.0; MAX_LANES];
-    let mut t_begin = [0.0; MAX_LANES];
-    let mut t_end = [0.0; MAX_LANES];
     // Lanes to compute in groups; the others go the scalar way.
     let mut grouped = 0u32;
     let mut scalar = 0u32;
@@ -109,7 +171,6 @@ pub(crate) fn frames<G: Lanes>(
     let ks = grid.scale_exp;
     let scale_in_range = (-1000..=1000).contains(&ks);
     for (i, ray) in rays.iter().enumerate() {
-        prepared[i] = None;
         status[i] = ray.validate();
         if status[i].is_err() {
             continue;
@@ -132,16 +193,16 @@ pub(crate) fn frames<G: Lanes>(
             .enumerate()
         {
             rel[k][i] = o;
-            dir[k][i] = d;
+            fr.dir[k][i] = d;
         }
-        a[i] = terms.a;
-        inv_len[i] = terms.inv_len;
+        fr.a[i] = terms.a;
+        fr.inv_len[i] = terms.inv_len;
         // `scale_pow2(t, -exponent(time_scale))` is this one multiplication for an
         // exponent within +-1000.
-        time_scale[i] = pow2(terms.k_t);
+        fr.time_scale[i] = pow2(terms.k_t);
         to_local[i] = pow2(-terms.k_t);
-        t_begin[i] = ray.t_begin;
-        t_end[i] = ray.t_end;
+        fr.t_begin[i] = ray.t_begin;
+        fr.t_end[i] = ray.t_end;
         grouped |= 1 << i;
     }
     let outer = grid.shells.outer();
@@ -157,8 +218,8 @@ pub(crate) fn frames<G: Lanes>(
             at(&rel[1]) * scale,
             at(&rel[2]) * scale,
         ];
-        let d = [at(&dir[0]), at(&dir[1]), at(&dir[2])];
-        let (av, il) = (at(&a), at(&inv_len));
+        let d = [at(&fr.dir[0]), at(&fr.dir[1]), at(&fr.dir[2])];
+        let (av, il) = (at(&fr.a), at(&fr.inv_len));
         let cross = |u: &[G; 3], v: &[G; 3]| {
             [
                 diff_of_products(u[1], v[2], u[2], v[1]),
@@ -185,8 +246,8 @@ pub(crate) fn frames<G: Lanes>(
         let miss = r.le(h);
         let half = ((r - h) * (r + h)).sqrt() * il;
         let (s_in, s_out) = (s_closest - half, s_closest + half);
-        let tau_begin = at(&t_begin) * at(&to_local);
-        let tau_end = at(&t_end) * at(&to_local);
+        let tau_begin = at(&fr.t_begin) * at(&to_local);
+        let tau_end = at(&fr.t_end) * at(&to_local);
         let chord_unresolved = (s_out - s_in).le(G::splat(TIME_RESOLUTION) * tau.abs());
         let s_begin = tau_begin - tau;
         let s_end = tau_end - tau;
@@ -200,50 +261,25 @@ pub(crate) fn frames<G: Lanes>(
         if walks == 0 {
             continue;
         }
-        let mut v = [[0.0; GROUP_LANES]; 12];
-        for (k, x) in [
-            foot[0],
-            foot[1],
-            foot[2],
-            b,
-            s_closest,
-            h,
-            tau,
-            s_start,
-            s_end,
-            tol,
-            G::select(starts_at_begin, G::splat(1.0), G::splat(0.0)),
-            G::splat(0.0),
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            x.store(&mut v[k]);
+        // The walking lanes take the values; the others keep the defaults.
+        let m = G::mask(walks);
+        let [f0, f1, f2] = &mut fr.foot;
+        for (dst, x) in [
+            (f0, foot[0]),
+            (f1, foot[1]),
+            (f2, foot[2]),
+            (&mut fr.b, b),
+            (&mut fr.s_closest, s_closest),
+            (&mut fr.h, h),
+            (&mut fr.tau_closest, tau),
+            (&mut fr.s_start, s_start),
+            (&mut fr.s_end, s_end),
+            (&mut fr.tol, tol),
+        ] {
+            G::select(m, x, G::load(&dst[o..])).store(&mut dst[o..]);
         }
-        for j in lanes_of(walks) {
-            let i = o + j;
-            let p = Prepared {
-                local: LocalRay {
-                    foot: glam::DVec3::new(v[0][j], v[1][j], v[2][j]),
-                    dir: glam::DVec3::new(dir[0][i], dir[1][i], dir[2][i]),
-                    a: a[i],
-                    inv_len: inv_len[i],
-                    b: v[3][j],
-                    s_closest: v[4][j],
-                    h: v[5][j],
-                },
-                tau_closest: v[6][j],
-                time_scale: time_scale[i],
-                s_start: v[7][j],
-                starts_at_begin: v[10][j] != 0.0,
-                s_end: v[8][j],
-                tol: v[9][j],
-                t_begin: t_begin[i],
-                t_end: t_end[i],
-            };
-            fr.set(i, &p);
-            prepared[i] = Some(p);
-        }
+        fr.starts_at_begin |= (G::bits(starts_at_begin) & walks) << o;
+        fr.live |= walks << o;
     }
     for i in lanes_of(scalar) {
         let own;
@@ -254,8 +290,9 @@ pub(crate) fn frames<G: Lanes>(
                 &own
             }
         };
-        status[i] = prepare_into(grid, &rays[i], terms, &mut prepared[i]);
-        if let Some(p) = &prepared[i] {
+        let mut prepared = None;
+        status[i] = prepare_into(grid, &rays[i], terms, &mut prepared);
+        if let Some(p) = &prepared {
             fr.set(i, p);
         }
     }

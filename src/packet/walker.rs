@@ -17,7 +17,7 @@
 
 use super::lanes::{Lanes, MAX_LANES, lanes_of};
 use super::output::LaneVisits;
-use super::setup::{self, Wide};
+use super::setup::{self, Frames, Wide};
 use crate::families::cones::{Cone, ConeLanes, ConeLanesBuilder};
 use crate::families::fans::{FanLanes, FanLanesBuilder};
 use crate::families::shells::{ShellLanes, ShellLanesBuilder};
@@ -25,7 +25,7 @@ use crate::families::{Family, LaneFamily};
 use crate::grid::{PolarAxis, SphericalGrid};
 use crate::ray::{Ray, WalkError};
 use crate::voxel::Visit;
-use crate::walk::{DirectionTerms, Prepared, WalkState, make_visit, resume, settle};
+use crate::walk::{DirectionTerms, WalkState, make_visit, resume, settle};
 use wide::{f64x4, f64x8, i64x4, i64x8};
 
 /// Per-lane bookkeeping that is not a family's.
@@ -65,7 +65,6 @@ fn walk_packet_with<L: Lanes, G: Lanes>(
 ) {
     debug_assert!(rays.len() <= L::WIDTH);
     out.clear();
-    let mut prepared: [Option<Prepared>; MAX_LANES] = [None; MAX_LANES];
     // Orthographic packets (one direction for every ray) compute the direction's terms
     // once.
     let Some(first) = rays.first() else { return };
@@ -73,23 +72,22 @@ fn walk_packet_with<L: Lanes, G: Lanes>(
         .iter()
         .all(|r| r.direction == first.direction)
         .then(|| DirectionTerms::new(grid, first.direction));
-    let frames = setup::frames::<G>(grid, rays, shared.as_ref(), &mut prepared, status);
-    let preps = &prepared[..rays.len()];
-    let lanes = lane_state(preps);
+    let frames = setup::frames::<G>(grid, rays, shared.as_ref(), status);
+    let lanes = lane_state(&frames);
     // The families' first states at each lane's start, in lanes where the scalar cases
     // allow it.
     let mut sh = ShellLanesBuilder::new(&grid.shells);
     sh.start_lanes::<G>(&frames);
     let mut az = FanLanesBuilder::new(&grid.azimuthal);
-    az.start_lanes::<G>(&frames, preps);
+    az.start_lanes::<G>(&frames);
     let (sh, az) = (ShellLanes::<L>::new(&sh), FanLanes::<L>::new(&az));
     match &grid.polar {
         PolarAxis::Fan(axis) => {
             let mut po = FanLanesBuilder::new(axis);
-            po.start_lanes::<G>(&frames, preps);
+            po.start_lanes::<G>(&frames);
             run(
                 grid,
-                preps,
+                &frames,
                 lanes,
                 sh,
                 FanLanes::<L>::new(&po),
@@ -101,14 +99,14 @@ fn walk_packet_with<L: Lanes, G: Lanes>(
         PolarAxis::Cone(axis) => {
             let mut po = ConeLanesBuilder::new(axis);
             for i in lanes_of(frames.live) {
-                let p = preps[i].as_ref().expect("a live lane has a prepared walk");
-                let mut cone = Cone::new(axis, &p.local, p.s_start);
-                settle(&mut cone, p.s_start + p.tol, &mut 0);
+                let s_start = frames.s_start[i];
+                let mut cone = Cone::new(axis, &frames.local(i), s_start);
+                settle(&mut cone, s_start + frames.tol[i], &mut 0);
                 po.set(i, &cone);
             }
             run(
                 grid,
-                preps,
+                &frames,
                 lanes,
                 sh,
                 ConeLanes::<L>::new(&po),
@@ -120,29 +118,20 @@ fn walk_packet_with<L: Lanes, G: Lanes>(
     }
 }
 
-/// The lane bookkeeping of the prepared walks `preps` (`inside` is left for the loop).
-fn lane_state(preps: &[Option<Prepared>]) -> LaneState {
-    let mut lanes = LaneState {
-        tau_closest: [0.0; MAX_LANES],
-        time_scale: [1.0; MAX_LANES],
-        t_end: [0.0; MAX_LANES],
-        t_enter: [0.0; MAX_LANES],
-        active: 0,
-        inside: 0,
-    };
-    for (i, p) in preps.iter().enumerate() {
-        let Some(p) = p else { continue };
-        lanes.tau_closest[i] = p.tau_closest;
-        lanes.time_scale[i] = p.time_scale;
-        lanes.t_end[i] = p.t_end;
-        lanes.t_enter[i] = if p.starts_at_begin {
-            p.t_begin
-        } else {
-            p.time(p.s_start)
-        };
-        lanes.active |= 1 << i;
+/// The lane bookkeeping of the prepared walks `fr` (`inside` is left for the loop).
+fn lane_state(fr: &Frames) -> LaneState {
+    let mut t_enter = [0.0; MAX_LANES];
+    for i in lanes_of(fr.live) {
+        t_enter[i] = fr.t_start(i);
     }
-    lanes
+    LaneState {
+        tau_closest: fr.tau_closest,
+        time_scale: fr.time_scale,
+        t_end: fr.t_end,
+        t_enter,
+        active: fr.live,
+        inside: 0,
+    }
 }
 
 /// Mask of the lanes whose bins `b` lie in `0..count`.
@@ -162,7 +151,7 @@ fn gone<L: Lanes, F: LaneFamily<L>>(f: &F) -> u32 {
 #[allow(clippy::too_many_arguments)]
 fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
     grid: &SphericalGrid,
-    preps: &[Option<Prepared>],
+    fr: &Frames,
     mut lanes: LaneState,
     mut sh: S,
     mut po: P,
@@ -170,17 +159,10 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
     status: &mut [Result<(), WalkError>],
     out: &mut LaneVisits,
 ) {
-    let mut arr = [[0.0; MAX_LANES]; 3];
-    for (i, p) in preps.iter().enumerate() {
-        if let Some(p) = p {
-            arr[0][i] = p.tol;
-            arr[1][i] = p.s_start;
-            arr[2][i] = p.s_end - p.tol;
-        }
-    }
-    let tol = L::load(&arr[0]);
-    let mut s_cur = L::load(&arr[1]);
-    let s_stop = L::load(&arr[2]);
+    let s_stop: [f64; MAX_LANES] = std::array::from_fn(|i| fr.s_end[i] - fr.tol[i]);
+    let tol = L::load(&fr.tol);
+    let mut s_cur = L::load(&fr.s_start);
+    let s_stop = L::load(&s_stop);
     let counts = (sh.count(), po.count(), az.count());
     // Full circles of fans need no test of whether their bins are inside.
     let always_inside = (po.always_inside(), az.always_inside());
@@ -211,7 +193,7 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
             cur_p.store_ints(&mut cur_arr[1]);
             cur_a.store_ints(&mut cur_arr[2]);
             for i in lanes_of(lanes.active) {
-                let Some(p) = &preps[i] else { continue };
+                let p = fr.prepared(i);
                 let state = WalkState {
                     s_cur: s_e_arr[i],
                     t_enter: lanes.t_enter[i],
@@ -233,7 +215,7 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
                     p_.refresh();
                     a.refresh();
                 }
-                if let Err(e) = resume(p, s, p_, a, state, grid.step_limit(), &mut put) {
+                if let Err(e) = resume(&p, s, p_, a, state, grid.step_limit(), &mut put) {
                     status[i] = Err(e);
                 }
             }
