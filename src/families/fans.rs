@@ -17,7 +17,7 @@ use crate::grid::edges::{search_from, search_from_lanes};
 use crate::grid::error::{Axis, GridError};
 use crate::numeric::diff_of_products;
 use crate::packet::lanes::{Lanes, MAX_LANES, lanes_of};
-use crate::packet::setup::{Frames, GROUP_LANES};
+use crate::packet::setup::Frames;
 use crate::walk::settle;
 use glam::{DVec2, DVec3};
 use std::f64::consts::{FRAC_PI_2, TAU};
@@ -654,14 +654,9 @@ impl<'g> FanLanesBuilder<'g> {
                 let fields = [p0.0, p0.1, d.0, d.1, next, sense, gap, bin, zero];
                 let mut lanes = FanLanes::<G>::from_fields(axis, fields);
                 lanes.settle(s0 + at(&fr.tol), G::mask(sweeps));
-                let mut out = [[0.0; GROUP_LANES]; 9];
-                for (k, x) in lanes.fields().into_iter().enumerate() {
-                    x.store(&mut out[k]);
-                }
-                for j in lanes_of(in_lanes) {
-                    for (field, values) in self.v.iter_mut().zip(&out) {
-                        field[o + j] = values[j];
-                    }
+                let m = G::mask(in_lanes);
+                for (field, x) in self.v.iter_mut().zip(lanes.fields()) {
+                    G::select(m, x, G::load(&field[o..])).store(&mut field[o..]);
                 }
                 one_by_one &= !in_lanes;
             }

@@ -10,7 +10,7 @@ use super::{Family, LaneFamily, LocalRay, Table};
 use crate::grid::edges::{search, search_from, search_from_lanes};
 use crate::numeric::max;
 use crate::packet::lanes::{Lanes, MAX_LANES, lanes_of};
-use crate::packet::setup::{Frames, GROUP_LANES};
+use crate::packet::setup::Frames;
 
 /// Radial edges in grid-local units.
 #[derive(Clone, Debug)]
@@ -252,7 +252,6 @@ impl ShellLanesBuilder<'_> {
             let fields = [h, inv_len, s_closest, next, innermost, idx];
             let mut lanes = ShellLanes::<G>::from_fields(axis, fields, outbound);
             lanes.settle(s0 + at(&fr.tol), G::mask(live));
-            let mut out = [[0.0; GROUP_LANES]; 6];
             let fields = [
                 lanes.h,
                 lanes.inv_len,
@@ -261,16 +260,11 @@ impl ShellLanesBuilder<'_> {
                 lanes.innermost,
                 lanes.idx,
             ];
-            for (k, x) in fields.into_iter().enumerate() {
-                x.store(&mut out[k]);
+            let m = G::mask(live);
+            for (field, x) in self.v.iter_mut().zip(fields) {
+                G::select(m, x, G::load(&field[o..])).store(&mut field[o..]);
             }
-            let outbound = G::bits(lanes.outbound);
-            for j in lanes_of(live) {
-                for (field, values) in self.v.iter_mut().zip(&out) {
-                    field[o + j] = values[j];
-                }
-                self.outbound |= ((outbound >> j) & 1) << (o + j);
-            }
+            self.outbound |= (G::bits(lanes.outbound) & live) << o;
         }
     }
 }

@@ -28,9 +28,6 @@ pub(crate) type Wide = wide::f64x8;
 #[cfg(not(target_feature = "avx512f"))]
 pub(crate) type Wide = wide::f64x4;
 
-/// Most lanes of any set-up group.
-pub(crate) const GROUP_LANES: usize = 8;
-
 /// The prepared walks of a packet's lanes, field by field (lane `i` of each array): what
 /// [`Prepared`] holds for one ray, kept in this form so that lanes load their fields as
 /// vectors and only the lanes that need the scalar code build a [`Prepared`].
