@@ -128,8 +128,19 @@ macro_rules! impl_lanes {
             }
             #[inline(always)]
             fn store_ints(self, out: &mut [i32]) {
-                for (d, s) in out[..$w].iter_mut().zip(self.fast_trunc_int().to_array()) {
-                    *d = s as i32;
+                if $double {
+                    // Adding 1.5 * 2^52 leaves a whole number below 2^31 in magnitude, in
+                    // two's complement, in the low 32 bits of the mantissa: exact, and a
+                    // vector addition and shuffle where the build has no conversion from
+                    // f64 lanes to integers (AVX2 and older convert lane by lane).
+                    let biased = (self + <$t>::splat(6755399441055744.0 as $s)).to_array();
+                    for (d, b) in out[..$w].iter_mut().zip(biased) {
+                        *d = b.to_bits() as i32;
+                    }
+                } else {
+                    for (d, s) in out[..$w].iter_mut().zip(self.fast_trunc_int().to_array()) {
+                        *d = s as i32;
+                    }
                 }
             }
             #[inline(always)]
@@ -322,6 +333,18 @@ mod tests {
         let mut ints = [0; MAX_LANES];
         L::splat(-3.0).store_ints(&mut ints);
         assert_eq!(ints[..L::WIDTH].iter().sum::<i32>(), -3 * L::WIDTH as i32);
+        // Whole numbers across the range the walker stores (bins, -1 for outside), exact
+        // in both precisions.
+        let wholes: [f64; MAX_LANES] = std::array::from_fn(|k| match k % 4 {
+            0 => -1.0,
+            1 => k as f64,
+            2 => -(1 << 20) as f64 - k as f64,
+            _ => (1 << 24) as f64 - k as f64,
+        });
+        L::load(&wholes).store_ints(&mut ints);
+        for k in 0..L::WIDTH {
+            assert_eq!(ints[k] as f64, wholes[k], "lane {k}");
+        }
         (v * v).sqrt().store(&mut out);
         assert_eq!(out[2], 0.5);
         v.mul_add(L::splat(2.0), L::splat(1.0))

@@ -9,7 +9,9 @@
 //!   the rare lanes that need a scalar special case (a frame out of range, a line
 //!   through a fan's axis, a ring that is not near-uniform) are set up by the scalar
 //!   code. The rays of an orthographic packet (one direction for all) share the
-//!   direction's terms of the local frame.
+//!   direction's terms of the local frame. The packet keeps its lanes' prepared walks as
+//!   field arrays (written by masked vector stores); a lane that the scalar code takes
+//!   over (the hybrid switch, a special case) reads its walk from them.
 //! * The step loop keeps every family's next crossing, bin and state as lane vectors and
 //!   updates them under masks with `select`: shells (uniform radii recomputed exactly),
 //!   fans (rings with extra entries skip them in masked passes) and cones (both roots of
