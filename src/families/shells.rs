@@ -34,6 +34,9 @@ pub(crate) struct UniformRadii {
     /// `r * bins_per_unit - bins_below` bins out (a guess that [`search_from`] settles).
     pub bins_per_unit: f64,
     pub bins_below: f64,
+    /// `width * scale / n` and `lo * scale`: `f32` lanes' radius `k * step + lo_scaled`.
+    pub step: f64,
+    pub lo_scaled: f64,
 }
 
 impl ShellAxis {
@@ -358,8 +361,7 @@ impl<'g, L: Lanes> ShellLanes<'g, L> {
                 L::select(k.eq(self.n), L::splat(u.outer), r)
             }
             Some(u) => {
-                let step = L::splat(u.width * u.scale / u.n);
-                let r = k * step + L::splat(u.lo * u.scale);
+                let r = k * L::splat(u.step) + L::splat(u.lo_scaled);
                 L::select(k.eq(self.n), L::splat(u.outer), r)
             }
             None => self.table.gather(k),

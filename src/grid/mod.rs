@@ -217,6 +217,8 @@ impl GridBuilder {
                             outer: scaled[n],
                             bins_per_unit: n as f64 / ((hi - lo) * pow2(scale_exp)),
                             bins_below: lo * n as f64 / (hi - lo),
+                            step: (hi - lo) * pow2(scale_exp) / n as f64,
+                            lo_scaled: lo * pow2(scale_exp),
                         })
                     }
                     _ => None,
