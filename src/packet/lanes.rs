@@ -128,11 +128,16 @@ macro_rules! impl_lanes {
             }
             #[inline(always)]
             fn store_ints(self, out: &mut [i32]) {
-                if $double {
-                    // Adding 1.5 * 2^52 leaves a whole number below 2^31 in magnitude, in
-                    // two's complement, in the low 32 bits of the mantissa: exact, and a
-                    // vector addition and shuffle where the build has no conversion from
-                    // f64 lanes to integers (AVX2 and older convert lane by lane).
+                // Without AVX-512DQ `wide` converts f64 lanes to integers one by one;
+                // there, adding 1.5 * 2^52 leaves a whole number below 2^31 in magnitude,
+                // in two's complement, in the low 32 bits of the mantissa: exact, a vector
+                // addition and a shuffle (x86-64-v3, seed 256^2 x 64^3: f64x4 0.76 of the
+                // time). With AVX-512DQ the conversion instruction is a little faster.
+                let by_bias = !cfg!(all(
+                    target_feature = "avx512dq",
+                    target_feature = "avx512vl"
+                ));
+                if $double && by_bias {
                     let biased = (self + <$t>::splat(6755399441055744.0 as $s)).to_array();
                     for (d, b) in out[..$w].iter_mut().zip(biased) {
                         *d = b.to_bits() as i32;
