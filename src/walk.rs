@@ -75,6 +75,16 @@ impl Prepared {
     pub fn time(&self, s: f64) -> f64 {
         (self.tau_closest + s) * self.time_scale
     }
+
+    /// Ray time at which the walk begins: `t_begin` itself, or the entry time.
+    #[inline(always)]
+    pub fn t_start(&self) -> f64 {
+        if self.starts_at_begin {
+            self.t_begin
+        } else {
+            self.time(self.s_start)
+        }
+    }
 }
 
 /// Validates `ray` and maps it into `grid`'s local frame. `Ok(None)`: it visits nothing.
@@ -331,11 +341,7 @@ pub(crate) fn start<S: Family, P: Family, A: Family>(
     settle(sh, lim, steps);
     settle(po, lim, steps);
     settle(az, lim, steps);
-    let t_enter = if p.starts_at_begin {
-        p.t_begin
-    } else {
-        p.time(p.s_start)
-    };
+    let t_enter = p.t_start();
     let cur = (sh.bin(), po.bin(), az.bin());
     (t_enter, cur, sh.inside() & po.inside() & az.inside())
 }

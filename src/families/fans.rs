@@ -656,7 +656,7 @@ impl<'g> FanLanesBuilder<'g> {
                 lanes.settle(s0 + at(&fr.tol), G::mask(sweeps));
                 let m = G::mask(in_lanes);
                 for (field, x) in self.v.iter_mut().zip(lanes.fields()) {
-                    G::select(m, x, G::load(&field[o..])).store(&mut field[o..]);
+                    x.store_where(m, &mut field[o..]);
                 }
                 one_by_one &= !in_lanes;
             }
@@ -701,7 +701,8 @@ pub(crate) struct FanLanes<'g, L> {
     bin: L,
     jump_gap: L,
     next: L,
-    /// Rings without extra entries only: the crossing after `next` (the next edge's
+    /// Rings without extra entries in packets of at most `LAZY_LANES` lanes only (unused,
+    /// and so dropped by the compiler, in wider ones): the crossing after `next` (the next edge's
     /// neighbour in the sweep), computed lazily: valid except in the lanes of `stale`
     /// (bits), which crossed since it was last computed. A step brings `after` up to date
     /// only when a stale lane crosses again, for all stale lanes at once, so lanes that

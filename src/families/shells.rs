@@ -265,7 +265,7 @@ impl ShellLanesBuilder<'_> {
             ];
             let m = G::mask(live);
             for (field, x) in self.v.iter_mut().zip(fields) {
-                G::select(m, x, G::load(&field[o..])).store(&mut field[o..]);
+                x.store_where(m, &mut field[o..]);
             }
             self.outbound |= (G::bits(lanes.outbound) & live) << o;
         }

@@ -78,6 +78,12 @@ pub trait Lanes:
     fn bits(mask: Self) -> u32;
     /// The mask with lane `i` set where bit `i` of `bits` is.
     fn mask(bits: u32) -> Self;
+    /// Writes the lanes set in `mask` to the first `WIDTH` values of `out`, leaving the
+    /// others as they are.
+    #[inline(always)]
+    fn store_where(self, mask: Self, out: &mut [f64]) {
+        Self::select(mask, self, Self::load(out)).store(out);
+    }
     /// Lane `i`'s value.
     #[inline]
     fn lane(self, i: usize) -> f64 {

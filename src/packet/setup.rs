@@ -136,15 +136,6 @@ impl Frames {
             t_end: self.t_end[i],
         }
     }
-
-    /// Ray time of local time `s_start` in lane `i`: where its walk begins.
-    pub fn t_start(&self, i: usize) -> f64 {
-        if self.starts_at_begin & (1 << i) != 0 {
-            self.t_begin[i]
-        } else {
-            (self.tau_closest[i] + self.s_start[i]) * self.time_scale[i]
-        }
-    }
 }
 
 /// Validates each of `rays` and prepares its walk into lane `i` of the frames (not live if
@@ -273,7 +264,7 @@ pub(crate) fn frames<G: Lanes>(
             (&mut fr.s_end, s_end),
             (&mut fr.tol, tol),
         ] {
-            G::select(m, x, G::load(&dst[o..])).store(&mut dst[o..]);
+            x.store_where(m, &mut dst[o..]);
         }
         fr.starts_at_begin |= (G::bits(starts_at_begin) & walks) << o;
         fr.live |= walks << o;

@@ -28,11 +28,9 @@ use crate::voxel::Visit;
 use crate::walk::{DirectionTerms, WalkState, make_visit, resume, settle};
 use wide::{f64x4, f64x8, i64x4, i64x8};
 
-/// Per-lane bookkeeping that is not a family's.
+/// Per-lane bookkeeping that is neither a family's nor the prepared walk's ([`Frames`]).
 struct LaneState {
-    tau_closest: [f64; MAX_LANES],
-    time_scale: [f64; MAX_LANES],
-    t_end: [f64; MAX_LANES],
+    /// Ray time at which each lane entered its current voxel.
     t_enter: [f64; MAX_LANES],
     /// Lanes still walking.
     active: u32,
@@ -122,12 +120,9 @@ fn walk_packet_with<L: Lanes, G: Lanes>(
 fn lane_state(fr: &Frames) -> LaneState {
     let mut t_enter = [0.0; MAX_LANES];
     for i in lanes_of(fr.live) {
-        t_enter[i] = fr.t_start(i);
+        t_enter[i] = fr.prepared(i).t_start();
     }
     LaneState {
-        tau_closest: fr.tau_closest,
-        time_scale: fr.time_scale,
-        t_end: fr.t_end,
         t_enter,
         active: fr.live,
         inside: 0,
@@ -236,7 +231,7 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
             cur_p.store_ints(&mut cur_arr[1]);
             cur_a.store_ints(&mut cur_arr[2]);
             for i in lanes_of(stop & lanes.inside) {
-                let t_end = lanes.t_end[i];
+                let t_end = fr.t_end[i];
                 if !t_end.is_finite() {
                     status[i] = Err(WalkError::StepLimit);
                 } else if t_end > lanes.t_enter[i] {
@@ -273,12 +268,8 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
         cur_p.store_ints(&mut cur_arr[1]);
         cur_a.store_ints(&mut cur_arr[2]);
         // Ray times of the step, and which lanes spent time in the voxel they leave.
-        let (t_e, later) = ray_times::<L>(
-            &s_e_arr,
-            &lanes.tau_closest,
-            &lanes.time_scale,
-            &lanes.t_enter,
-        );
+        let (t_e, later) =
+            ray_times::<L>(&s_e_arr, &fr.tau_closest, &fr.time_scale, &lanes.t_enter);
         // Every lane writes a slot; the lanes that changed voxel, were inside it and spent
         // time in it keep theirs.
         out.make_room();
