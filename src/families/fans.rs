@@ -702,8 +702,8 @@ pub(crate) struct FanLanes<'g, L> {
     jump_gap: L,
     next: L,
     /// Rings without extra entries in packets of at most `LAZY_LANES` lanes only (unused,
-    /// and so dropped by the compiler, in wider ones): the crossing after `next` (the next edge's
-    /// neighbour in the sweep), computed lazily: valid except in the lanes of `stale`
+    /// and so dropped by the compiler, in wider ones): the crossing after `next` (the next
+    /// edge's neighbour in the sweep), computed lazily: valid except in the lanes of `stale`
     /// (bits), which crossed since it was last computed. A step brings `after` up to date
     /// only when a stale lane crosses again, for all stale lanes at once, so lanes that
     /// cross the fan in different steps share that work.
