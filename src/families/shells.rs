@@ -37,6 +37,9 @@ pub(crate) struct UniformRadii {
     /// `width * scale / n` and `lo * scale`: `f32` lanes' radius `k * step + lo_scaled`.
     pub step: f64,
     pub lo_scaled: f64,
+    /// `1 / n` where `n` is a power of two: then `x / n` is exactly `x * (1 / n)`, and
+    /// `f64` lanes multiply instead of dividing.
+    pub inv_n: Option<f64>,
 }
 
 impl ShellAxis {
@@ -356,8 +359,12 @@ impl<'g, L: Lanes> ShellLanes<'g, L> {
             // every radius anyway, take the shorter chain of one multiply-add (no
             // division on the way to the crossing's square root).
             Some(u) if L::DOUBLE => {
-                let r =
-                    (L::splat(u.lo) + L::splat(u.width) * k / L::splat(u.n)) * L::splat(u.scale);
+                let wk = L::splat(u.width) * k;
+                let q = match u.inv_n {
+                    Some(inv_n) => wk * L::splat(inv_n),
+                    None => wk / L::splat(u.n),
+                };
+                let r = (L::splat(u.lo) + q) * L::splat(u.scale);
                 L::select(k.eq(self.n), L::splat(u.outer), r)
             }
             Some(u) => {

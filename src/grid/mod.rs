@@ -219,6 +219,7 @@ impl GridBuilder {
                             bins_below: lo * n as f64 / (hi - lo),
                             step: (hi - lo) * pow2(scale_exp) / n as f64,
                             lo_scaled: lo * pow2(scale_exp),
+                            inv_n: n.is_power_of_two().then(|| 1.0 / n as f64),
                         })
                     }
                     _ => None,
