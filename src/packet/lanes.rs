@@ -99,7 +99,7 @@ pub trait Lanes:
 }
 
 macro_rules! impl_lanes {
-    ($t:ty, $s:ty, $w:expr, $double:expr, $g64:expr, $g32:expr) => {
+    ($t:ty, $s:ty, $i:ty, $is:ty, $w:expr, $double:expr, $g64:expr, $g32:expr) => {
         impl sealed::Sealed for $t {}
         impl crate::numeric::Arith for $t {
             #[inline(always)]
@@ -216,21 +216,19 @@ macro_rules! impl_lanes {
             }
             #[inline(always)]
             fn mask(bits: u32) -> Self {
-                const LANE: [$s; $w] = {
-                    let mut a = [0.0 as $s; $w];
+                const LANE: [$is; $w] = {
+                    let mut a = [0; $w];
                     let mut i = 0;
                     while i < $w {
-                        a[i] = (1u32 << i) as $s;
+                        a[i] = 1 << i;
                         i += 1;
                     }
                     a
                 };
-                // Lane i is set iff bit i of `bits` is: (bits mod 2^(i+1)) >= 2^i, exact
-                // in floating point for the lane counts used here.
-                let b = <$t>::splat(bits as $s);
-                let lane = <$t>::new(LANE);
-                let modulo = b - (b / (lane + lane)).floor() * (lane + lane);
-                modulo.simd_ge(lane)
+                // Lane i is set iff bit i of `bits` is: one AND and one comparison in
+                // integer lanes of the same width (all ones where set).
+                let set = <$i>::splat(bits as $is) & <$i>::new(LANE);
+                bytemuck::cast(!set.simd_eq(<$i>::ZERO))
             }
         }
     };
@@ -254,6 +252,8 @@ macro_rules! other_precision {
 impl_lanes!(
     f64x4,
     f64,
+    wide::i64x4,
+    i64,
     4,
     true,
     gather_f64x4,
@@ -262,6 +262,8 @@ impl_lanes!(
 impl_lanes!(
     f64x8,
     f64,
+    wide::i64x8,
+    i64,
     8,
     true,
     gather_f64x8,
@@ -270,6 +272,8 @@ impl_lanes!(
 impl_lanes!(
     f32x8,
     f32,
+    wide::i32x8,
+    i32,
     8,
     false,
     other_precision!(f32x8, f32),
@@ -278,6 +282,8 @@ impl_lanes!(
 impl_lanes!(
     f32x16,
     f32,
+    wide::i32x16,
+    i32,
     16,
     false,
     other_precision!(f32x16, f32),
