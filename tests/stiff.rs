@@ -1647,3 +1647,104 @@ fn nearly_tangent_to_cones() {
     }
     assert!(compared > 200, "{compared}");
 }
+
+/// Lines that meet a fan's axis within rounding (or exactly, or 1e-12 away), coming in
+/// along one of its edges: past the axis every kernel must be in the bin of the opposite
+/// direction (or outside a sector that does not hold it). Walkers that took such a line
+/// as sweeping could find the edge it came along not crossed and keep its first bin to
+/// the exit.
+#[test]
+fn lines_meeting_a_fan_axis_along_an_edge() {
+    use spherical_traversal::Kernel;
+    // (grid, edge angles, in-plane unit vector of an angle, out-of-plane axis)
+    type InPlane = fn(f64) -> DVec3;
+    let seed_plane: InPlane = |a| DVec3::new(a.cos(), 0.0, a.sin());
+    let physics_plane: InPlane = |a| DVec3::new(a.cos(), a.sin(), 0.0);
+    let cases = [
+        (
+            SphericalGrid::builder(Convention::Seed)
+                .radial(Edges::uniform(0.0, 1.0, 1))
+                .azimuthal(Edges::uniform(0.0, TAU, 9))
+                .build()
+                .unwrap(),
+            (0..9).map(|k| TAU * k as f64 / 9.0).collect::<Vec<_>>(),
+            seed_plane,
+            DVec3::Y,
+        ),
+        (
+            SphericalGrid::builder(Convention::Physics)
+                .radial(Edges::uniform(0.0, 1.0, 1))
+                .azimuthal(Edges::uniform(0.5, 2.0, 3))
+                .build()
+                .unwrap(),
+            (0..=3).map(|k| 0.5 + 1.5 * k as f64 / 3.0).collect(),
+            physics_plane,
+            DVec3::Z,
+        ),
+    ];
+    let offsets = [
+        0.0, 1e-18, -1e-18, 1e-17, -1e-17, 1e-16, -1e-16, 3e-16, -3e-16, 1e-15, -1e-15, 1e-12,
+        -1e-12,
+    ];
+    for (grid, edges, in_plane, w) in &cases {
+        let cl = Classifier::new(grid);
+        // The rays, and for each a time past the axis and before the exit.
+        let (mut rays, mut probes) = (Vec::new(), Vec::new());
+        for &a in edges {
+            let (e, n) = (in_plane(a), in_plane(a + FRAC_PI_2));
+            for &delta in &offsets {
+                for (speed, tilt) in [(1.0, 0.3), (0.37, -0.45), (1.9, 0.8), (2.3, 0.05)] {
+                    // Along the edge at angle `a` towards the axis, passing it at t = 1 at
+                    // a distance `delta` (a quarter of the radius from the centre), then on
+                    // at the angle a + pi.
+                    let d = (-e + tilt * *w) * speed;
+                    rays.push(Ray::new(n * delta + 0.25 * *w - d, d));
+                    probes.push(1.2);
+                }
+            }
+        }
+        // Two such lines found by fuzzing (the walk kept bin 2 past the axis, and bin 3
+        // instead of 4 then 8).
+        if grid.convention() == Convention::Physics {
+            rays.push(Ray::new(
+                DVec3::new(-0.08322936730942848, 0.18185948536513635, -1.6),
+                DVec3::new(0.16645873461885696, -0.3637189707302727, 1.6),
+            ));
+            probes.push(1.2);
+        } else {
+            rays.push(Ray::new(
+                DVec3::new(-1.12763114494309, 0.4, 0.41042417199080267),
+                DVec3::new(1.691446717414635, -0.6, -0.615636257986204),
+            ));
+            probes.push(1.0);
+        }
+        let scalar: Vec<Vec<Visit>> = rays.iter().map(|r| grid.walk_vec(r).unwrap()).collect();
+        for ((ray, visits), &t) in rays.iter().zip(&scalar).zip(&probes) {
+            let want = cl.voxel(ray.origin + ray.direction * t - grid.center());
+            let got = visits
+                .iter()
+                .find(|v| v.t_enter <= t && t < v.t_exit)
+                .map(|v| v.index);
+            assert_eq!(got, want, "{ray:?}: {visits:?}");
+            check_invariants(grid, ray, visits, &format!("{ray:?}"));
+        }
+        for &kernel in Kernel::ALL {
+            let csr = grid.batch().kernel(kernel).threads(1).walk_csr(&rays[..]);
+            assert!(csr.errors.is_empty(), "{kernel:?}: {:?}", csr.errors);
+            for (i, want) in scalar.iter().enumerate() {
+                let got = csr.visits_of(i);
+                if kernel.is_double() {
+                    assert_eq!(got, &want[..], "{kernel:?}: {:?}", rays[i]);
+                } else {
+                    let t = probes[i];
+                    let at = |v: &[Visit]| {
+                        v.iter()
+                            .find(|v| v.t_enter <= t && t < v.t_exit)
+                            .map(|v| v.index)
+                    };
+                    assert_eq!(at(got), at(want), "{kernel:?}: {:?}: {got:?}", rays[i]);
+                }
+            }
+        }
+    }
+}

@@ -7,6 +7,13 @@
 //! A line through the axis (`p0 x D = 0`) keeps its angle and jumps by pi where it meets
 //! the axis; a line parallel to the axis (`D = 0`) never changes angle.
 //!
+//! A line that passes the axis within rounding of it starts (seen from far before the
+//! axis) at an angle within rounding of that of `-D`. If an edge lies along `-D` too, the
+//! rounded start point may be classified in the gap before that edge while the edge tests
+//! `e x D` place the whole sweep after it: the sweep would never cross it and keep its
+//! first bin to the exit. [`Fan::new`] detects a start gap that lies wholly outside the
+//! sweep's half-turn ([`Fan::start_is_off_sweep`]) and moves the start across the edge.
+//!
 //! The edges live on a *ring*: the unit vectors of all edges in counter-clockwise order,
 //! with extra non-boundary entries so that no gap between neighbours exceeds pi/2 (then
 //! "the next edge in the sweep" is always within the half-turn test's reach). Each gap
@@ -363,10 +370,50 @@ impl<'g> Fan<'g> {
                 fan.sense = if c > 0.0 { 1 } else { -1 };
                 fan.gap = axis.classify(p0 + d * s0);
                 fan.find_next();
+                if fan.start_is_off_sweep() {
+                    // The start is within rounding of the edge the sweep begins at, on
+                    // the wrong side of it (see the module docs): across it (the gap
+                    // after it in the sweep's sense); the sweep then crosses the next.
+                    let e_idx = fan.sweep_edge();
+                    fan.gap = if fan.sense > 0 {
+                        e_idx
+                    } else {
+                        axis.prev_gap(e_idx)
+                    };
+                    fan.find_next();
+                }
             }
         }
         fan.bin = axis.gap_bin[fan.gap];
         fan
+    }
+
+    /// Ring index of the edge the sweep meets on leaving the current gap.
+    #[inline(always)]
+    fn sweep_edge(&self) -> usize {
+        if self.sense > 0 {
+            self.axis.next_gap(self.gap)
+        } else {
+            self.gap
+        }
+    }
+
+    /// Whether a sweep that crosses nothing more (`next` infinite) is in a gap the line
+    /// never enters: the gap's edge behind the sweep lies past `D` (the sweep's end), and
+    /// the edge ahead lies along `-D` (the sweep's start). Only a start classified within
+    /// rounding of `-D` does this.
+    fn start_is_off_sweep(&self) -> bool {
+        if self.sense == 0 || self.next != f64::INFINITY {
+            return false;
+        }
+        let ax = self.axis;
+        let (behind, ahead) = if self.sense > 0 {
+            (self.gap, ax.next_gap(self.gap))
+        } else {
+            (ax.next_gap(self.gap), self.gap)
+        };
+        let past_end = self.sense as f64 * cross(ax.ring[behind], self.d) < 0.0;
+        past_end && ax.ring[ahead].dot(self.d) < 0.0
     }
 
     /// Sets `next` to the time of the next bin-changing edge of the sweep, skipping
@@ -647,6 +694,19 @@ impl<'g> FanLanesBuilder<'g> {
                 let in_lanes = in_lanes & !odd;
                 let sweeps = in_lanes & !G::bits(parallel);
                 let (next, gap) = axis.find_next_lanes(gap, sense, p0, d, sweeps);
+                // Starts off their sweep (`Fan::start_is_off_sweep`): one by one.
+                let off_sweep = {
+                    let ccw = zero.lt(sense);
+                    let behind = G::select(ccw, gap, axis.next_gap_lanes(gap));
+                    let ahead = G::select(ccw, axis.next_gap_lanes(gap), gap);
+                    let (bx, by) = axis.entry_lanes(behind);
+                    let (ax_, ay) = axis.entry_lanes(ahead);
+                    let past_end = (sense * (bx * d.1 - by * d.0)).lt(zero);
+                    let against = (ax_ * d.0 + ay * d.1).lt(zero);
+                    G::bits(next.eq(G::splat(f64::INFINITY)) & past_end & against) & sweeps
+                };
+                let in_lanes = in_lanes & !off_sweep;
+                let sweeps = sweeps & !off_sweep;
                 let bin = axis
                     .gap_bin_f
                     .gather(gap + G::splat(axis.ring.len() as f64));

@@ -774,13 +774,20 @@ pub fn check_invariants(grid: &SphericalGrid, ray: &Ray, visits: &[Visit], ctx: 
             let mid = 0.5 * (v.t_enter + v.t_exit);
             let p = line.at_rel(mid);
             // A ray lying (to rounding) on an angular boundary that f64 cannot represent
-            // exactly, such as a cone's generator, may be classified on either side of it.
-            let off = |a: u32, b: u32| a.abs_diff(b);
+            // exactly, such as a cone's generator or a fan's edge, may be classified on
+            // either side of it.
+            // (Bins 0 and n - 1 of a fan count as neighbours: on a full circle they are.)
+            let off = |a: u32, b: u32, n: usize| {
+                let d = a.abs_diff(b);
+                d.min(n as u32 - d)
+            };
             let adjacent = |c: VoxelIndex| {
                 c.radial == v.index.radial
-                    && off(c.polar, v.index.polar) + off(c.azimuthal, v.index.azimuthal) == 1
+                    && off(c.polar, v.index.polar, np) + off(c.azimuthal, v.index.azimuthal, na)
+                        == 1
             };
-            if cl.angular_margin(p) < 1e-12 && cl.voxel(p).is_some_and(adjacent) {
+            // Outside a sector's edge counts as a side of it too.
+            if cl.angular_margin(p) < 1e-12 && cl.voxel(p).is_none_or(adjacent) {
                 continue;
             }
             assert_eq!(
@@ -827,6 +834,10 @@ pub fn check_invariants(grid: &SphericalGrid, ray: &Ray, visits: &[Visit], ctx: 
         let (a, b) = (g[0], g[1]);
         if b - a > 1024.0 * tol + 4.0 * slack {
             let p = line.at_rel(0.5 * (a + b));
+            // A gap along a sector's edge (to rounding) may be on either side of it.
+            if cl.angular_margin(p) < 1e-12 {
+                continue;
+            }
             assert_eq!(
                 cl.voxel(p),
                 None,
