@@ -6,7 +6,10 @@ mod common;
 
 use common::*;
 use glam::DVec3;
-use spherical_traversal::{Axis, Convention, Edges, GridError, Ray, SphericalGrid, WalkError};
+use spherical_traversal::{
+    Axis, Convention, Edges, GridError, MAX_BINS, Ray, SeedError, SphericalGrid, WalkError,
+    walk_spherical_volume,
+};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 const NAN: f64 = f64::NAN;
@@ -201,6 +204,80 @@ fn no_bins_on_each_axis() {
         matches!(r, Err(GridError::NoBins { axis: Axis::Radial })),
         "{r:?}"
     );
+}
+
+#[test]
+fn too_many_bins_on_each_axis() {
+    for conv in [Convention::Seed, Convention::Physics] {
+        let huge = |n: usize| Edges::uniform(0.0, 1.0, n);
+        let angles = |n: usize| Edges::uniform(0.0, 3.0, n);
+        let cases = [
+            (
+                build(conv, huge(usize::MAX), None, None),
+                Axis::Radial,
+                usize::MAX,
+            ),
+            (
+                build(conv, huge(MAX_BINS + 1), None, None),
+                Axis::Radial,
+                MAX_BINS + 1,
+            ),
+            (
+                build(conv, Edges::log_spaced(1.0, 2.0, usize::MAX), None, None),
+                Axis::Radial,
+                usize::MAX,
+            ),
+            (
+                build(conv, ok_radial(), Some(angles(1 << 61)), None),
+                Axis::Polar,
+                1 << 61,
+            ),
+            (
+                build(conv, ok_radial(), None, Some(angles(usize::MAX))),
+                Axis::Azimuthal,
+                usize::MAX,
+            ),
+        ];
+        for (k, (r, axis, n)) in cases.into_iter().enumerate() {
+            match r {
+                Err(e @ GridError::TooManyBins { axis: a, bins }) => {
+                    assert_eq!((a, bins), (axis, n), "{conv:?} case {k}");
+                    assert!(e.to_string().contains(&MAX_BINS.to_string()), "{e}");
+                }
+                other => panic!("{conv:?} case {k}: {other:?}"),
+            }
+        }
+    }
+    // The seed function reports it too.
+    let r = walk_spherical_volume(
+        [-13.0; 3],
+        [1.0; 3],
+        [0.0; 3],
+        [10.0, TAU, TAU],
+        usize::MAX,
+        4,
+        4,
+        [0.0; 3],
+        0.0,
+        30.0,
+    );
+    assert!(
+        matches!(r, Err(SeedError::Grid(GridError::TooManyBins { .. }))),
+        "{r:?}"
+    );
+    // The limit itself is allowed: a ray grazing the outer shells crosses about
+    // 2 * 1e-4 * 2^22 of them.
+    let grid = build(
+        Convention::Seed,
+        Edges::uniform(0.0, 1.0, MAX_BINS),
+        None,
+        None,
+    )
+    .unwrap();
+    let visits = grid
+        .walk_vec(&Ray::new(DVec3::new(-2.0, 0.9999, 0.0), D))
+        .unwrap();
+    assert!((800..900).contains(&visits.len()), "{}", visits.len());
 }
 
 #[test]

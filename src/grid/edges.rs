@@ -1,4 +1,4 @@
-//! Bin edges of one axis: uniform or explicit.
+//! Bin edges of one axis: uniform, log-spaced or explicit.
 
 use super::error::{Axis, GridError};
 use crate::packet::Lanes;
@@ -18,9 +18,25 @@ pub enum Edges {
         /// Number of bins.
         n: usize,
     },
+    /// `n` logarithmically spaced bins from `lo > 0` to `hi`: edges
+    /// `lo * (hi/lo)^(j/n)`, with `lo` and `hi` exact (see [`Edges::log_spaced`]).
+    LogSpaced {
+        /// Lowest edge.
+        lo: f64,
+        /// Highest edge.
+        hi: f64,
+        /// Number of bins.
+        n: usize,
+    },
     /// Explicit edges `e_0 < e_1 < ... < e_n` (`n + 1` values for `n` bins).
     Explicit(Vec<f64>),
 }
+
+/// Most bins an axis may have: 2^22 = 4,194,304. Within it every bin and gap index the
+/// kernels use (up to three turns of a fan's ring) is a whole number that single-precision
+/// lanes hold exactly, and the edge tables stay tens of megabytes at most. More bins give
+/// [`GridError::TooManyBins`].
+pub const MAX_BINS: usize = 1 << 22;
 
 impl Edges {
     /// `n` equal bins from `lo` to `hi`.
@@ -36,43 +52,47 @@ impl Edges {
     /// `n` logarithmically spaced bins from `lo > 0` to `hi` (explicit edges
     /// `lo * (hi/lo)^(j/n)`, with `lo` and `hi` exact).
     pub fn log_spaced(lo: f64, hi: f64, n: usize) -> Self {
-        let mut e: Vec<f64> = (0..=n)
-            .map(|j| lo * (hi / lo).powf(j as f64 / n as f64))
-            .collect();
-        if let Some(first) = e.first_mut() {
-            *first = lo;
-        }
-        if let Some(last) = e.last_mut() {
-            *last = hi;
-        }
-        Edges::Explicit(e)
+        Edges::LogSpaced { lo, hi, n }
     }
 
     /// The edge list, validated: finite, at least one bin, strictly increasing.
     pub(crate) fn resolve(&self, axis: Axis) -> Result<Vec<f64>, GridError> {
-        let edges = match self {
-            Edges::Uniform { lo, hi, n } => {
-                for v in [*lo, *hi] {
-                    if !v.is_finite() {
-                        return Err(GridError::NonFiniteEdge { axis, value: v });
-                    }
-                }
-                if *n == 0 {
-                    return Err(GridError::NoBins { axis });
-                }
-                let w = hi - lo;
-                let nf = *n as f64;
-                (0..=*n)
-                    .map(|j| {
-                        if j == *n {
-                            *hi
-                        } else {
-                            lo + w * (j as f64) / nf
-                        }
-                    })
-                    .collect::<Vec<_>>()
+        let bins = match self {
+            Edges::Uniform { n, .. } | Edges::LogSpaced { n, .. } => *n,
+            Edges::Explicit(e) => e.len().saturating_sub(1),
+        };
+        if bins > MAX_BINS {
+            return Err(GridError::TooManyBins { axis, bins });
+        }
+        // The bounds of the generated kinds: finite, and at least one bin.
+        let bounds = |lo: f64, hi: f64, n: usize| {
+            if let Some(value) = [lo, hi].into_iter().find(|v| !v.is_finite()) {
+                Err(GridError::NonFiniteEdge { axis, value })
+            } else if n == 0 {
+                Err(GridError::NoBins { axis })
+            } else {
+                Ok(n as f64)
             }
-            Edges::Explicit(e) => e.clone(),
+        };
+        let edges = match *self {
+            Edges::Uniform { lo, hi, n } => {
+                let nf = bounds(lo, hi, n)?;
+                let w = hi - lo;
+                (0..=n)
+                    .map(|j| if j == n { hi } else { lo + w * (j as f64) / nf })
+                    .collect()
+            }
+            Edges::LogSpaced { lo, hi, n } => {
+                let nf = bounds(lo, hi, n)?;
+                (0..=n)
+                    .map(|j| match j {
+                        0 => lo,
+                        j if j == n => hi,
+                        j => lo * (hi / lo).powf(j as f64 / nf),
+                    })
+                    .collect()
+            }
+            Edges::Explicit(ref e) => e.clone(),
         };
         if let Some(v) = edges.iter().find(|v| !v.is_finite()) {
             return Err(GridError::NonFiniteEdge { axis, value: *v });

@@ -71,6 +71,13 @@ pub enum GridError {
         /// Position of the first edge of the offending pair.
         index: usize,
     },
+    /// An axis has more bins than [`MAX_BINS`](crate::MAX_BINS).
+    TooManyBins {
+        /// The axis.
+        axis: Axis,
+        /// Its number of bins.
+        bins: usize,
+    },
     /// The grid's radii span more than the double-precision exponent range allows.
     RadiusOutOfRange {
         /// The offending value.
@@ -86,6 +93,11 @@ impl fmt::Display for GridError {
                 write!(f, "{axis} edges must be finite, got {value}")
             }
             GridError::NoBins { axis } => write!(f, "the {axis} axis needs at least one bin"),
+            GridError::TooManyBins { axis, bins } => write!(
+                f,
+                "the {axis} axis has {bins} bins, more than the {} supported",
+                super::edges::MAX_BINS
+            ),
             GridError::NotIncreasing { axis, index } => write!(
                 f,
                 "{axis} edges must be strictly increasing (edge {index} >= edge {})",
