@@ -493,3 +493,72 @@ fn random_packets_physics_convention() {
 fn random_packets_near_the_poles() {
     random_packets(Convention::Physics, ray_spec_near_axis().boxed(), 40);
 }
+
+/// Rays whose f32 crossing times fell just before `t_begin` or after `t_end` (found by
+/// fuzzing): every kernel's visits stay within `[t_begin, t_end]`, in order.
+#[test]
+// The inputs as found (the first polar edge is pi/2 written out).
+#[allow(clippy::approx_constant)]
+fn visits_stay_within_the_time_range_in_every_kernel() {
+    let s = 2f64.powi(1000);
+    let cases = [
+        (
+            SphericalGrid::builder(Convention::Seed)
+                .center(DVec3::new(3000000.0, -0.8999999999999999, 0.75))
+                .radial(Edges::uniform(0.0, 0.3, 2))
+                .polar(Edges::explicit(vec![1.5707963267948966, 4.71238898038469]))
+                .azimuthal(Edges::uniform(2.1700281109593025, 8.453213418138889, 2))
+                .build()
+                .unwrap(),
+            Ray::with_range(
+                DVec3::new(2999999.9419432906, -1.021507340494475, 0.6839289420239449),
+                DVec3::new(-0.0, -1.0, -0.0),
+                0.0,
+                0.12754383507063158,
+            ),
+        ),
+        (
+            SphericalGrid::builder(Convention::Physics)
+                .center(DVec3::new(5.43230922487e-312 * s, 0.0, 0.0))
+                .radial(Edges::uniform(0.0, 5.43230922487e-312 * s, 8))
+                .polar(Edges::uniform(2.1791794393297446, 2.1801794393297445, 1024))
+                .azimuthal(Edges::uniform(3.8816418703204647, 7.507815902794512, 11))
+                .build()
+                .unwrap(),
+            Ray::with_range(
+                DVec3::new(
+                    6.31043451092e-312 * s,
+                    1.08070389552e-312 * s,
+                    -9.71485420597e-313 * s,
+                ),
+                DVec3::splat(5e-324 * s) * DVec3::new(1.0, 1.0, -1.0),
+                -1.0,
+                1.0,
+            ),
+        ),
+    ];
+    for (grid, ray) in &cases {
+        assert!(!grid.walk_vec(ray).unwrap().is_empty(), "{ray:?}");
+        for &kernel in Kernel::ALL {
+            // Alone (its packet finishes with the scalar walker's loop at once) and as a
+            // full packet of copies (walked by the packet loop).
+            for copies in [1, 16] {
+                let rays = vec![*ray; copies];
+                let csr = grid.batch().kernel(kernel).threads(1).walk_csr(&rays[..]);
+                assert!(csr.errors.is_empty(), "{kernel:?}: {:?}", csr.errors);
+                for i in 0..copies {
+                    let visits = csr.visits_of(i);
+                    assert!(!visits.is_empty(), "{kernel:?}");
+                    let mut t = ray.t_begin;
+                    for v in visits {
+                        assert!(
+                            t <= v.t_enter && v.t_enter < v.t_exit && v.t_exit <= ray.t_end,
+                            "{kernel:?} {ray:?} x {copies}: {visits:?}"
+                        );
+                        t = v.t_exit;
+                    }
+                }
+            }
+        }
+    }
+}

@@ -199,7 +199,21 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
                     // ends, which no valid walk comes near.
                     steps: 0,
                 };
-                let mut put = |v| out.push(i, v);
+                // With f32 lanes the pending crossings may round to before the lane's
+                // last transition or past its end: the visits are held to that range
+                // (and dropped where nothing is left), as in the packet loop.
+                let (mut floor, t_end) = (lanes.t_enter[i], fr.t_end[i]);
+                let mut put = |mut v: Visit| {
+                    if !L::DOUBLE {
+                        v.t_enter = v.t_enter.max(floor);
+                        v.t_exit = v.t_exit.min(t_end);
+                        if v.t_exit <= v.t_enter {
+                            return;
+                        }
+                        floor = v.t_exit;
+                    }
+                    out.push(i, v)
+                };
                 let (s, mut p_, mut a) = (sh.lane(i), po.lane(i), az.lane(i));
                 if !L::DOUBLE {
                     // Pending angular crossings in double precision too, so that edges
@@ -268,8 +282,7 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
         cur_p.store_ints(&mut cur_arr[1]);
         cur_a.store_ints(&mut cur_arr[2]);
         // Ray times of the step, and which lanes spent time in the voxel they leave.
-        let (t_e, later) =
-            ray_times::<L>(&s_e_arr, &fr.tau_closest, &fr.time_scale, &lanes.t_enter);
+        let (t_e, later) = ray_times::<L>(&s_e_arr, fr, &lanes.t_enter);
         // Every lane writes a slot; the lanes that changed voxel, were inside it and spent
         // time in it keep theirs.
         out.make_room();
@@ -292,24 +305,32 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
 /// Ray times `(tau_closest + s) * time_scale` of the first `L::WIDTH` lanes, and the bits
 /// of the lanes where that is later than `t_enter`; four lanes at a time (groups of eight,
 /// `f64x8`, measured 10% slower on AVX-512).
+///
+/// With `f32` lanes a crossing's local time may round to before the walk's start or after
+/// its end, so their ray times are held to `[t_enter, t_end]`: visits stay within
+/// `[t_begin, t_end]` and in order. (`f64` lanes, like the scalar walker, never leave it:
+/// the crossings within the tolerance of the start are taken at the start.)
 #[inline(always)]
 fn ray_times<L: Lanes>(
     s: &[f64; MAX_LANES],
-    tau_closest: &[f64; MAX_LANES],
-    time_scale: &[f64; MAX_LANES],
+    fr: &Frames,
     t_enter: &[f64; MAX_LANES],
 ) -> ([f64; MAX_LANES], u32) {
     let quads = |a: &[f64; MAX_LANES]| -> [f64x4; MAX_LANES / 4] { bytemuck::cast(*a) };
-    let (s, tau, scale, enter) = (
+    let (s, tau, scale, enter, end) = (
         quads(s),
-        quads(tau_closest),
-        quads(time_scale),
+        quads(&fr.tau_closest),
+        quads(&fr.time_scale),
         quads(t_enter),
+        quads(&fr.t_end),
     );
     let mut t = [f64x4::ZERO; MAX_LANES / 4];
     let mut later = 0;
     for q in 0..(L::WIDTH / 4).min(MAX_LANES / 4) {
         t[q] = (tau[q] + s[q]) * scale[q];
+        if !L::DOUBLE {
+            t[q] = t[q].fast_max(enter[q]).fast_min(end[q]);
+        }
         later |= t[q].simd_gt(enter[q]).to_bitmask() << (4 * q);
     }
     (bytemuck::cast(t), later)
