@@ -407,13 +407,13 @@ impl<'g> Fan<'g> {
             return false;
         }
         let ax = self.axis;
-        let (behind, ahead) = if self.sense > 0 {
-            (self.gap, ax.next_gap(self.gap))
+        let behind = if self.sense > 0 {
+            self.gap
         } else {
-            (ax.next_gap(self.gap), self.gap)
+            ax.next_gap(self.gap)
         };
         let past_end = self.sense as f64 * cross(ax.ring[behind], self.d) < 0.0;
-        past_end && ax.ring[ahead].dot(self.d) < 0.0
+        past_end && ax.ring[self.sweep_edge()].dot(self.d) < 0.0
     }
 
     /// Sets `next` to the time of the next bin-changing edge of the sweep, skipping
@@ -422,11 +422,7 @@ impl<'g> Fan<'g> {
     fn find_next(&mut self) {
         let ax = self.axis;
         loop {
-            let e_idx = if self.sense > 0 {
-                ax.next_gap(self.gap)
-            } else {
-                self.gap
-            };
+            let e_idx = self.sweep_edge();
             let e = ax.ring[e_idx];
             let ed = cross(e, self.d);
             let crossed = if self.sense > 0 { ed > 0.0 } else { ed < 0.0 };

@@ -49,8 +49,8 @@ impl Edges {
         Edges::Explicit(edges.into())
     }
 
-    /// `n` logarithmically spaced bins from `lo > 0` to `hi` (explicit edges
-    /// `lo * (hi/lo)^(j/n)`, with `lo` and `hi` exact).
+    /// `n` logarithmically spaced bins from `lo > 0` to `hi` (edges `lo * (hi/lo)^(j/n)`,
+    /// with `lo` and `hi` exact, computed when the grid is built).
     pub fn log_spaced(lo: f64, hi: f64, n: usize) -> Self {
         Edges::LogSpaced { lo, hi, n }
     }
