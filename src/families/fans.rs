@@ -374,12 +374,7 @@ impl<'g> Fan<'g> {
                     // The start is within rounding of the edge the sweep begins at, on
                     // the wrong side of it (see the module docs): across it (the gap
                     // after it in the sweep's sense); the sweep then crosses the next.
-                    let e_idx = fan.sweep_edge();
-                    fan.gap = if fan.sense > 0 {
-                        e_idx
-                    } else {
-                        axis.prev_gap(e_idx)
-                    };
+                    fan.gap = fan.gap_across(fan.sweep_edge());
                     fan.find_next();
                 }
             }
@@ -395,6 +390,16 @@ impl<'g> Fan<'g> {
             self.axis.next_gap(self.gap)
         } else {
             self.gap
+        }
+    }
+
+    /// The gap beyond ring entry `e_idx` in the sweep's sense.
+    #[inline(always)]
+    fn gap_across(&self, e_idx: usize) -> usize {
+        if self.sense > 0 {
+            e_idx
+        } else {
+            self.axis.prev_gap(e_idx)
         }
     }
 
@@ -431,11 +436,7 @@ impl<'g> Fan<'g> {
                 return;
             }
             if !ax.changes[e_idx] {
-                self.gap = if self.sense > 0 {
-                    e_idx
-                } else {
-                    ax.prev_gap(e_idx)
-                };
+                self.gap = self.gap_across(e_idx);
                 continue;
             }
             self.next = -cross(e, self.p0) / ed;
