@@ -87,6 +87,20 @@ fn rays(grid: &SphericalGrid, n: usize, seed: u64) -> Vec<Ray> {
         .collect()
 }
 
+/// Every visit's index and the bits of its times: `==` on `f64` does not tell `-0.0` from
+/// `0.0`, and the f64 kernels promise the scalar walker's very bits.
+fn bits(visits: &[Visit]) -> Vec<([u32; 3], u64, u64)> {
+    visits
+        .iter()
+        .map(|v| (v.index.to_array(), v.t_enter.to_bits(), v.t_exit.to_bits()))
+        .collect()
+}
+
+/// Whether two batch results are the same, bit for bit.
+fn same_bits(a: &Csr, b: &Csr) -> bool {
+    a.offsets == b.offsets && a.errors == b.errors && bits(&a.visits) == bits(&b.visits)
+}
+
 fn csr(grid: &SphericalGrid, rays: &[Ray], kernel: Kernel, threads: usize) -> Csr {
     grid.batch()
         .kernel(kernel)
@@ -111,12 +125,39 @@ fn double_precision_kernels_reproduce_the_scalar_walker_bit_for_bit() {
                 assert_eq!(packet.errors, scalar.errors, "{name} {kernel:?}");
                 for (i, ray) in rays.iter().enumerate() {
                     assert_eq!(
-                        packet.visits_of(i),
-                        scalar.visits_of(i),
+                        bits(packet.visits_of(i)),
+                        bits(scalar.visits_of(i)),
                         "{name} {kernel:?} threads {threads} ray {i}: {ray:?}"
                     );
                 }
             }
+        }
+    }
+}
+
+/// A ray through the centre at time zero crosses a shell and fan edges there at once: the
+/// local times of the tie are `0.0` and `-0.0`, and the packet's minimum and maximum must
+/// pick the one the scalar walker picks (x86's `min` returns its second operand on a tie).
+#[test]
+fn a_tie_of_signed_zeros_is_resolved_as_the_scalar_walker_does() {
+    let grid = SphericalGrid::builder(Convention::Seed)
+        .radial(Edges::uniform(0.0, 1.0, 10))
+        .polar(Edges::uniform(0.0, TAU, 7))
+        .azimuthal(Edges::uniform(0.0, TAU, 5))
+        .build()
+        .unwrap();
+    let d = DVec3::new(-1.0229007159715953, -7.240944885385961, 6.82073246008577);
+    for (t_begin, t_end) in [(-1.0, 1.0), (-10.0, f64::INFINITY)] {
+        // Full packets, so that the packet loop (not the hybrid switch) walks them.
+        let rays = vec![Ray::with_range(DVec3::ZERO, d, t_begin, t_end); 16];
+        let scalar = csr(&grid, &rays, Kernel::Scalar, 1);
+        assert!(
+            scalar.visits.iter().any(|v| v.t_enter == 0.0),
+            "the walk has a transition at time zero"
+        );
+        for kernel in [Kernel::F64x4, Kernel::F64x8] {
+            let packet = csr(&grid, &rays, kernel, 1);
+            assert_eq!(bits(&packet.visits), bits(&scalar.visits), "{kernel:?}");
         }
     }
 }
@@ -307,6 +348,10 @@ fn stiff_and_extreme_rays_through_every_kernel() {
         for kernel in [Kernel::F64x4, Kernel::F64x8] {
             let packet = csr(&grid, &rays, kernel, 1);
             assert_eq!(packet, scalar, "{name} {kernel:?}");
+            assert!(
+                same_bits(&packet, &scalar),
+                "{name} {kernel:?}: signs of zero"
+            );
         }
         for kernel in [Kernel::F32x8, Kernel::F32x16] {
             let packet = csr(&grid, &rays, kernel, 1);
@@ -394,7 +439,7 @@ fn check_packet(spec: &GridSpec, specs: &[RaySpec]) -> Result<(usize, usize), Te
     let scalar = csr(&grid, &rays, Kernel::Scalar, 1);
     for kernel in [Kernel::F64x4, Kernel::F64x8] {
         let packet = csr(&grid, &rays, kernel, 1);
-        prop_assert_eq!(&packet, &scalar, "{:?} on {:?}", kernel, spec);
+        prop_assert!(same_bits(&packet, &scalar), "{:?} on {:?}", kernel, spec);
     }
     let mut differing = 0;
     for kernel in [Kernel::F32x8, Kernel::F32x16] {

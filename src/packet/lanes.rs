@@ -56,9 +56,10 @@ pub trait Lanes:
     fn copysign(self, sign: Self) -> Self;
     /// Mask of the finite lanes (not infinite, not NaN).
     fn is_finite(self) -> Self;
-    /// Lane-wise minimum (for values that are never NaN).
+    /// Lane-wise minimum, x86's: `self < other ? self : other`, so `other` on a tie (of
+    /// `0.0` and `-0.0`, say) or where either is NaN.
     fn min(self, other: Self) -> Self;
-    /// Lane-wise maximum (for values that are never NaN).
+    /// Lane-wise maximum, x86's: `self > other ? self : other`.
     fn max(self, other: Self) -> Self;
     /// Mask of `self < other`.
     fn lt(self, other: Self) -> Self;

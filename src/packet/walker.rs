@@ -238,7 +238,11 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
                 active = L::mask(lanes.active);
             }
         }
-        let s_next = sh.next().min(po.next()).min(az.next());
+        // The scalar walker's `min(min(sh, po), az)` and, below, `max(s_next, s_cur)`, whose
+        // `min(a, b)` is `b < a ? b : a`: the lanes' x86 `min` takes its operands the other
+        // way round, so that a tie of `0.0` and `-0.0` (a ray through the centre at time
+        // zero) gives the scalar walker's zero.
+        let s_next = az.next().min(po.next().min(sh.next()));
         let stop = L::bits(s_stop.le(s_next)) & lanes.active;
         if stop != 0 {
             cur_r.store_ints(&mut cur_arr[0]);
@@ -258,7 +262,7 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
             }
             active = L::mask(lanes.active);
         }
-        let s_e = s_next.max(s_cur);
+        let s_e = s_cur.max(s_next);
         let lim = s_e + tol;
         steps += sh.settle(lim, active);
         steps += po.settle(lim, active);
