@@ -104,7 +104,9 @@ mod voxel;
 pub mod walk;
 
 pub use batch::{Batch, Csr, Kernel, Rays, RaysSoa};
-pub use grid::{Axis, Convention, Edges, GridBuilder, GridError, MAX_BINS, SphericalGrid};
+pub use grid::{
+    Axis, Convention, Edges, GridBuilder, GridError, MAX_ANGLE, MAX_BINS, SphericalGrid,
+};
 pub use ray::{Ray, WalkError};
 pub use seed::{SeedError, walk_spherical_volume};
 pub use voxel::{Indexing, Visit, VoxelIndex};

@@ -7,8 +7,8 @@ mod common;
 use common::*;
 use glam::DVec3;
 use spherical_traversal::{
-    Axis, Convention, Edges, GridError, MAX_BINS, Ray, SeedError, SphericalGrid, WalkError,
-    walk_spherical_volume,
+    Axis, Convention, Edges, GridError, MAX_ANGLE, MAX_BINS, Ray, SeedError, SphericalGrid,
+    WalkError, walk_spherical_volume,
 };
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
@@ -420,6 +420,12 @@ fn angle_ranges_out_of_limits() {
             Edges::uniform(0.0, TAU + 1e-9, 4),
             Edges::explicit([0.0, 1.0, 2.0 * TAU]),
             Edges::explicit([-4.0, 0.0, 3.0]),
+            // Beyond MAX_ANGLE: doubles there cannot place an edge (at 1e15 they are an
+            // eighth of a radian apart, and this range would pass for a full circle).
+            Edges::uniform(1e15, 1e15 + 5.0, 1),
+            Edges::uniform(2000.0, 2001.0, 3),
+            Edges::explicit([-1e6, -1e6 + 1.0]),
+            Edges::uniform(MAX_ANGLE - 1.0, MAX_ANGLE.next_up(), 2),
         ] {
             let e = build(conv, ok_radial(), None, Some(bad.clone()));
             assert!(
@@ -469,6 +475,8 @@ fn angle_ranges_out_of_limits() {
             Edges::uniform(0.0, TAU.next_up(), 3),
             Edges::uniform(-PI, PI, 5),
             Edges::uniform(-0.5, 0.5, 1),
+            Edges::uniform(1000.0, 1000.0 + TAU, 4),
+            Edges::uniform(-MAX_ANGLE, 1.0 - MAX_ANGLE, 2),
         ] {
             assert!(
                 build(conv, ok_radial(), None, Some(good.clone())).is_ok(),

@@ -20,7 +20,7 @@
 //! carries its bin, or [`OUTSIDE`] for the part of a sector's circle outside its range.
 
 use super::{Family, LaneFamily, LocalRay, Table};
-use crate::grid::edges::{search_from, search_from_lanes};
+use crate::grid::edges::{MAX_ANGLE, search_from, search_from_lanes};
 use crate::grid::error::{Axis, GridError};
 use crate::numeric::diff_of_products;
 use crate::packet::lanes::{Lanes, MAX_LANES, lanes_of};
@@ -166,6 +166,14 @@ impl FanAxis {
     pub fn new(plane: FanPlane, edges: &[f64], axis: Axis) -> Result<Self, GridError> {
         let lo = edges[0];
         let hi = edges[edges.len() - 1];
+        if lo.abs().max(hi.abs()) > MAX_ANGLE {
+            return Err(GridError::AngleRange {
+                axis,
+                lo,
+                hi,
+                reason: "angular edges must lie within [-1024, 1024] radians",
+            });
+        }
         let periodic = is_full_circle(lo, hi);
         if !periodic && hi - lo > TAU {
             return Err(GridError::AngleRange {

@@ -38,6 +38,14 @@ pub enum Edges {
 /// [`GridError::TooManyBins`].
 pub const MAX_BINS: usize = 1 << 22;
 
+/// Largest magnitude of an angular edge, in radians (polar and azimuthal fans). Doubles
+/// near it are `2^-42` (2.3e-13 rad) apart, so an edge is placed to within that and a
+/// range's width (and whether it is the full circle) is known to a few of those; far beyond
+/// it a double cannot place an edge at all (at 1e15 rad they are an eighth of a radian
+/// apart). Any sector can be written within it. A larger edge gives
+/// [`GridError::AngleRange`].
+pub const MAX_ANGLE: f64 = 1024.0;
+
 impl Edges {
     /// `n` equal bins from `lo` to `hi`.
     pub fn uniform(lo: f64, hi: f64, n: usize) -> Self {

@@ -52,7 +52,9 @@ pub enum GridError {
         /// The offending value.
         value: f64,
     },
-    /// An angular range violates the limits of SPEC section 1.
+    /// An angular range violates the limits of SPEC section 1 (`0 < hi - lo <= 2 pi`;
+    /// physics theta within `[0, pi]`), or an angular edge's magnitude exceeds
+    /// [`MAX_ANGLE`](crate::MAX_ANGLE).
     AngleRange {
         /// The axis.
         axis: Axis,

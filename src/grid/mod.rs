@@ -3,7 +3,7 @@
 pub(crate) mod edges;
 pub(crate) mod error;
 
-pub use edges::{Edges, MAX_BINS};
+pub use edges::{Edges, MAX_ANGLE, MAX_BINS};
 pub use error::{Axis, GridError};
 
 use crate::families::Table;
