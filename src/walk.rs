@@ -131,6 +131,14 @@ pub(crate) fn prepare_into(
     if s_start + tol >= s_out || s_end - tol <= s_start {
         return Ok(());
     }
+    // Ray times beyond the double range (a tiny direction far from the grid, say) cannot
+    // be reported: an error, not a miss. The walk's times lie between these two.
+    let s_last = min(s_end, s_out);
+    if !((tau_closest + s_start) * time_scale).is_finite()
+        || !((tau_closest + s_last) * time_scale).is_finite()
+    {
+        return Err(WalkError::OutOfRange);
+    }
     *out = Some(Prepared {
         local,
         tau_closest,

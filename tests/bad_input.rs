@@ -7,7 +7,7 @@ mod common;
 use common::*;
 use glam::DVec3;
 use spherical_traversal::{
-    Axis, Convention, Edges, GridError, MAX_ANGLE, MAX_BINS, Ray, SeedError, SphericalGrid,
+    Axis, Convention, Edges, GridError, Kernel, MAX_ANGLE, MAX_BINS, Ray, SeedError, SphericalGrid,
     WalkError, walk_spherical_volume,
 };
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
@@ -742,5 +742,26 @@ fn unresolvable_far_ray_is_an_error_not_a_miss() {
             "{ray:?} crosses the grid, walk returned Ok([])"
         ),
         Err(e) => panic!("{e:?}"),
+    }
+}
+
+/// SPEC section 3 again: a tiny direction far from the grid crosses it at ray times beyond
+/// the double range. The walk cannot report them, so it is an error (in every kernel), not
+/// a miss; the same ray with its range ending before the entry visits nothing.
+#[test]
+fn ray_times_beyond_the_double_range_are_an_error_not_a_miss() {
+    let g = grid();
+    // Enters the grid (radius 4) at t = (1e10 - 4) / 1e-299, about 1e309.
+    let ray = Ray::new(DVec3::new(-1e10, 0.5, 0.0), DVec3::new(1e-299, 0.0, 0.0));
+    assert_eq!(g.walk_vec(&ray), Err(WalkError::OutOfRange));
+    let early = Ray::with_range(ray.origin, ray.direction, 0.0, 1e300);
+    assert_eq!(g.walk_vec(&early), Ok(vec![]));
+    for &kernel in Kernel::ALL {
+        // Full packets, so that the packet set-up (not only the scalar code) sees them.
+        let rays = [vec![ray; 16], vec![early; 16]].concat();
+        let csr = g.batch().kernel(kernel).threads(1).walk_csr(&rays[..]);
+        let want: Vec<_> = (0..16).map(|i| (i, WalkError::OutOfRange)).collect();
+        assert_eq!(csr.errors, want, "{kernel:?}");
+        assert!(csr.visits.is_empty(), "{kernel:?}");
     }
 }

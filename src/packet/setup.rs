@@ -242,8 +242,14 @@ pub(crate) fn frames<G: Lanes>(
         let starts_at_begin = s_in.le(s_begin + tol);
         let s_start = G::select(s_begin.lt(s_in), s_in, s_begin);
         let empty = s_out.le(s_start + tol) | (s_end - tol).le(s_start);
-        // Out of range, or the chord below the time resolution (an error): the scalar way.
-        let odd = G::bits(!finite | (!miss & chord_unresolved)) & group_bits;
+        // Ray times that overflow (the scalar walker's error).
+        let ts = at(&fr.time_scale);
+        let overflow =
+            !((tau + s_start) * ts).is_finite() | !((tau + s_out.min(s_end)) * ts).is_finite();
+        // Out of range, the chord below the time resolution, or times that overflow (each
+        // an error): the scalar way.
+        let odd =
+            G::bits(!finite | (!miss & (chord_unresolved | (!empty & overflow)))) & group_bits;
         scalar |= odd << o;
         let walks = group_bits & !odd & G::bits(!miss & !empty);
         if walks == 0 {
