@@ -46,12 +46,21 @@
 //!   - two crossings closer than about `7.6e-6 r_max / |d|` (64 f32 ulps), which may swap
 //!     or merge, or split a crossing that `f64` sees as one into two;
 //!   - rays within `1e-6 r_max` of tangent to a shell, which f32 cannot tell from tangent;
-//!   - rays within about `1e-6 r_max` of a fan's axis: f32 places the line only to about
-//!     `1e-7 r_max`, so it may pass the axis on the other side and sweep the bins beside it.
+//!   - rays within about `1e-6 r_max` of a fan's axis line, which takes in every ray
+//!     lying in one of its planes, or within rounding of one: f32 places the line only to
+//!     about `1e-7 r_max`, so it may pass the axis on the other side and sweep the bins
+//!     beside it, or walk a ray along a sector's edge plane as inside the sector where
+//!     `f64` has it just outside (or the reverse). Then even the time in the grid may
+//!     differ, by up to the whole chord (seen: a ray along a sector's edge, reaching the
+//!     axis at the sphere's exit, walked inside the sector instead of outside; a line
+//!     through a theta cone of `1e-9` rad, which hugs the axis, whose visits after the
+//!     axis were lost). The scalar walker and the `f64` kernels classify such rays
+//!     exactly; use them where rays run along fan planes.
 //!
-//!   The time spent in the grid agrees to `1e-5 r_max / |d|` on the suites' fixed and
-//!   stiff rays, and to `1e-4` on random ones, whose crossings at a grazing angle `a`
-//!   carry an error of about `eps_f32 / a` (one in 600 000 came to `1.6e-5`). Lanes that
+//!   Other than on such rays, the time spent in the grid agrees to `1e-5 r_max / |d|` on
+//!   the suites' fixed and stiff rays, and to `1e-4` on random ones, whose crossings at a
+//!   grazing angle `a` carry an error of about `eps_f32 / a` (one in 600 000 came to
+//!   `1.6e-5`). Lanes that
 //!   the hybrid switch hands to the scalar walker continue in `f64` from their `f32` state,
 //!   with their pending angular crossings recomputed in `f64`.
 //!
