@@ -238,10 +238,10 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
                 active = L::mask(lanes.active);
             }
         }
-        // The scalar walker's `min(min(sh, po), az)` and, below, `max(s_next, s_cur)`, whose
-        // `min(a, b)` is `b < a ? b : a`: the lanes' x86 `min` takes its operands the other
-        // way round, so that a tie of `0.0` and `-0.0` (a ray through the centre at time
-        // zero) gives the scalar walker's zero.
+        // The scalar walker's `min(min(sh, po), az)`, whose `min(a, b)` is `b < a ? b : a`:
+        // the lanes' x86 `min` takes its operands the other way round, so that a tie of
+        // `0.0` and `-0.0` (a ray through the centre at time zero) gives the scalar
+        // walker's zero.
         let s_next = az.next().min(po.next().min(sh.next()));
         let stop = L::bits(s_stop.le(s_next)) & lanes.active;
         if stop != 0 {
@@ -262,7 +262,13 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
             }
             active = L::mask(lanes.active);
         }
-        let s_e = s_cur.max(s_next);
+        // The scalar walker's `max(s_next, s_cur)` is `s_next` here: every settle leaves
+        // each family's next crossing beyond `s_e + tol`, so `s_next >= s_cur` in every
+        // active lane (for f32 lanes too: their start is rounded as their crossings are,
+        // monotonically), and on a tie `max` returns `s_next`. Leaving it out shortens the
+        // loop's chain of dependent operations (f64x8 1.05 times faster).
+        debug_assert_eq!(L::bits(s_next.lt(s_cur)) & lanes.active, 0);
+        let s_e = s_next;
         let lim = s_e + tol;
         steps += sh.settle(lim, active);
         steps += po.settle(lim, active);
