@@ -37,19 +37,32 @@ fn rays(per_side: usize) -> Vec<Ray> {
     out
 }
 
+/// A visit counter on a cache line of its own.
+#[repr(align(128))]
+#[derive(Default)]
+struct Counter(AtomicUsize);
+
+/// Most worker threads with a counter of their own (more share them).
+const COUNTERS: usize = 64;
+
 /// Walks every ray with `kernel` on `threads` threads (0 = all), each ray's visits
 /// written to a per-thread buffer and kept from being optimised away; returns the voxel
-/// count.
+/// count. Each thread counts into its own counter: one counter shared by all threads,
+/// updated for every ray, made the two cores contend for its cache line and cost the
+/// all-threads cells 5-10%.
 fn walk_all(grid: &SphericalGrid, rays: &[Ray], kernel: Kernel, threads: usize) -> usize {
-    let total = AtomicUsize::new(0);
+    let counters: Vec<Counter> = (0..COUNTERS).map(|_| Counter::default()).collect();
     grid.batch()
         .kernel(kernel)
         .threads(threads)
         .for_each_ray(rays, |_, visits| {
             let visits = visits.expect("benchmark rays are valid");
-            total.fetch_add(black_box(visits).len(), Ordering::Relaxed);
+            let own = rayon::current_thread_index().unwrap_or(0) % COUNTERS;
+            counters[own]
+                .0
+                .fetch_add(black_box(visits).len(), Ordering::Relaxed);
         });
-    total.into_inner()
+    counters.iter().map(|c| c.0.load(Ordering::Relaxed)).sum()
 }
 
 fn packets(c: &mut Criterion) {
