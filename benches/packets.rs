@@ -49,7 +49,7 @@ const COUNTERS: usize = 64;
 /// written to a per-thread buffer and kept from being optimised away; returns the voxel
 /// count. Each thread counts into its own counter: one counter shared by all threads,
 /// updated for every ray, made the two cores contend for its cache line and cost the
-/// all-threads cells 5-10%.
+/// all-threads cells up to 13%.
 fn walk_all(grid: &SphericalGrid, rays: &[Ray], kernel: Kernel, threads: usize) -> usize {
     let counters: Vec<Counter> = (0..COUNTERS).map(|_| Counter::default()).collect();
     grid.batch()

@@ -53,10 +53,10 @@ pub enum Kernel {
     /// Packets of 16 rays in `f32` lanes (one AVX-512 register, two halves elsewhere).
     F32x16,
     /// The fastest kernel of this build that reproduces the scalar walker bit for bit
-    /// ([`Kernel::resolve`]): `f64x8` where it is one AVX-512 register (1.7-1.8 times
-    /// the scalar walker on the seed benchmark, 1.8 times on the physics grid, 1.3 times on
+    /// ([`Kernel::resolve`]): `f64x8` where it is one AVX-512 register (about 1.8 times
+    /// the scalar walker on the seed benchmark and on the physics grid, 1.3 times on
     /// incoherent rays in the README's measurements), the scalar walker otherwise (in
-    /// AVX2 halves the `f64` packets are slower than it). Choose an `f32` kernel
+    /// AVX2 halves the `f64` packets are no faster than it). Choose an `f32` kernel
     /// explicitly to trade precision for speed.
     Auto,
 }
