@@ -60,9 +60,8 @@
 //!   Other than on such rays, the time spent in the grid agrees to `1e-5 r_max / |d|` on
 //!   the suites' fixed and stiff rays, and to `1e-4` on random ones, whose crossings at a
 //!   grazing angle `a` carry an error of about `eps_f32 / a` (one in 600 000 came to
-//!   `1.6e-5`). Lanes that
-//!   the hybrid switch hands to the scalar walker continue in `f64` from their `f32` state,
-//!   with their pending angular crossings recomputed in `f64`.
+//!   `1.6e-5`). Lanes that the hybrid switch hands to the scalar walker continue in `f64`
+//!   from their `f32` state, with their pending angular crossings recomputed in `f64`.
 //!
 //! # Speed
 //! One thread, `target-cpu=native` on an AVX-512 machine (the README's tables): on the seed

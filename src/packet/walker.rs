@@ -266,7 +266,8 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
         // each family's next crossing beyond `s_e + tol`, so `s_next >= s_cur` in every
         // active lane (for f32 lanes too: their start is rounded as their crossings are,
         // monotonically), and on a tie `max` returns `s_next`. Leaving it out shortens the
-        // loop's chain of dependent operations (f64x8 1.05 times faster).
+        // loop's chain of dependent operations (`f64x4` 1.05, `f64x8` 1.02-1.05 times
+        // faster).
         debug_assert_eq!(L::bits(s_next.lt(s_cur)) & lanes.active, 0);
         let s_e = s_next;
         let lim = s_e + tol;
