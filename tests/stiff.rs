@@ -1558,6 +1558,64 @@ fn nearly_through_the_centre() {
     assert!(compared > 120, "only {compared} unambiguous rays");
 }
 
+/// Theta cones within 1e-9 rad of the axis (nearly a line) and of the equator (nearly a
+/// plane, crossed twice within ~1e-9 of each other): the walker against the reference,
+/// whose root formulas must not lose the near-equator crossings to cancellation nor make
+/// one up near the axis.
+#[test]
+fn cones_hugging_the_axis_or_the_equator() {
+    let grids = [
+        SphericalGrid::builder(Convention::Physics)
+            .center(DVec3::new(1.0, 0.0, 0.0))
+            .radial(Edges::uniform(0.1, 1.0, 1))
+            .polar(Edges::uniform(1e-9, PI, 4))
+            .azimuthal(Edges::uniform(0.0, TAU, 7))
+            .build()
+            .unwrap(),
+        SphericalGrid::builder(Convention::Physics)
+            .radial(Edges::uniform(0.0, 2.0, 3))
+            .polar(Edges::explicit([
+                0.0,
+                1e-9,
+                FRAC_PI_2 - 1e-9,
+                FRAC_PI_2 + 1e-9,
+                PI - 1e-9,
+                PI,
+            ]))
+            .build()
+            .unwrap(),
+    ];
+    let mut rng = Rng(0xc0de);
+    let mut compared = 0;
+    for grid in &grids {
+        let c = grid.center();
+        let r = grid.r_max();
+        for _ in 0..300 {
+            let d = rng.direction();
+            let through = c + DVec3::new(
+                rng.range(-r, r),
+                rng.range(-r, r),
+                rng.range(-0.1 * r, 0.1 * r),
+            );
+            let ray = Ray::new(through - d * (3.0 * r), d);
+            let ctx = format!("{ray:?}");
+            let v = grid.walk_vec(&ray).unwrap();
+            check_invariants(grid, &ray, &v, &ctx);
+            assert_chord(grid, &ray, &v, &ctx);
+            let line = line_dd(&ray, c);
+            let tol = grid.time_tolerance(&ray).unwrap()
+                + 1e-11 * (r / line.speed() + line.tc.f().abs())
+                + 2.0 * shell_slack(grid, &line);
+            let (want, ambiguous) = reference_walk_checked(grid, &ray);
+            if !ambiguous {
+                assert_same_walk(&v, &want, tol, &ctx);
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared > 500, "only {compared} unambiguous rays");
+}
+
 #[test]
 fn lines_through_the_fan_axes() {
     // Lines meeting the z axis (seed polar / physics phi fan axis) or the y axis (seed

@@ -571,9 +571,6 @@ fn boundary_events(grid: &SphericalGrid, line: &LineDD) -> (Vec<f64>, Vec<f64>) 
         }
         Convention::Physics => {
             fan(grid.azimuthal_edges(), xy);
-            let a = d.length_squared();
-            let fd = f.dot(d);
-            let ff = f.length_squared();
             for &e in &ThetaBins::new(grid.polar_edges()).edges {
                 if e == 0.0 || e == PI {
                     continue; // the poles are lines, never crossed
@@ -584,18 +581,28 @@ fn boundary_events(grid: &SphericalGrid, line: &LineDD) -> (Vec<f64>, Vec<f64>) 
                     }
                     continue;
                 }
-                let c = e.cos();
-                let c2 = c * c;
-                let qa = d.z * d.z - c2 * a;
-                let qb = f.z * d.z - c2 * fd;
-                let qc = f.z * f.z - c2 * ff;
+                // The cone `z^2 sin^2 e = (x^2 + y^2) cos^2 e` (on the side of z that
+                // `cos e` gives): unlike `z^2 = cos^2 e * r^2`, its terms do not cancel
+                // for cones close to the axis (`cos^2 e` rounds to 1) or to the equator,
+                // and the discriminant comes from Lagrange's identity, free of the
+                // cancellation of `qb^2 - qa qc` (which lost the double-root crossings of
+                // a cone within 1e-9 rad of the equator and made up one for a cone within
+                // 1e-9 rad of the axis).
+                let (sn, c) = e.sin_cos();
+                let (s2, c2) = (sn * sn, c * c);
+                let qa = s2 * d.z * d.z - c2 * (d.x * d.x + d.y * d.y);
+                let qb = s2 * f.z * d.z - c2 * (f.x * d.x + f.y * d.y);
+                let qc = s2 * f.z * f.z - c2 * (f.x * f.x + f.y * f.y);
+                let (ux, uy) = (d.z * f.x - f.z * d.x, d.z * f.y - f.z * d.y);
+                let w = f.x * d.y - f.y * d.x;
                 let mut roots = Vec::new();
                 if qa == 0.0 {
                     if qb != 0.0 {
                         roots.push(-qc / (2.0 * qb));
                     }
                 } else {
-                    let disc = qb * qb - qa * qc;
+                    // qb^2 - qa qc
+                    let disc = s2 * c2 * (ux * ux + uy * uy) - c2 * c2 * (w * w);
                     if disc >= 0.0 {
                         let q = -(qb + disc.sqrt().copysign(qb));
                         roots.push(q / qa);
