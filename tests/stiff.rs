@@ -1806,3 +1806,24 @@ fn lines_meeting_a_fan_axis_along_an_edge() {
         }
     }
 }
+
+/// The invariant checker's exemption for gaps lying along an angular edge holds only for
+/// edges with the outside beyond them (a sector's own ends, which the previous test walks
+/// along): a walk that left out the stretch of a ray lying in an edge plane inside the
+/// grid is rejected, and the same walk in full is accepted.
+#[test]
+fn the_checker_rejects_a_gap_along_an_edge_inside_the_grid() {
+    // Physics convention, phi edges every pi/2: the half-plane x = 0, y > 0 is the edge
+    // between phi bins 0 and 1, with voxels on both sides. The ray lies in it.
+    let grid = physics_grid(Edges::uniform(0.0, 1.0, 4), 4, 4);
+    let ray = Ray::new(DVec3::new(0.0, 0.5, -2.0), DVec3::Z);
+    let visits = grid.walk_vec(&ray).unwrap();
+    assert!(visits.len() >= 3, "{visits:?}");
+    check_invariants(&grid, &ray, &visits, "the whole walk");
+    let mut gap = visits.clone();
+    gap.remove(visits.len() / 2);
+    let rejected = std::panic::catch_unwind(|| {
+        check_invariants(&grid, &ray, &gap, "a visit left out");
+    });
+    assert!(rejected.is_err(), "a gap inside the grid passed: {gap:?}");
+}

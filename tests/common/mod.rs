@@ -384,6 +384,19 @@ impl FanBins {
             })
             .fold(f64::INFINITY, f64::min)
     }
+
+    /// Distance of the angle `a` to the nearest edge with the outside of the grid beyond it
+    /// (the sector's first and last edges; none on a full circle).
+    pub fn outer_margin(&self, a: f64) -> f64 {
+        if self.periodic {
+            return f64::INFINITY;
+        }
+        let ends = FanBins {
+            edges: vec![self.edges[0], self.edges[self.edges.len() - 1]],
+            periodic: false,
+        };
+        ends.margin(a)
+    }
 }
 
 /// Theta edges (snapped at 0, pi/2 and pi).
@@ -434,6 +447,16 @@ impl ThetaBins {
         self.edges
             .iter()
             .map(|&e| (theta - e).abs())
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Distance of `theta` to the nearest edge with the outside of the grid beyond it: the
+    /// first and last cones, unless they are the poles (lines, with nothing beyond them).
+    pub fn outer_margin(&self, theta: f64) -> f64 {
+        [self.edges[0], self.edges[self.edges.len() - 1]]
+            .into_iter()
+            .filter(|&e| e != 0.0 && e != PI)
+            .map(|e| (theta - e).abs())
             .fold(f64::INFINITY, f64::min)
     }
 }
@@ -514,6 +537,16 @@ impl Classifier {
             PolarBins::Theta(t) => t.margin(self.polar_angle(p)),
         };
         pm.min(self.azimuthal.margin(self.azimuthal_angle(p)))
+    }
+
+    /// Angular distance of the direction `p` to the nearest polar / azimuthal edge that
+    /// borders the outside of the grid (a sector's or a polar range's own ends).
+    pub fn outer_angular_margin(&self, p: DVec3) -> f64 {
+        let pm = match &self.polar {
+            PolarBins::Fan(f) => f.outer_margin(self.polar_angle(p)),
+            PolarBins::Theta(t) => t.outer_margin(self.polar_angle(p)),
+        };
+        pm.min(self.azimuthal.outer_margin(self.azimuthal_angle(p)))
     }
 
     /// The voxel of the point `rel` (relative to the centre), `None` outside the grid.
@@ -841,8 +874,10 @@ pub fn check_invariants(grid: &SphericalGrid, ray: &Ray, visits: &[Visit], ctx: 
         let (a, b) = (g[0], g[1]);
         if b - a > 1024.0 * tol + 4.0 * slack {
             let p = line.at_rel(0.5 * (a + b));
-            // A gap along a sector's edge (to rounding) may be on either side of it.
-            if cl.angular_margin(p) < 1e-12 {
+            // A gap along an edge with the outside beyond it (to rounding: a ray lying in
+            // a sector's bounding plane or cone) may be on either side of it. Edges inside
+            // the grid have voxels on both sides, so a gap there is an error.
+            if cl.outer_angular_margin(p) < 1e-12 {
                 continue;
             }
             assert_eq!(
