@@ -1616,6 +1616,42 @@ fn cones_hugging_the_axis_or_the_equator() {
     assert!(compared > 500, "only {compared} unambiguous rays");
 }
 
+/// Theta cones of grids far from unit scale (radii 1e88, 1e150 and 1e-150): the walker
+/// against the reference, whose cone roots must not overflow or underflow (their
+/// discriminant holds fourth powers of the line's coordinates).
+#[test]
+fn cones_of_grids_at_extreme_scales() {
+    let mut rng = Rng(0x5ca1e);
+    let mut compared = 0;
+    for scale in [1.5914343565113173e88, 1e150, 1e-150] {
+        let grid = SphericalGrid::builder(Convention::Physics)
+            .radial(Edges::log_spaced(1e-3 * scale, scale, 6))
+            .polar(Edges::uniform(0.0, PI, 10))
+            .azimuthal(Edges::uniform(0.0, TAU, 7))
+            .build()
+            .unwrap();
+        let r = grid.r_max();
+        for _ in 0..200 {
+            let d = rng.direction() * rng.range(0.1, 10.0) * r;
+            let through = rng.direction() * rng.range(0.0, r);
+            let ray = Ray::new(through - d * 3.0, d);
+            let ctx = format!("{ray:?}");
+            let v = grid.walk_vec(&ray).unwrap();
+            check_invariants(&grid, &ray, &v, &ctx);
+            let line = line_dd(&ray, grid.center());
+            let tol = grid.time_tolerance(&ray).unwrap()
+                + 1e-11 * (r / line.speed() + line.tc.f().abs())
+                + 2.0 * shell_slack(&grid, &line);
+            let (want, ambiguous) = reference_walk_checked(&grid, &ray);
+            if !ambiguous {
+                assert_same_walk(&v, &want, tol, &ctx);
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared > 500, "only {compared} unambiguous rays");
+}
+
 #[test]
 fn lines_through_the_fan_axes() {
     // Lines meeting the z axis (seed polar / physics phi fan axis) or the y axis (seed

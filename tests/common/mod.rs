@@ -621,6 +621,10 @@ fn boundary_events(grid: &SphericalGrid, line: &LineDD) -> (Vec<f64>, Vec<f64>) 
                 // cancellation of `qb^2 - qa qc` (which lost the double-root crossings of
                 // a cone within 1e-9 rad of the equator and made up one for a cone within
                 // 1e-9 rad of the axis).
+                // The roots in s stay the same when f and d are scaled together: scaled
+                // to about 1, the fourth powers in the discriminant neither overflow nor
+                // underflow (unscaled they overflowed for lines beyond about 1e77).
+                let (f, d) = (scaled_to_one(f, d), scaled_to_one(d, f));
                 let (sn, c) = e.sin_cos();
                 let (s2, c2) = (sn * sn, c * c);
                 let qa = s2 * d.z * d.z - c2 * (d.x * d.x + d.y * d.y);
@@ -655,6 +659,18 @@ fn boundary_events(grid: &SphericalGrid, line: &LineDD) -> (Vec<f64>, Vec<f64>) 
     ev.retain(|s| s.is_finite());
     splits.retain(|s| s.is_finite());
     (ev, splits)
+}
+
+/// `v` scaled by the power of two that takes the larger of `v`'s and `w`'s largest
+/// components to `[1, 2)` (exactly, in two steps where one factor would overflow).
+fn scaled_to_one(v: DVec3, w: DVec3) -> DVec3 {
+    let m = v.abs().max_element().max(w.abs().max_element());
+    if !(m > 0.0 && m.is_finite()) {
+        return v;
+    }
+    let e = -(m.log2().floor() as i32);
+    let half = e / 2;
+    v * 2f64.powi(half) * 2f64.powi(e - half)
 }
 
 /// The walk of SPEC section 2 computed by brute force (see the module documentation):
