@@ -607,3 +607,42 @@ fn visits_stay_within_the_time_range_in_every_kernel() {
         }
     }
 }
+
+/// Every kernel's visits stay maximal (no two touching visits of one voxel) where two
+/// crossings fall at one time with the voxel between them outside: rays through the axis
+/// of a polar sector wider than pi, which leave the sector and come back into it at the
+/// axis. (The `f32` kernels, whose crossings there round together, reported the voxel's
+/// stay in two touching parts.)
+#[test]
+fn visits_stay_maximal_where_crossings_round_together() {
+    let grid = SphericalGrid::builder(Convention::Seed)
+        .radial(Edges::uniform(0.0, 10.0, 2))
+        .polar(Edges::explicit([2.545137371761726, 8.206152488305548]))
+        .azimuthal(Edges::uniform(0.0, TAU, 7))
+        .build()
+        .unwrap();
+    let mut rng = Rng(0x3a7e);
+    // Rays from near the grid and from 1e10 radii away, where ray times are coarser than
+    // the f32 local times.
+    let rays: Vec<Ray> = (0..200_000)
+        .map(|k| {
+            let on_axis = DVec3::new(0.0, 0.0, rng.range(-8.0, 8.0));
+            let d = rng.direction() * rng.range(1.0, 30.0);
+            let far = if k % 2 == 0 { 1.0 } else { 1e10 };
+            Ray::new(on_axis - d * far, d)
+        })
+        .collect();
+    for &kernel in Kernel::ALL {
+        let csr = grid.batch().kernel(kernel).threads(1).walk_csr(&rays[..]);
+        assert!(csr.errors.is_empty(), "{kernel:?}: {:?}", csr.errors);
+        for (i, ray) in rays.iter().enumerate() {
+            let v = csr.visits_of(i);
+            for w in v.windows(2) {
+                assert!(
+                    w[0].index != w[1].index || w[0].t_exit != w[1].t_enter,
+                    "{kernel:?}: {ray:?}: touching visits of one voxel {w:?}"
+                );
+            }
+        }
+    }
+}

@@ -178,6 +178,24 @@ impl LaneVisits {
     pub fn lane(&self, lane: usize) -> &[Visit] {
         bytemuck::cast_slice(&self.buf[lane * self.stride..self.next[lane]])
     }
+
+    /// Extends lane `lane`'s last visit to `visit.t_exit` if `visit` continues it (the same
+    /// voxel, entered when the last one was left); returns whether it did.
+    pub fn extend_last(&mut self, lane: usize, visit: &Visit) -> bool {
+        let end = self.next[lane];
+        if end == lane * self.stride {
+            return false;
+        }
+        let last: Visit = bytemuck::cast(self.buf[end - 1]);
+        if last.index != visit.index || last.t_exit != visit.t_enter {
+            return false;
+        }
+        self.buf[end - 1] = words(&Visit {
+            t_exit: visit.t_exit,
+            ..last
+        });
+        true
+    }
 }
 
 /// The visits of eight lanes of one step as their [`Words`], built in AVX-512 registers:
@@ -273,6 +291,23 @@ mod tests {
             t_enter: k as f64,
             t_exit: k as f64 + 1.0,
         }
+    }
+
+    #[test]
+    fn a_visit_continuing_the_last_one_extends_it() {
+        let v = |k: u32, t0: f64, t1: f64| Visit {
+            index: VoxelIndex::new(k, 1, 2),
+            t_enter: t0,
+            t_exit: t1,
+        };
+        let mut out = LaneVisits::default();
+        out.clear();
+        out.push(2, v(7, 0.0, 1.0));
+        assert!(out.extend_last(2, &v(7, 1.0, 1.5)));
+        assert!(!out.extend_last(2, &v(7, 1.6, 2.0)), "a gap");
+        assert!(!out.extend_last(2, &v(8, 1.5, 2.0)), "another voxel");
+        assert!(!out.extend_last(3, &v(7, 0.0, 1.0)), "an empty lane");
+        assert_eq!(out.lane(2), &[v(7, 0.0, 1.5)]);
     }
 
     #[test]

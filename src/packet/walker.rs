@@ -212,7 +212,13 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
                         }
                         floor = v.t_exit;
                     }
-                    out.push(i, v)
+                    // The lane may have left a voxel in the packet and come back to it
+                    // here at that same time (its pending crossing recomputed in f64 and
+                    // held to the lane's last transition): such a visit extends the
+                    // lane's last one, so that visits stay maximal.
+                    if L::DOUBLE || !out.extend_last(i, &v) {
+                        out.push(i, v)
+                    }
                 };
                 let (s, mut p_, mut a) = (sh.lane(i), po.lane(i), az.lane(i));
                 if !L::DOUBLE {
