@@ -65,7 +65,7 @@ impl LaneVisits {
 
     /// Number of visits lane `lane` holds.
     #[inline(always)]
-    fn count(&self, lane: usize) -> usize {
+    pub fn count(&self, lane: usize) -> usize {
         self.next[lane] - lane * self.stride
     }
 
@@ -179,22 +179,43 @@ impl LaneVisits {
         bytemuck::cast_slice(&self.buf[lane * self.stride..self.next[lane]])
     }
 
-    /// Extends lane `lane`'s last visit to `visit.t_exit` if `visit` continues it (the same
-    /// voxel, entered when the last one was left); returns whether it did.
-    pub fn extend_last(&mut self, lane: usize, visit: &Visit) -> bool {
-        let end = self.next[lane];
-        if end == lane * self.stride {
+    /// Whether lane `lane`'s visit `k` continues its visit `k - 1`: the same voxel, entered
+    /// when that one was left (false where the lane has no visit `k`).
+    pub fn continues(&self, lane: usize, k: usize) -> bool {
+        if k == 0 || k >= self.count(lane) {
             return false;
         }
-        let last: Visit = bytemuck::cast(self.buf[end - 1]);
-        if last.index != visit.index || last.t_exit != visit.t_enter {
-            return false;
+        let at = lane * self.stride + k;
+        let (a, b): (Visit, Visit) = (
+            bytemuck::cast(self.buf[at - 1]),
+            bytemuck::cast(self.buf[at]),
+        );
+        a.index == b.index && a.t_exit == b.t_enter
+    }
+
+    /// Merges every run of touching visits of one voxel among lane `lane`'s visits from
+    /// its visit `from` on into one visit, so that they are maximal (SPEC section 2).
+    #[cold]
+    pub fn merge_touching_from(&mut self, lane: usize, from: usize) {
+        let (start, end) = (lane * self.stride + from, self.next[lane]);
+        if end <= start {
+            return;
         }
-        self.buf[end - 1] = words(&Visit {
-            t_exit: visit.t_exit,
-            ..last
-        });
-        true
+        let mut last = start;
+        for k in start + 1..end {
+            let (a, b): (Visit, Visit) =
+                (bytemuck::cast(self.buf[last]), bytemuck::cast(self.buf[k]));
+            if a.index == b.index && a.t_exit == b.t_enter {
+                self.buf[last] = words(&Visit {
+                    t_exit: b.t_exit,
+                    ..a
+                });
+            } else {
+                last += 1;
+                self.buf[last] = self.buf[k];
+            }
+        }
+        self.next[lane] = last + 1;
     }
 }
 
@@ -294,7 +315,7 @@ mod tests {
     }
 
     #[test]
-    fn a_visit_continuing_the_last_one_extends_it() {
+    fn touching_visits_of_one_voxel_merge() {
         let v = |k: u32, t0: f64, t1: f64| Visit {
             index: VoxelIndex::new(k, 1, 2),
             t_enter: t0,
@@ -302,12 +323,36 @@ mod tests {
         };
         let mut out = LaneVisits::default();
         out.clear();
-        out.push(2, v(7, 0.0, 1.0));
-        assert!(out.extend_last(2, &v(7, 1.0, 1.5)));
-        assert!(!out.extend_last(2, &v(7, 1.6, 2.0)), "a gap");
-        assert!(!out.extend_last(2, &v(8, 1.5, 2.0)), "another voxel");
-        assert!(!out.extend_last(3, &v(7, 0.0, 1.0)), "an empty lane");
-        assert_eq!(out.lane(2), &[v(7, 0.0, 1.5)]);
+        // Voxel 5 in two touching parts, after a visit of 4 that 5 touches too; a gap;
+        // 5 again; 6 touching it.
+        let visits = [
+            v(4, -1.0, 0.0),
+            v(5, 0.0, 1.0),
+            v(5, 1.0, 2.0),
+            v(5, 3.0, 4.0),
+            v(6, 4.0, 5.0),
+        ];
+        for visit in visits {
+            out.push(1, visit);
+        }
+        assert!(!out.continues(1, 0) && !out.continues(1, 1) && out.continues(1, 2));
+        assert!(!out.continues(1, 3) && !out.continues(1, 5) && !out.continues(0, 1));
+        out.merge_touching_from(1, 2);
+        assert_eq!(
+            out.lane(1),
+            &visits,
+            "visits before `from` stay as they are"
+        );
+        out.merge_touching_from(1, 1);
+        let merged = [
+            v(4, -1.0, 0.0),
+            v(5, 0.0, 2.0),
+            v(5, 3.0, 4.0),
+            v(6, 4.0, 5.0),
+        ];
+        assert_eq!(out.lane(1), &merged);
+        out.merge_touching_from(0, 0);
+        assert_eq!(out.lane(0), &[]);
     }
 
     #[test]

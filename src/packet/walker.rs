@@ -203,6 +203,7 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
                 // last transition or past its end: the visits are held to that range
                 // (and dropped where nothing is left), as in the packet loop.
                 let (mut floor, t_end) = (lanes.t_enter[i], fr.t_end[i]);
+                let before = out.count(i);
                 let mut put = |mut v: Visit| {
                     if !L::DOUBLE {
                         v.t_enter = v.t_enter.max(floor);
@@ -212,13 +213,7 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
                         }
                         floor = v.t_exit;
                     }
-                    // The lane may have left a voxel in the packet and come back to it
-                    // here at that same time (its pending crossing recomputed in f64 and
-                    // held to the lane's last transition): such a visit extends the
-                    // lane's last one, so that visits stay maximal.
-                    if L::DOUBLE || !out.extend_last(i, &v) {
-                        out.push(i, v)
-                    }
+                    out.push(i, v)
                 };
                 let (s, mut p_, mut a) = (sh.lane(i), po.lane(i), az.lane(i));
                 if !L::DOUBLE {
@@ -232,6 +227,13 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
                 }
                 if let Err(e) = resume(&p, s, p_, a, state, grid.step_limit(), &mut put) {
                     status[i] = Err(e);
+                }
+                // The lane may have left a voxel in the packet and come back to it here
+                // at that same time (its pending crossing recomputed in f64 and held to
+                // the lane's last transition): the two visits are merged, so that visits
+                // stay maximal.
+                if !L::DOUBLE && out.continues(i, before) {
+                    out.merge_touching_from(i, before - 1);
                 }
             }
             return;
