@@ -65,8 +65,8 @@
 //!
 //! # Speed
 //! One thread, `target-cpu=native` on an AVX-512 machine (the README's tables): on the seed
-//! benchmark (parallel rays) `f32x16` is about 2.4 times the scalar walker, `f64x8`
-//! about 1.8 times and `f64x4` 1.2 times; on the physics convention `f32x16` and `f64x8`
+//! benchmark (parallel rays) `f32x16` is about 2.4-2.6 times the scalar walker, `f64x8`
+//! about 1.8-2.0 times and `f64x4` 1.2-1.3 times; on the physics convention `f32x16` and `f64x8`
 //! are about 2.6 and 1.8 times; on incoherent rays about 1.6 and 1.3 times. In AVX2
 //! halves (`x86-64-v3`) the `f64` kernels are about as fast as the scalar walker and the
 //! `f32` ones about 1.5 times as fast.
