@@ -300,15 +300,21 @@ pub fn slen(v: DVec3) -> f64 {
     (v * k * k2).length() / k / k2
 }
 
-/// Point `p` (relative to the centre) is well away from every boundary.
-pub fn robust(cl: &common::Classifier, p: DVec3, r: f64) -> bool {
+/// Point `p` (relative to the centre) is more than `margin` (of the radius `r`, and in
+/// radians) from every boundary.
+pub fn clear_of_boundaries(cl: &common::Classifier, p: DVec3, r: f64, margin: f64) -> bool {
     let rr = slen(p);
     let rm = cl
         .radial
         .iter()
         .map(|e| (e - rr).abs())
         .fold(f64::INFINITY, f64::min);
-    rm > 1e-9 * r && cl.angular_margin(p) > 1e-9
+    rm > margin * r && cl.angular_margin(p) > margin
+}
+
+/// Point `p` (relative to the centre) is well away from every boundary (1e-9).
+pub fn robust(cl: &common::Classifier, p: DVec3, r: f64) -> bool {
+    clear_of_boundaries(cl, p, r, 1e-9)
 }
 
 /// Distance of the ray's line from the nearest fan axis line (the seed convention's z and

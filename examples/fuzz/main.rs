@@ -31,7 +31,8 @@ mod checks;
 mod random;
 
 use checks::{
-    Findings, axis_distance, check_geometry, check_visits, err_kind, grid_err_kind, same_bits, slen,
+    Findings, axis_distance, check_geometry, check_visits, clear_of_boundaries, err_kind,
+    grid_err_kind, same_bits, slen,
 };
 use random::{GridSpec, Rng, ray_code};
 use spherical_traversal::{
@@ -134,7 +135,7 @@ impl Run {
         let n = 1 + self.rng.below(40);
         let shared = self.rng.chance(0.2).then(|| {
             let scale = self.rng.pick(&[1.0, 1e-300, 1e300, g.r_max()]);
-            self.rng.dir() * scale
+            self.rng.direction() * scale
         });
         let rays: Vec<Ray> = (0..n)
             .map(|_| random::ray(&mut self.rng, &g, shared))
@@ -531,17 +532,11 @@ impl Run {
         // The documented exceptions of the f32 bound (`crate::packet`) are left out:
         // visits of either walk near a boundary, and lines near tangent to a shell or near
         // the centre or a fan's axis.
-        let clear_of_boundaries = |x: &Visit| {
+        let midpoint_clear = |x: &Visit| {
             let p = line.at_rel(0.5 * (x.t_enter + x.t_exit));
-            let rr = slen(p);
-            let rm = cl
-                .radial
-                .iter()
-                .map(|e| (e - rr).abs())
-                .fold(f64::INFINITY, f64::min);
-            rm > 1e-5 * r && cl.angular_margin(p) > 1e-5
+            clear_of_boundaries(&cl, p, r, 1e-5)
         };
-        let clear = w.iter().chain(gv).all(clear_of_boundaries)
+        let clear = w.iter().chain(gv).all(midpoint_clear)
             && line.h() > 1e-5 * r
             && axis_distance(g, ray) > 1e-5 * r
             && g.radial_edges()
@@ -634,8 +629,8 @@ impl Run {
     fn seed_function(&mut self) {
         for _ in 0..2000 {
             let rng = &mut self.rng;
-            let o = rng.dir() * rng.pick(&[13.0, 1e300, 0.0, 5.0]);
-            let d = rng.dir() * rng.pick(&[1.0, 1e-300, 0.0]);
+            let o = rng.direction() * rng.pick(&[13.0, 1e300, 0.0, 5.0]);
+            let d = rng.direction() * rng.pick(&[1.0, 1e-300, 0.0]);
             let nr = rng.pick(&[0usize, 1, 4, 64]);
             let np = rng.pick(&[0usize, 1, 4, 64]);
             let na = rng.pick(&[0usize, 1, 4]);

@@ -4,57 +4,10 @@
 //! along cone generators or through the centre, degenerate time ranges) and sometimes
 //! invalid on purpose.
 
+pub use crate::common::Rng;
 use glam::DVec3;
 use spherical_traversal::{Convention, Edges, GridError, Ray, SphericalGrid};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
-
-/// SplitMix64.
-pub struct Rng(pub u64);
-
-impl Rng {
-    /// The next 64 random bits.
-    pub fn u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in `[0, 1)`.
-    pub fn unit(&mut self) -> f64 {
-        (self.u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    /// Uniform in `[a, b)`.
-    pub fn range(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.unit()
-    }
-    /// Uniform in `0..n`.
-    pub fn below(&mut self, n: usize) -> usize {
-        (self.u64() % n as u64) as usize
-    }
-    /// True with probability `p`.
-    pub fn chance(&mut self, p: f64) -> bool {
-        self.unit() < p
-    }
-    /// One of `v`, uniformly.
-    pub fn pick<T: Copy>(&mut self, v: &[T]) -> T {
-        v[self.below(v.len())]
-    }
-    /// A random unit vector.
-    pub fn dir(&mut self) -> DVec3 {
-        loop {
-            let v = DVec3::new(
-                self.range(-1.0, 1.0),
-                self.range(-1.0, 1.0),
-                self.range(-1.0, 1.0),
-            );
-            let l = v.length();
-            if l > 0.1 && l <= 1.0 {
-                return v / l;
-            }
-        }
-    }
-}
 
 /// A grid as its builder calls, so that a finding can be printed as code.
 #[derive(Clone, Debug)]
@@ -260,7 +213,7 @@ pub fn grid(rng: &mut Rng) -> GridSpec {
     let s = scale(rng);
     let center = match rng.below(8) {
         0..=2 => DVec3::ZERO,
-        3 => rng.dir() * s * rng.range(0.0, 3.0),
+        3 => rng.direction() * s * rng.range(0.0, 3.0),
         4 => DVec3::new(1e7, -3.0, 2.5) * s,
         5 => DVec3::splat(rng.pick(&[1e300, -1e-300, 1e-300, 1.0, 1e30])),
         6 => DVec3::new(s, 0.0, 0.0),
@@ -378,7 +331,7 @@ pub fn ray(rng: &mut Rng, g: &SphericalGrid, shared_dir: Option<DVec3>) -> Ray {
     let c = g.center();
     let r = g.r_max();
     let radii = g.radial_edges();
-    let u = rng.dir();
+    let u = rng.direction();
     // origin
     let dist_factor = match rng.below(14) {
         0 => 0.0,
@@ -443,7 +396,7 @@ pub fn ray(rng: &mut Rng, g: &SphericalGrid, shared_dir: Option<DVec3>) -> Ray {
                 let ax = rng.pick(&[DVec3::X, DVec3::Y, DVec3::Z]);
                 o = c + ax * (r * rng.range(-2.0, 2.0));
                 if rng.chance(0.5) {
-                    o += rng.dir() * (r * rng.pick(&[1e-17, 1e-9, 0.1]));
+                    o += rng.direction() * (r * rng.pick(&[1e-17, 1e-9, 0.1]));
                 }
                 ax * rng.pick(&[1.0, -1.0])
             }
@@ -459,13 +412,13 @@ pub fn ray(rng: &mut Rng, g: &SphericalGrid, shared_dir: Option<DVec3>) -> Ray {
             6 => {
                 // nearly through the centre
                 let e = rng.pick(&[1e-300, 1e-100, 1e-16, 1e-12, 1e-8]);
-                (c + rng.dir() * (r * e)) - o
+                (c + rng.direction() * (r * e)) - o
             }
             7 => {
                 // at a random point of the ball
-                (c + rng.dir() * (r * rng.unit())) - o
+                (c + rng.direction() * (r * rng.unit())) - o
             }
-            _ => rng.dir(),
+            _ => rng.direction(),
         },
     };
     if shared_dir.is_none() {

@@ -1065,6 +1065,16 @@ impl Rng {
         (self.next_u64() % n as u64) as usize
     }
 
+    /// True with probability `p`.
+    pub fn chance(&mut self, p: f64) -> bool {
+        self.unit() < p
+    }
+
+    /// One of `v`, uniformly.
+    pub fn pick<T: Copy>(&mut self, v: &[T]) -> T {
+        v[self.below(v.len())]
+    }
+
     /// Uniform on the unit sphere.
     pub fn direction(&mut self) -> DVec3 {
         loop {
