@@ -1558,6 +1558,22 @@ fn nearly_through_the_centre() {
     assert!(compared > 120, "only {compared} unambiguous rays");
 }
 
+/// Asserts that the walk `v` of `ray` is the reference walk's, times within the event
+/// tolerance plus 1e-11 of the time scale and the shells' slack, unless the reference
+/// finds the order of some crossings ambiguous; returns whether it compared.
+#[track_caller]
+fn matches_reference(grid: &SphericalGrid, ray: &Ray, v: &[Visit], ctx: &str) -> bool {
+    let line = line_dd(ray, grid.center());
+    let tol = grid.time_tolerance(ray).unwrap()
+        + 1e-11 * (grid.r_max() / line.speed() + line.tc.f().abs())
+        + 2.0 * shell_slack(grid, &line);
+    let (want, ambiguous) = reference_walk_checked(grid, ray);
+    if !ambiguous {
+        assert_same_walk(v, &want, tol, ctx);
+    }
+    !ambiguous
+}
+
 /// Theta cones within 1e-9 rad of the axis (nearly a line) and of the equator (nearly a
 /// plane, crossed twice within ~1e-9 of each other): the walker against the reference,
 /// whose root formulas must not lose the near-equator crossings to cancellation nor make
@@ -1602,15 +1618,7 @@ fn cones_hugging_the_axis_or_the_equator() {
             let v = grid.walk_vec(&ray).unwrap();
             check_invariants(grid, &ray, &v, &ctx);
             assert_chord(grid, &ray, &v, &ctx);
-            let line = line_dd(&ray, c);
-            let tol = grid.time_tolerance(&ray).unwrap()
-                + 1e-11 * (r / line.speed() + line.tc.f().abs())
-                + 2.0 * shell_slack(grid, &line);
-            let (want, ambiguous) = reference_walk_checked(grid, &ray);
-            if !ambiguous {
-                assert_same_walk(&v, &want, tol, &ctx);
-                compared += 1;
-            }
+            compared += usize::from(matches_reference(grid, &ray, &v, &ctx));
         }
     }
     assert!(compared > 500, "only {compared} unambiguous rays");
@@ -1638,15 +1646,7 @@ fn cones_of_grids_at_extreme_scales() {
             let ctx = format!("{ray:?}");
             let v = grid.walk_vec(&ray).unwrap();
             check_invariants(&grid, &ray, &v, &ctx);
-            let line = line_dd(&ray, grid.center());
-            let tol = grid.time_tolerance(&ray).unwrap()
-                + 1e-11 * (r / line.speed() + line.tc.f().abs())
-                + 2.0 * shell_slack(&grid, &line);
-            let (want, ambiguous) = reference_walk_checked(&grid, &ray);
-            if !ambiguous {
-                assert_same_walk(&v, &want, tol, &ctx);
-                compared += 1;
-            }
+            compared += usize::from(matches_reference(&grid, &ray, &v, &ctx));
         }
     }
     assert!(compared > 500, "only {compared} unambiguous rays");
