@@ -179,9 +179,10 @@ impl LaneVisits {
         bytemuck::cast_slice(&self.buf[lane * self.stride..self.next[lane]])
     }
 
-    /// Whether lane `lane`'s visit `k` continues its visit `k - 1`: the same voxel, entered
-    /// when that one was left (false where the lane has no visit `k`).
-    pub fn continues(&self, lane: usize, k: usize) -> bool {
+    /// Joins lane `lane`'s visit `k` to its visit `k - 1` if it continues it (the same
+    /// voxel, entered when that one was left), so that the lane's visits stay maximal
+    /// (SPEC section 2); returns whether it did (never where the lane has no visit `k`).
+    pub fn join_at(&mut self, lane: usize, k: usize) -> bool {
         if k == 0 || k >= self.count(lane) {
             return false;
         }
@@ -190,32 +191,17 @@ impl LaneVisits {
             bytemuck::cast(self.buf[at - 1]),
             bytemuck::cast(self.buf[at]),
         );
-        a.index == b.index && a.t_exit == b.t_enter
-    }
-
-    /// Merges every run of touching visits of one voxel among lane `lane`'s visits from
-    /// its visit `from` on into one visit, so that they are maximal (SPEC section 2).
-    #[cold]
-    pub fn merge_touching_from(&mut self, lane: usize, from: usize) {
-        let (start, end) = (lane * self.stride + from, self.next[lane]);
-        if end <= start {
-            return;
+        if a.index != b.index || a.t_exit != b.t_enter {
+            return false;
         }
-        let mut last = start;
-        for k in start + 1..end {
-            let (a, b): (Visit, Visit) =
-                (bytemuck::cast(self.buf[last]), bytemuck::cast(self.buf[k]));
-            if a.index == b.index && a.t_exit == b.t_enter {
-                self.buf[last] = words(&Visit {
-                    t_exit: b.t_exit,
-                    ..a
-                });
-            } else {
-                last += 1;
-                self.buf[last] = self.buf[k];
-            }
-        }
-        self.next[lane] = last + 1;
+        self.buf[at - 1] = words(&Visit {
+            t_exit: b.t_exit,
+            ..a
+        });
+        let end = self.next[lane];
+        self.buf.copy_within(at + 1..end, at);
+        self.next[lane] = end - 1;
+        true
     }
 }
 
@@ -315,7 +301,7 @@ mod tests {
     }
 
     #[test]
-    fn touching_visits_of_one_voxel_merge() {
+    fn a_visit_continuing_the_one_before_joins_it() {
         let v = |k: u32, t0: f64, t1: f64| Visit {
             index: VoxelIndex::new(k, 1, 2),
             t_enter: t0,
@@ -335,24 +321,23 @@ mod tests {
         for visit in visits {
             out.push(1, visit);
         }
-        assert!(!out.continues(1, 0) && !out.continues(1, 1) && out.continues(1, 2));
-        assert!(!out.continues(1, 3) && !out.continues(1, 5) && !out.continues(0, 1));
-        out.merge_touching_from(1, 2);
-        assert_eq!(
-            out.lane(1),
-            &visits,
-            "visits before `from` stay as they are"
-        );
-        out.merge_touching_from(1, 1);
-        let merged = [
+        for k in [0, 1, 3, 4, 5] {
+            assert!(!out.join_at(1, k), "visit {k}");
+        }
+        assert!(!out.join_at(0, 1), "an empty lane");
+        assert_eq!(out.lane(1), &visits, "nothing joined");
+        assert!(out.join_at(1, 2));
+        let joined = [
             v(4, -1.0, 0.0),
             v(5, 0.0, 2.0),
             v(5, 3.0, 4.0),
             v(6, 4.0, 5.0),
         ];
-        assert_eq!(out.lane(1), &merged);
-        out.merge_touching_from(0, 0);
-        assert_eq!(out.lane(0), &[]);
+        assert_eq!(out.lane(1), &joined);
+        // The lane goes on after the joined visit.
+        out.push(1, v(7, 5.0, 6.0));
+        assert_eq!(out.lane(1).last(), Some(&v(7, 5.0, 6.0)));
+        assert_eq!(out.lane(1).len(), 5);
     }
 
     #[test]

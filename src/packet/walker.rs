@@ -230,10 +230,9 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
                 }
                 // The lane may have left a voxel in the packet and come back to it here
                 // at that same time (its pending crossing recomputed in f64 and held to
-                // the lane's last transition): the two visits are merged, so that visits
-                // stay maximal.
-                if !L::DOUBLE && out.continues(i, before) {
-                    out.merge_touching_from(i, before - 1);
+                // the lane's last transition): the two visits are joined.
+                if !L::DOUBLE {
+                    out.join_at(i, before);
                 }
             }
             return;
