@@ -624,7 +624,7 @@ fn boundary_events(grid: &SphericalGrid, line: &LineDD) -> (Vec<f64>, Vec<f64>) 
                 // The roots in s stay the same when f and d are scaled together: scaled
                 // to about 1, the fourth powers in the discriminant neither overflow nor
                 // underflow (unscaled they overflowed for lines beyond about 1e77).
-                let (f, d) = (scaled_to_one(f, d), scaled_to_one(d, f));
+                let (f, d) = scaled_to_one(f, d);
                 let (sn, c) = e.sin_cos();
                 let (s2, c2) = (sn * sn, c * c);
                 let qa = s2 * d.z * d.z - c2 * (d.x * d.x + d.y * d.y);
@@ -661,16 +661,16 @@ fn boundary_events(grid: &SphericalGrid, line: &LineDD) -> (Vec<f64>, Vec<f64>) 
     (ev, splits)
 }
 
-/// `v` scaled by the power of two that takes the larger of `v`'s and `w`'s largest
-/// components to `[1, 2)` (exactly, in two steps where one factor would overflow).
-fn scaled_to_one(v: DVec3, w: DVec3) -> DVec3 {
+/// `v` and `w` scaled by the power of two that takes their largest component to `[1, 2)`
+/// (exactly, in two steps where one factor would overflow).
+fn scaled_to_one(v: DVec3, w: DVec3) -> (DVec3, DVec3) {
     let m = v.abs().max_element().max(w.abs().max_element());
     if !(m > 0.0 && m.is_finite()) {
-        return v;
+        return (v, w);
     }
     let e = -(m.log2().floor() as i32);
-    let half = e / 2;
-    v * 2f64.powi(half) * 2f64.powi(e - half)
+    let (k0, k1) = (2f64.powi(e / 2), 2f64.powi(e - e / 2));
+    (v * k0 * k1, w * k0 * k1)
 }
 
 /// The walk of SPEC section 2 computed by brute force (see the module documentation):
