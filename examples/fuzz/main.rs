@@ -132,6 +132,7 @@ impl Run {
         let Some(g) = self.build(&spec) else { return };
         self.grids += 1;
         let gcode = spec.code();
+        let cl = common::Classifier::new(&g);
         let n = 1 + self.rng.below(40);
         let shared = self.rng.chance(0.2).then(|| {
             let scale = self.rng.pick(&[1.0, 1e-300, 1e300, g.r_max()]);
@@ -143,13 +144,13 @@ impl Run {
         self.rays += rays.len();
         let scalar: Vec<_> = rays
             .iter()
-            .map(|r| self.scalar_walk(&g, &gcode, r))
+            .map(|r| self.scalar_walk(&g, &cl, &gcode, r))
             .collect();
         if self.rng.chance(0.3) {
             self.scalings(&spec, &g, &rays, &scalar);
         }
         for k in KERNELS {
-            self.kernel(&g, &gcode, &rays, &scalar, k);
+            self.kernel(&g, &cl, &gcode, &rays, &scalar, k);
         }
         if self.rng.chance(0.1) {
             let k = self.rng.pick(&KERNELS);
@@ -192,6 +193,7 @@ impl Run {
     fn scalar_walk(
         &mut self,
         g: &SphericalGrid,
+        cl: &common::Classifier,
         gcode: &str,
         ray: &Ray,
     ) -> Result<Vec<Visit>, WalkError> {
@@ -252,8 +254,7 @@ impl Run {
             self.visits += v.len();
             check_visits(g, ray, v, "scalar", &mut self.found, &ex);
             if ray.validate().is_ok() {
-                let cl = common::Classifier::new(g);
-                check_geometry(g, &cl, ray, v, &mut self.found, &ex);
+                check_geometry(g, cl, ray, v, &mut self.found, &ex);
             }
             let mut buf = vec![];
             let _ = g.walk_into(ray, &mut buf);
@@ -394,6 +395,7 @@ impl Run {
     fn kernel(
         &mut self,
         g: &SphericalGrid,
+        cl: &common::Classifier,
         gcode: &str,
         rays: &[Ray],
         scalar: &[Result<Vec<Visit>, WalkError>],
@@ -444,7 +446,7 @@ impl Run {
                     if k.is_double() {
                         self.double_kernel(k, w, gv, &ex);
                     } else {
-                        self.single_kernel(g, ray, k, w, gv, &ex);
+                        self.single_kernel(g, cl, ray, k, w, gv, &ex);
                     }
                 }
                 (Err(a), Err(b)) if err_kind(a) != err_kind(&b) => {
@@ -508,11 +510,13 @@ impl Run {
     }
 
     /// A single-precision kernel's walk `gv` against the scalar walk `w`: time in the grid
-    /// within 1e-3 of `r_max / |d|` where the scalar walk stays 1e-5 (of the radius, or
-    /// radians) away from every boundary and tangency.
+    /// within 1e-3 of `r_max / |d|` where both walks stay 1e-5 (of the radius, or radians)
+    /// away from every boundary, and the line from tangency, the centre and fan axes.
+    #[allow(clippy::too_many_arguments)]
     fn single_kernel(
         &mut self,
         g: &SphericalGrid,
+        cl: &common::Classifier,
         ray: &Ray,
         k: Kernel,
         w: &[Visit],
@@ -526,7 +530,6 @@ impl Run {
         if rel.is_finite() && rel > self.f32_worst.0 {
             self.f32_worst = (rel, ex(&format!("scalar {w:?}\nkernel {gv:?}")));
         }
-        let cl = common::Classifier::new(g);
         let line = common::line_dd(ray, g.center());
         let r = g.r_max();
         // The documented exceptions of the f32 bound (`crate::packet`) are left out:
@@ -534,7 +537,7 @@ impl Run {
         // the centre or a fan's axis.
         let midpoint_clear = |x: &Visit| {
             let p = line.at_rel(0.5 * (x.t_enter + x.t_exit));
-            clear_of_boundaries(&cl, p, r, 1e-5)
+            clear_of_boundaries(cl, p, r, 1e-5)
         };
         let clear = w.iter().chain(gv).all(midpoint_clear)
             && line.h() > 1e-5 * r
