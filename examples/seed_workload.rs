@@ -20,9 +20,10 @@ use std::time::Instant;
 fn main() {
     let raw: Vec<String> = std::env::args().skip(1).collect();
     let physics = raw.get(3).is_some_and(|c| c == "physics");
-    let kernel = raw.get(2).map_or(Kernel::Scalar, |k| {
-        Kernel::from_name(k).expect("a kernel name")
-    });
+    let kernel = raw
+        .get(2)
+        .map_or(Ok(Kernel::Scalar), |k| k.parse())
+        .expect("a kernel name");
     let args: Vec<usize> = raw
         .iter()
         .take(2)

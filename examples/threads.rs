@@ -15,9 +15,10 @@ use std::hint::black_box;
 use std::time::Instant;
 
 fn main() {
-    let kernel = std::env::args().nth(1).map_or(Kernel::Auto, |k| {
-        Kernel::from_name(&k).expect("a kernel name")
-    });
+    let kernel = std::env::args()
+        .nth(1)
+        .map_or(Ok(Kernel::Auto), |k| k.parse())
+        .expect("a kernel name");
     let grid = SphericalGrid::builder(Convention::Seed)
         .radial(Edges::uniform(0.0, 100_000.0, 64))
         .polar(Edges::uniform(0.0, TAU, 64))

@@ -19,7 +19,9 @@
 //! invalid ray. A bad option prints the reason on standard error and exits with status 2.
 
 use glam::DVec3;
-use spherical_traversal::{Convention, Edges, Indexing, Kernel, Ray, SphericalGrid, Visit};
+use spherical_traversal::{
+    Convention, Edges, Indexing, Kernel, Ray, SphericalGrid, UnknownKernel, Visit,
+};
 use std::io::{self, BufRead, BufWriter, Write};
 use std::process::ExitCode;
 
@@ -124,10 +126,7 @@ fn parse_args(args: &[String]) -> Result<Parsed, String> {
                 }
             }
             "--kernel" => {
-                kernel = Kernel::from_name(&value).ok_or_else(|| {
-                    let names: Vec<&str> = Kernel::ALL.iter().map(|k| k.name()).collect();
-                    format!("unknown kernel '{value}' (available: {})", names.join(", "))
-                })?;
+                kernel = value.parse().map_err(|e: UnknownKernel| e.to_string())?;
             }
             _ => return Err(format!("unknown option '{arg}'")),
         }
@@ -197,7 +196,7 @@ fn main() -> ExitCode {
     let opts = match parse_args(&args) {
         Ok(Parsed::ListKernels) => {
             for k in Kernel::ALL {
-                println!("{}", k.name());
+                println!("{k}");
             }
             return ExitCode::SUCCESS;
         }

@@ -10,7 +10,7 @@
 //!   [`SphericalGrid`].
 //! * Walks: exact interval semantics (SPEC section 2), watertight boundaries, merged
 //!   simultaneous crossings, robust on tangent, far-away and axis-crossing rays. See
-//!   [`SphericalGrid::walk`] and the walker's [tolerance](walk#tolerance).
+//!   [`SphericalGrid::walk`] and the walker's tolerance, [`SphericalGrid::time_tolerance`].
 //! * The seed document's entry point [`walk_spherical_volume`], with its signature,
 //!   convention and indexing.
 //!
@@ -93,24 +93,27 @@
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
-pub mod batch;
-pub(crate) mod families;
-pub mod grid;
-mod numeric;
-pub mod packet;
+// Layers, bottom to top; each imports only from those before it (docs/ARCHITECTURE.md):
+// simd; ray, voxel; frame; grid; families; walk; packet; batch; seed.
+mod batch;
+mod families;
+mod frame;
+mod grid;
+mod packet;
 mod ray;
 mod seed;
+mod simd;
 mod voxel;
-pub mod walk;
+mod walk;
 
-pub use batch::{Batch, Csr, Kernel, Rays, RaysSoa};
+pub use batch::{Batch, Csr, Kernel, LengthMismatch, Rays, RaysSoa, UnknownKernel};
+pub use frame::{EVENT_TOLERANCE, TIME_RESOLUTION};
 pub use grid::{
     Axis, Convention, Edges, GridBuilder, GridError, MAX_ANGLE, MAX_BINS, SphericalGrid,
 };
 pub use ray::{Ray, WalkError};
 pub use seed::{SeedError, walk_spherical_volume};
 pub use voxel::{Indexing, Visit, VoxelIndex};
-pub use walk::{EVENT_TOLERANCE, TIME_RESOLUTION};
 
 #[doc = include_str!("../README.md")]
 #[cfg(doctest)]

@@ -291,9 +291,17 @@ fn empty_input_and_kernel_names() {
         .sample(&none[..], || 0u32, |a, _, _, _, _| *a += 1);
     assert!(errors.is_empty() && !accs.is_empty() && accs.iter().all(|&a| a == 0));
     for k in Kernel::ALL {
-        assert_eq!(Kernel::from_name(k.name()), Some(*k));
+        assert_eq!(k.to_string().parse::<Kernel>(), Ok(*k));
     }
-    assert_eq!(Kernel::from_name("nonsense"), None);
+    let unknown = "nonsense".parse::<Kernel>().unwrap_err();
+    assert_eq!(
+        unknown,
+        spherical_traversal::UnknownKernel("nonsense".into())
+    );
+    assert_eq!(
+        unknown.to_string(),
+        "unknown kernel 'nonsense' (expected one of: scalar, f64x4, f32x8, f64x8, f32x16, auto)"
+    );
     for grid in grids() {
         // Auto stands for a double-precision kernel on every grid; others for themselves.
         let auto = Kernel::Auto.resolve_for(&grid);

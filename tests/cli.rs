@@ -261,7 +261,9 @@ fn every_listed_kernel_gives_the_same_output() {
         let out = run(&args, input);
         assert!(out.status.success(), "{k}");
         let text = String::from_utf8(out.stdout).unwrap();
-        let kernel = spherical_traversal::Kernel::from_name(k).expect("a listed kernel");
+        let kernel = k
+            .parse::<spherical_traversal::Kernel>()
+            .expect("a listed kernel");
         if !kernel.is_double() {
             // Single precision: the same voxels, times within its error bound.
             assert_eq!(text.lines().count(), reference.lines().count(), "{k}");

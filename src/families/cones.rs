@@ -16,70 +16,14 @@
 //! nearly flat cones do not lose it to cancellation; a point's side of a cone is the sign of
 //! `cos theta_k rho - sin theta_k z` (`rho = hypot(x, y)`), exact to an ulp at any theta.
 
-use super::{Family, LaneFamily, LocalRay, Table};
-use crate::grid::error::{Axis, GridError};
-use crate::numeric::diff_of_products;
-use crate::packet::lanes::{Lanes, MAX_LANES};
+use super::{Family, LaneFamily};
+use crate::frame::LocalRay;
+use crate::grid::cone_axis::ConeAxis;
+use crate::simd::exact::diff_of_products;
+use crate::simd::{Lanes, MAX_LANES};
 use glam::{DVec2, DVec3};
-use std::f64::consts::{FRAC_PI_2, PI};
-
-/// Precomputed theta edges.
-#[derive(Clone, Debug)]
-pub(crate) struct ConeAxis {
-    n: i32,
-    /// `cos theta_k`, exact at 0, pi/2 and pi.
-    cos: Table,
-    /// `sin theta_k`, exact at 0, pi/2 and pi.
-    sin: Table,
-    cos2: Table,
-    sin2: Table,
-}
 
 impl ConeAxis {
-    /// Builds the cone list for validated, strictly increasing `edges` in `[0, pi]`.
-    pub fn new(edges: &[f64], axis: Axis) -> Result<Self, GridError> {
-        let lo = edges[0];
-        let hi = edges[edges.len() - 1];
-        let top = PI + 4.0 * f64::EPSILON * PI;
-        if lo < 0.0 || hi > top {
-            return Err(GridError::AngleRange {
-                axis,
-                lo,
-                hi,
-                reason: "physics theta edges must lie within [0, pi]",
-            });
-        }
-        let (cos, sin): (Vec<f64>, Vec<f64>) = edges
-            .iter()
-            .map(|&t| {
-                if t == 0.0 {
-                    (1.0, 0.0)
-                } else if t >= PI {
-                    (-1.0, 0.0)
-                } else if (t - FRAC_PI_2).abs() <= 4.0 * f64::EPSILON {
-                    (0.0, 1.0)
-                } else {
-                    (t.cos(), t.sin())
-                }
-            })
-            .unzip();
-        // Consecutive edge directions (cos, sin) must turn strictly (by at most pi).
-        let distinct = |k: usize| {
-            let cross = cos[k] * sin[k + 1] - sin[k] * cos[k + 1];
-            cross > 0.0 || (cross == 0.0 && cos[k] * cos[k + 1] + sin[k] * sin[k + 1] < 0.0)
-        };
-        if let Some(index) = (0..edges.len() - 1).find(|&k| !distinct(k)) {
-            return Err(GridError::EdgesTooClose { axis, index });
-        }
-        Ok(ConeAxis {
-            n: edges.len() as i32 - 1,
-            cos2: Table::new(cos.iter().map(|c| c * c).collect()),
-            sin2: Table::new(sin.iter().map(|s| s * s).collect()),
-            cos: Table::new(cos),
-            sin: Table::new(sin),
-        })
-    }
-
     /// Whether edge `k` is a pole (theta 0 or pi), a line that no line crosses.
     fn pole(&self, k: usize) -> bool {
         self.sin[k] == 0.0

@@ -14,258 +14,21 @@
 //! first bin to the exit. [`Fan::new`] detects a start gap that lies wholly outside the
 //! sweep's half-turn ([`Fan::start_is_off_sweep`]) and moves the start across the edge.
 //!
-//! The edges live on a *ring*: the unit vectors of all edges in counter-clockwise order,
-//! with extra non-boundary entries so that no gap between neighbours exceeds pi/2 (then
-//! "the next edge in the sweep" is always within the half-turn test's reach). Each gap
-//! carries its bin, or [`OUTSIDE`] for the part of a sector's circle outside its range.
+//! The edges are read from the axis' ring ([`FanAxis`]): unit vectors in counter-clockwise
+//! order, with extra non-boundary entries so that no gap exceeds pi/2.
 
-use super::{Family, LaneFamily, LocalRay, Table};
-use crate::grid::edges::{MAX_ANGLE, search_from, search_from_lanes};
-use crate::grid::error::{Axis, GridError};
-use crate::numeric::diff_of_products;
-use crate::packet::lanes::{Lanes, MAX_LANES, lanes_of};
-use crate::packet::setup::Frames;
-use crate::walk::settle;
-use glam::{DVec2, DVec3};
-use std::f64::consts::{FRAC_PI_2, TAU};
-
-/// Bin label of ring gaps outside a sector's range.
-pub(crate) const OUTSIDE: i32 = -1;
-
-/// Which two coordinates span the fan's plane (the fan's axis is the third one).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum FanPlane {
-    /// Angle `atan2(y, x)`, axis z (seed polar, physics phi).
-    Xy,
-    /// Angle `atan2(z, x)`, axis y (seed azimuthal).
-    Xz,
-}
-
-impl FanPlane {
-    #[inline(always)]
-    pub fn project(self, v: DVec3) -> DVec2 {
-        match self {
-            FanPlane::Xy => DVec2::new(v.x, v.y),
-            FanPlane::Xz => DVec2::new(v.x, v.z),
-        }
-    }
-}
-
-/// `u x v` in 2-D.
-#[inline(always)]
-fn cross(u: DVec2, v: DVec2) -> f64 {
-    u.x * v.y - u.y * v.x
-}
-
-/// Unit vector of angle `a`, exact at multiples of pi/2 (so the coordinate planes are
-/// represented exactly and rays lying in them are classified exactly).
-pub(crate) fn unit_vector(a: f64) -> DVec2 {
-    let k = (a / FRAC_PI_2).round();
-    if (a - k * FRAC_PI_2).abs() <= 4.0 * f64::EPSILON * a.abs().max(1.0) {
-        match (k as i64).rem_euclid(4) {
-            0 => DVec2::new(1.0, 0.0),
-            1 => DVec2::new(0.0, 1.0),
-            2 => DVec2::new(-1.0, 0.0),
-            _ => DVec2::new(0.0, -1.0),
-        }
-    } else {
-        let (s, c) = a.sin_cos();
-        DVec2::new(c, s)
-    }
-}
-
-/// Whether `hi - lo` is the full circle, to within a few ulps of 2 pi.
-pub(crate) fn is_full_circle(lo: f64, hi: f64) -> bool {
-    ((hi - lo) - TAU).abs() <= 8.0 * f64::EPSILON * TAU.max(lo.abs()).max(hi.abs())
-}
-
-/// Precomputed ring of one fan axis.
-#[derive(Clone, Debug)]
-pub(crate) struct FanAxis {
-    pub plane: FanPlane,
-    n: i32,
-    lo: f64,
-    /// Unit vectors, counter-clockwise from the lowest edge.
-    pub(crate) ring: Vec<DVec2>,
-    /// Angle of each ring entry relative to `lo`, in `[0, 2 pi)`.
-    ring_rel: Vec<f64>,
-    /// Bin of the gap from ring entry `g` to entry `g + 1` (cyclically).
-    pub(crate) gap_bin: Vec<i32>,
-    /// Whether crossing ring entry `g` changes the bin.
-    pub(crate) changes: Vec<bool>,
-    /// Ring position of a sector's top edge (whose own points belong to the last bin).
-    top: Option<usize>,
-    /// The ring's unit vectors, gap bins and `changes` (as 1.0 and 0.0) as flat tables
-    /// for packet lanes, each three turns of the ring long: entry `g + len` is ring
-    /// position `g` for any `g` in `-len..2 * len` (see [`FanLanes`]).
-    ring_x: Table,
-    ring_y: Table,
-    gap_bin_f: Table,
-    changes_f: Table,
-    /// Whether every ring entry is a bin boundary (no extra entries to skip).
-    simple: bool,
-    /// Whether every ring gap's bin is its own position (a full circle, no extra entries).
-    bin_is_gap: bool,
-    /// Whether ring entry `g` lies within a gap of `g / len` of the turn (as for uniform
-    /// edges), so that the gap of an angle can be guessed by a multiplication.
-    near_uniform: bool,
-    /// `len / 2 pi`, the guess' factor.
-    gaps_per_radian: f64,
-    /// Whether every ring gap is wider than `1000 *` [`APPROX_ATAN2_ERROR`], so that an
-    /// angle from [`approx_atan2`] puts a direction at most one gap from its own.
-    fast_angle: bool,
-}
-
-/// Bound on the error of [`approx_atan2`], in radians (3.7e-8 measured).
-pub(crate) const APPROX_ATAN2_ERROR: f64 = 1e-7;
-
-/// The polynomial of [`approx_atan2`]: `atan(t) / t` in powers of `t^2`.
-const APPROX_ATAN2_COEFFICIENTS: [f64; 8] = [
-    0.9999993356473169,
-    -0.33329860911010056,
-    0.19946566316094375,
-    -0.1390863064122965,
-    0.0964219648705875,
-    -0.055912281768854835,
-    0.021862910323978156,
-    -0.004054550787279718,
-];
-
-/// `atan2(y, x)` to within [`APPROX_ATAN2_ERROR`] (for `(x, y) != 0`), in a handful of
-/// multiply-adds: a first guess of a direction's ring gap, which the exact predicates
-/// settle. The polynomial in `t^2` approximates `atan(t) / t` on `[0, 1]` (a weighted
-/// least-squares fit).
-#[inline]
-pub(crate) fn approx_atan2(y: f64, x: f64) -> f64 {
-    const C: [f64; 8] = APPROX_ATAN2_COEFFICIENTS;
-    let (ax, ay) = (x.abs(), y.abs());
-    let steep = ay > ax;
-    let t = if steep { ax / ay } else { ay / ax };
-    let s = t * t;
-    let mut poly = C[7];
-    for &c in C[..7].iter().rev() {
-        poly = poly.mul_add(s, c);
-    }
-    let mut a = t * poly;
-    if steep {
-        a = FRAC_PI_2 - a;
-    }
-    if x < 0.0 {
-        a = std::f64::consts::PI - a;
-    }
-    if y < 0.0 { -a } else { a }
-}
-
-/// A table of three turns of a ring's `values` (see [`FanAxis::ring_x`]).
-fn three_turns(values: impl Iterator<Item = f64> + Clone) -> Table {
-    Table::new(values.clone().chain(values.clone()).chain(values).collect())
-}
+use super::{Family, LaneFamily};
+use crate::frame::LocalRay;
+use crate::frame::lanes::Frames;
+use crate::grid::edges::{search_from, search_from_lanes};
+use crate::grid::fan_axis::{FanAxis, FanPlane, OUTSIDE, cross};
+use crate::simd::angle::{approx_atan2, approx_atan2_lanes};
+use crate::simd::exact::diff_of_products;
+use crate::simd::{Lanes, MAX_LANES, lanes_of};
+use glam::DVec2;
+use std::f64::consts::TAU;
 
 impl FanAxis {
-    /// Builds the ring for validated, strictly increasing `edges` (radians).
-    pub fn new(plane: FanPlane, edges: &[f64], axis: Axis) -> Result<Self, GridError> {
-        let lo = edges[0];
-        let hi = edges[edges.len() - 1];
-        if lo.abs().max(hi.abs()) > MAX_ANGLE {
-            return Err(GridError::AngleRange {
-                axis,
-                lo,
-                hi,
-                reason: "angular edges must lie within [-1024, 1024] radians",
-            });
-        }
-        let periodic = is_full_circle(lo, hi);
-        if !periodic && hi - lo > TAU {
-            return Err(GridError::AngleRange {
-                axis,
-                lo,
-                hi,
-                reason: "the range must not exceed 2 pi",
-            });
-        }
-        let n = edges.len() - 1;
-        // Real edges: (angle, relative angle, bin of the gap after it).
-        let mut real: Vec<(f64, f64, i32)> = (0..n)
-            .map(|j| (edges[j], edges[j] - lo, j as i32))
-            .collect();
-        if !periodic {
-            real.push((hi, hi - lo, OUTSIDE));
-        }
-        let mut ring = Vec::new();
-        let mut ring_rel = Vec::new();
-        let mut gap_bin = Vec::new();
-        let mut is_real = Vec::new();
-        let mut top = None;
-        for (i, &(angle, rel, bin)) in real.iter().enumerate() {
-            if !periodic && i == n {
-                top = Some(ring.len());
-            }
-            ring.push(unit_vector(angle));
-            ring_rel.push(rel);
-            gap_bin.push(bin);
-            is_real.push(true);
-            let next_rel = real.get(i + 1).map_or(TAU, |r| r.1);
-            let gap = next_rel - rel;
-            let pieces = (gap / FRAC_PI_2).ceil().max(1.0) as usize;
-            for p in 1..pieces {
-                let r = rel + gap * (p as f64) / (pieces as f64);
-                ring.push(unit_vector(lo + r));
-                ring_rel.push(r);
-                gap_bin.push(bin);
-                is_real.push(false);
-            }
-        }
-        let len = ring.len();
-        for g in 0..len {
-            let nx = (g + 1) % len;
-            if cross(ring[g], ring[nx]) <= 0.0 {
-                let index = (0..n)
-                    .find(|&j| edges[j] - lo >= ring_rel[g])
-                    .unwrap_or(n - 1);
-                return Err(GridError::EdgesTooClose { axis, index });
-            }
-        }
-        let changes = (0..len)
-            .map(|g| gap_bin[(g + len - 1) % len] != gap_bin[g])
-            .collect();
-        let changes: Vec<bool> = changes;
-        Ok(FanAxis {
-            plane,
-            n: n as i32,
-            lo,
-            ring_x: three_turns(ring.iter().map(|e| e.x)),
-            ring_y: three_turns(ring.iter().map(|e| e.y)),
-            gap_bin_f: three_turns(gap_bin.iter().map(|&b| b as f64)),
-            changes_f: three_turns(changes.iter().map(|&c| c as u8 as f64)),
-            simple: changes.iter().all(|&c| c),
-            gaps_per_radian: len as f64 / TAU,
-            fast_angle: (0..len).all(|g| {
-                let next = if g + 1 == len { TAU } else { ring_rel[g + 1] };
-                next - ring_rel[g] > 1000.0 * APPROX_ATAN2_ERROR
-            }),
-            near_uniform: ring_rel
-                .iter()
-                .enumerate()
-                .all(|(g, &r)| (r - g as f64 * TAU / len as f64).abs() < 0.5 * TAU / len as f64),
-            bin_is_gap: gap_bin.iter().enumerate().all(|(g, &b)| b == g as i32),
-            ring,
-            ring_rel,
-            gap_bin,
-            changes,
-            top,
-        })
-    }
-
-    #[inline(always)]
-    pub(crate) fn next_gap(&self, g: usize) -> usize {
-        if g + 1 == self.ring.len() { 0 } else { g + 1 }
-    }
-
-    #[inline(always)]
-    pub(crate) fn prev_gap(&self, g: usize) -> usize {
-        if g == 0 { self.ring.len() - 1 } else { g - 1 }
-    }
-
     /// Ring gap containing the direction `p` (half-open: a point on an edge belongs to the
     /// gap counter-clockwise of it, except on a sector's top edge, which closes the last
     /// bin). The zero vector has angle 0.
@@ -527,25 +290,6 @@ impl<'g> FanLanesBuilder<'g> {
     }
 }
 
-/// [`approx_atan2`] in every lane, with the same operations.
-#[inline(always)]
-fn approx_atan2_lanes<G: Lanes>(y: G, x: G) -> G {
-    const C: [f64; 8] = APPROX_ATAN2_COEFFICIENTS;
-    let zero = G::splat(0.0);
-    let (ax, ay) = (x.abs(), y.abs());
-    let steep = ax.lt(ay);
-    let t = G::select(steep, ax / ay, ay / ax);
-    let s = t * t;
-    let mut poly = G::splat(C[7]);
-    for &c in C[..7].iter().rev() {
-        poly = poly.mul_add(s, G::splat(c));
-    }
-    let a = t * poly;
-    let a = G::select(steep, G::splat(FRAC_PI_2) - a, a);
-    let a = G::select(x.lt(zero), G::splat(std::f64::consts::PI) - a, a);
-    G::select(y.lt(zero), -a, a)
-}
-
 impl FanAxis {
     /// `g + 1` cyclically, in lanes.
     #[inline(always)]
@@ -728,7 +472,7 @@ impl<'g> FanLanesBuilder<'g> {
             for j in lanes_of(one_by_one) {
                 let (i, s_start) = (o + j, fr.s_start[o + j]);
                 let mut fan = Fan::new(axis, &fr.local(i), s_start);
-                settle(&mut fan, s_start + fr.tol[i], &mut 0);
+                fan.settle(s_start + fr.tol[i]);
                 self.set(i, &fan);
             }
         }
@@ -980,6 +724,7 @@ impl<'g, L: Lanes> LaneFamily<L> for FanLanes<'g, L> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::grid::Axis;
 
     /// A deterministic sequence of points spread over the plane (a simple LCG).
     fn points(n: usize) -> Vec<DVec2> {
@@ -991,22 +736,6 @@ mod tests {
             (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
         };
         (0..n).map(|_| DVec2::new(next(), next())).collect()
-    }
-
-    #[test]
-    fn approximate_angle_is_within_its_bound() {
-        let mut worst: f64 = 0.0;
-        let axes = [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0), (1.0, 1.0)];
-        for p in points(200_000)
-            .into_iter()
-            .chain(axes.map(|(x, y)| DVec2::new(x, y)))
-        {
-            let err = (approx_atan2(p.y, p.x) - p.y.atan2(p.x)).abs();
-            worst = worst.max(err);
-        }
-        assert!(worst < 0.5 * APPROX_ATAN2_ERROR, "worst error {worst:e}");
-        assert_eq!(approx_atan2(1.0, 0.0), FRAC_PI_2);
-        assert_eq!(approx_atan2(0.0, 1.0), 0.0);
     }
 
     #[test]

@@ -1,78 +1,16 @@
 //! Boundary families: each knows the geometry of one kind of boundary surface, the bin of a
 //! point, and the next crossing along a ray. The walker knows none of this.
 //!
-//! All families work on a [`LocalRay`]: the ray re-based to its point of closest approach
-//! to the centre and scaled so that the outer radius lies in `[0.5, 1)`. Positions along it
-//! are `foot + s * dir`, local time `s`.
+//! All families work on a [`LocalRay`](crate::frame::LocalRay): the ray re-based to its
+//! point of closest approach to the centre and scaled so that the outer radius lies in
+//! `[0.5, 1)`. Positions along it are `foot + s * dir`, local time `s`. They read their
+//! edges from the grid's precomputed axes (`crate::grid`).
 
 pub(crate) mod cones;
 pub(crate) mod fans;
 pub(crate) mod shells;
 
-use glam::DVec3;
-
-/// A lookup table in both precisions: scalar code and `f64` lanes read the `f64` values
-/// (the table derefs to them), `f32` lanes gather from their own copy (one gather
-/// instruction for all lanes).
-#[derive(Clone, Debug)]
-pub(crate) struct Table {
-    f64: Vec<f64>,
-    f32: Vec<f32>,
-}
-
-impl std::ops::Deref for Table {
-    type Target = [f64];
-    fn deref(&self) -> &[f64] {
-        &self.f64
-    }
-}
-
-impl Table {
-    pub fn new(values: Vec<f64>) -> Self {
-        Table {
-            f32: values.iter().map(|&v| v as f32).collect(),
-            f64: values,
-        }
-    }
-
-    /// `table[idx]` per lane (as [`crate::packet::Lanes::gather`]).
-    #[inline(always)]
-    pub fn gather<L: crate::packet::Lanes>(&self, idx: L) -> L {
-        if L::DOUBLE {
-            L::gather(&self.f64, idx)
-        } else {
-            L::gather_f32(&self.f32, idx)
-        }
-    }
-}
-
-/// A ray in grid-local coordinates (centre at the origin, outer radius in `[0.5, 1)`),
-/// re-based at its closest approach to the centre.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct LocalRay {
-    /// Closest point to the centre, computed without cancellation (cross products).
-    pub foot: DVec3,
-    /// Direction, scaled by a power of two so its largest component lies in `[1, 2)`.
-    pub dir: DVec3,
-    /// `dir . dir`.
-    pub a: f64,
-    /// `1 / |dir|`.
-    pub inv_len: f64,
-    /// `foot . dir` (zero up to rounding).
-    pub b: f64,
-    /// Local time of closest approach, `-b / a` (zero up to rounding).
-    pub s_closest: f64,
-    /// Impact distance `|foot|`.
-    pub h: f64,
-}
-
-impl LocalRay {
-    /// Point at local time `s`.
-    #[inline]
-    pub fn at(&self, s: f64) -> DVec3 {
-        self.foot + self.dir * s
-    }
-}
+use crate::simd::Lanes;
 
 /// One boundary family's state along one ray.
 ///
@@ -101,11 +39,21 @@ pub(crate) trait Family {
     fn gone(&self) -> bool {
         !self.inside() && self.next() == f64::INFINITY
     }
+    /// Crosses every boundary up to local time `lim`; returns the number of crossings.
+    #[inline(always)]
+    fn settle(&mut self, lim: f64) -> usize {
+        let mut steps = 0;
+        while self.next() <= lim {
+            self.advance();
+            steps += 1;
+        }
+        steps
+    }
 }
 
-/// One boundary family's state for the lanes of a packet (see [`crate::packet`]): the
+/// One boundary family's state for the lanes of a packet: the
 /// same crossings as [`Family`], for every lane at once.
-pub(crate) trait LaneFamily<L: crate::packet::Lanes> {
+pub(crate) trait LaneFamily<L: Lanes> {
     /// The scalar family with the same state.
     type Scalar: Family;
     /// Lane `i`'s state as the scalar family (to finish a lane with the scalar walker).

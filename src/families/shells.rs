@@ -6,53 +6,15 @@
 //! (the factored form keeps full relative accuracy for nearly tangent rays). A shell with
 //! `r <= h` is never crossed: a tangent touch is not a crossing.
 
-use super::{Family, LaneFamily, LocalRay, Table};
+use super::{Family, LaneFamily};
+use crate::frame::LocalRay;
+use crate::frame::lanes::Frames;
 use crate::grid::edges::{search, search_from, search_from_lanes};
-use crate::numeric::max;
-use crate::packet::lanes::{Lanes, MAX_LANES, lanes_of};
-use crate::packet::setup::Frames;
-
-/// Radial edges in grid-local units.
-#[derive(Clone, Debug)]
-pub(crate) struct ShellAxis {
-    /// `r_0 < r_1 < ... < r_N`, scaled.
-    pub radii: Table,
-    /// For uniform edges: how to recompute `radii[k]` bit for bit without a table.
-    pub uniform: Option<UniformRadii>,
-}
-
-/// Uniform radial edges: `radii[k] = (lo + width * k / n) * scale`, `radii[n] = outer`,
-/// the same expression [`crate::Edges::Uniform`] resolves to.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct UniformRadii {
-    pub lo: f64,
-    pub width: f64,
-    pub n: f64,
-    pub scale: f64,
-    pub outer: f64,
-    /// `n / (width * scale)` and `lo * n / width`: a radius `r` lies about
-    /// `r * bins_per_unit - bins_below` bins out (a guess that [`search_from`] settles).
-    pub bins_per_unit: f64,
-    pub bins_below: f64,
-    /// `width * scale / n` and `lo * scale`: `f32` lanes' radius `k * step + lo_scaled`.
-    pub step: f64,
-    pub lo_scaled: f64,
-    /// `1 / n` where `n` is a power of two: then `x / n` is exactly `x * (1 / n)`, and
-    /// `f64` lanes multiply instead of dividing.
-    pub inv_n: Option<f64>,
-}
+use crate::grid::shell_axis::{ShellAxis, UniformRadii};
+use crate::simd::exact::max;
+use crate::simd::{Lanes, MAX_LANES, Table, lanes_of};
 
 impl ShellAxis {
-    /// Number of shells `N`.
-    pub fn bins(&self) -> i32 {
-        self.radii.len() as i32 - 1
-    }
-
-    /// Outer radius `r_N`.
-    pub fn outer(&self) -> f64 {
-        self.radii[self.radii.len() - 1]
-    }
-
     /// Shell of radius `r`: `-1` in the hollow core, `N` at or outside the outer sphere.
     pub fn bin(&self, r: f64) -> i32 {
         match self.uniform {
@@ -60,17 +22,6 @@ impl ShellAxis {
             Some(u) => search_from(&self.radii, r, (r * u.bins_per_unit - u.bins_below) as i32),
             None => search(&self.radii, r),
         }
-    }
-
-    /// Local times at which the ray enters and leaves the outer sphere, or `None` if it
-    /// misses (or only touches) it.
-    pub fn span(&self, ray: &LocalRay) -> Option<(f64, f64)> {
-        let r = self.outer();
-        if ray.h >= r {
-            return None;
-        }
-        let half = ((r - ray.h) * (r + ray.h)).sqrt() * ray.inv_len;
-        Some((ray.s_closest - half, ray.s_closest + half))
     }
 }
 

@@ -98,7 +98,7 @@ impl fmt::Display for GridError {
             GridError::TooManyBins { axis, bins } => write!(
                 f,
                 "the {axis} axis has {bins} bins, more than the {} supported",
-                super::edges::MAX_BINS
+                super::limits::MAX_BINS
             ),
             GridError::NotIncreasing { axis, index } => write!(
                 f,

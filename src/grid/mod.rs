@@ -1,17 +1,25 @@
-//! The spherical grid: centre, radial / polar / azimuthal edges, angle convention.
+//! The grid model: centre, radial / polar / azimuthal edges, angle convention, validated,
+//! and each axis' edges precomputed in the form its boundary family reads
+//! (`shell_axis.rs`, `fan_axis.rs`, `cone_axis.rs`).
 
+pub(crate) mod cone_axis;
 pub(crate) mod edges;
-pub(crate) mod error;
+mod error;
+pub(crate) mod fan_axis;
+mod limits;
+pub(crate) mod shell_axis;
 
-pub use edges::{Edges, MAX_ANGLE, MAX_BINS};
+pub use edges::Edges;
 pub use error::{Axis, GridError};
+pub use limits::{MAX_ANGLE, MAX_BINS};
 
-use crate::families::Table;
-use crate::families::cones::ConeAxis;
-use crate::families::fans::{FanAxis, FanPlane};
-use crate::families::shells::{ShellAxis, UniformRadii};
-use crate::numeric::{exponent, pow2, scale_pow2};
+use crate::frame::GridFrame;
+use crate::simd::Table;
+use crate::simd::exact::{pow2, scale_pow2};
+use cone_axis::ConeAxis;
+use fan_axis::{FanAxis, FanPlane};
 use glam::DVec3;
+use shell_axis::{ShellAxis, UniformRadii};
 use std::f64::consts::{PI, TAU};
 
 /// Which angles the polar and azimuthal edges measure (SPEC section 1).
@@ -41,8 +49,8 @@ pub struct SphericalGrid {
     radial_edges: Vec<f64>,
     polar_edges: Vec<f64>,
     azimuthal_edges: Vec<f64>,
-    /// Lengths times `2^scale_exp` are grid units (outer radius in `[0.5, 1)`).
-    pub(crate) scale_exp: i32,
+    /// Centre and scale of the rays' local frames (outer radius in `[0.5, 1)`).
+    pub(crate) frame: GridFrame,
     pub(crate) shells: ShellAxis,
     pub(crate) polar: PolarAxis,
     pub(crate) azimuthal: FanAxis,
@@ -169,8 +177,8 @@ impl GridBuilder {
         if radial[0] < 0.0 {
             return Err(GridError::NegativeRadius { value: radial[0] });
         }
-        let r_max = radial[radial.len() - 1];
-        let scale_exp = -(exponent(r_max) + 1);
+        let frame = GridFrame::new(self.center, radial[radial.len() - 1]);
+        let scale_exp = frame.scale_exp;
         let scaled: Vec<f64> = radial.iter().map(|&r| scale_pow2(r, scale_exp)).collect();
         if let Some(&r) = radial
             .iter()
@@ -205,22 +213,11 @@ impl GridBuilder {
             radial_edges: radial,
             polar_edges,
             azimuthal_edges,
-            scale_exp,
+            frame,
             shells: ShellAxis {
                 uniform: match radial_spec {
                     Edges::Uniform { lo, hi, n } if (-1000..=1000).contains(&scale_exp) => {
-                        Some(UniformRadii {
-                            lo,
-                            width: hi - lo,
-                            n: n as f64,
-                            scale: pow2(scale_exp),
-                            outer: scaled[n],
-                            bins_per_unit: n as f64 / ((hi - lo) * pow2(scale_exp)),
-                            bins_below: lo * n as f64 / (hi - lo),
-                            step: (hi - lo) * pow2(scale_exp) / n as f64,
-                            lo_scaled: lo * pow2(scale_exp),
-                            inv_n: n.is_power_of_two().then(|| 1.0 / n as f64),
-                        })
+                        Some(UniformRadii::new(lo, hi, n, pow2(scale_exp), scaled[n]))
                     }
                     _ => None,
                 },

@@ -72,12 +72,8 @@
 //! `f32` ones about 1.5 times as fast.
 //! [`crate::Kernel::Auto`] picks accordingly.
 
-// Hardware gathers; the reason for its `unsafe` is in the module.
-#[allow(unsafe_code)]
-pub(crate) mod gather;
-pub(crate) mod lanes;
-pub(crate) mod output;
-pub(crate) mod setup;
-pub(crate) mod walker;
+mod output;
+mod walker;
 
-pub use lanes::Lanes;
+pub(crate) use output::LaneVisits;
+pub(crate) use walker::walk_packet;

@@ -5,7 +5,7 @@
 //! needs no branch per lane; a single lane appends with [`LaneVisits::push`]. Each such step needs one free slot per lane: [`LaneVisits::make_room`] grows the
 //! buffer when the lanes could be full. The buffer is reused from packet to packet.
 
-use super::lanes::MAX_LANES;
+use crate::simd::MAX_LANES;
 use crate::voxel::Visit;
 
 /// A visit as the four 64-bit words of its `repr(C)` layout: radial and polar index, the

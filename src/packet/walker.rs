@@ -15,17 +15,18 @@
 //! With `f32` lanes the local times are single precision (see [`crate::packet`] for the
 //! error bound); times are converted to ray time in `f64`.
 
-use super::lanes::{Lanes, MAX_LANES, lanes_of};
 use super::output::LaneVisits;
-use super::setup::{self, Frames, Wide};
 use crate::families::cones::{Cone, ConeLanes, ConeLanesBuilder};
 use crate::families::fans::{FanLanes, FanLanesBuilder};
 use crate::families::shells::{ShellLanes, ShellLanesBuilder};
 use crate::families::{Family, LaneFamily};
+use crate::frame::DirectionTerms;
+use crate::frame::lanes::{self as setup, Frames, Wide};
 use crate::grid::{PolarAxis, SphericalGrid};
 use crate::ray::{Ray, WalkError};
+use crate::simd::{Lanes, MAX_LANES, lanes_of};
 use crate::voxel::Visit;
-use crate::walk::{DirectionTerms, WalkState, make_visit, resume, settle};
+use crate::walk::{WalkState, make_visit, resume};
 use wide::{f64x4, f64x8, i64x4, i64x8};
 
 /// Per-lane bookkeeping that is neither a family's nor the prepared walk's ([`Frames`]).
@@ -69,8 +70,8 @@ fn walk_packet_with<L: Lanes, G: Lanes>(
     let shared = rays
         .iter()
         .all(|r| r.direction == first.direction)
-        .then(|| DirectionTerms::new(grid, first.direction));
-    let frames = setup::frames::<G>(grid, rays, shared.as_ref(), status);
+        .then(|| DirectionTerms::new(&grid.frame, first.direction));
+    let frames = setup::frames::<G>(&grid.frame, rays, shared.as_ref(), status);
     let lanes = lane_state(&frames);
     // The families' first states at each lane's start, in lanes where the scalar cases
     // allow it.
@@ -99,7 +100,7 @@ fn walk_packet_with<L: Lanes, G: Lanes>(
             for i in lanes_of(frames.live) {
                 let s_start = frames.s_start[i];
                 let mut cone = Cone::new(axis, &frames.local(i), s_start);
-                settle(&mut cone, s_start + frames.tol[i], &mut 0);
+                cone.settle(s_start + frames.tol[i]);
                 po.set(i, &cone);
             }
             run(

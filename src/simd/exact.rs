@@ -1,8 +1,6 @@
 //! Small exact floating-point helpers: power-of-two scaling and an accurate
 //! difference of products (Kahan's algorithm with a fused multiply-add).
 
-#[allow(unused_imports)] // The documentation's link.
-use crate::packet::Lanes;
 use glam::DVec3;
 use std::ops::{Add, Mul, Neg, Sub};
 
@@ -38,7 +36,7 @@ pub(crate) fn scale_pow2(mut x: f64, mut k: i32) -> f64 {
 }
 
 /// The arithmetic of [`two_product`] and [`diff_of_products`], for `f64` and for lanes
-/// ([`Lanes`]) alike, so that both compute exactly the same values.
+/// ([`Lanes`](super::Lanes)) alike, so that both compute exactly the same values.
 pub trait Arith:
     Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self>
 {

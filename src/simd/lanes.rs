@@ -1,4 +1,4 @@
-//! The lane types a packet kernel can run on: a sealed trait over `wide`'s `f64x4`,
+//! The lane types a packet kernel can run on: a trait over `wide`'s `f64x4`,
 //! `f32x8` (available everywhere), `f64x8` and `f32x16` (one register with AVX-512, two
 //! halves elsewhere).
 //!
@@ -11,14 +11,9 @@ use wide::{f32x8, f32x16, f64x4, f64x8};
 /// Largest lane count of any lane type.
 pub(crate) const MAX_LANES: usize = 16;
 
-mod sealed {
-    pub trait Sealed {}
-}
-
 /// A vector of `WIDTH` floating-point lanes.
-pub trait Lanes:
-    sealed::Sealed
-    + Copy
+pub(crate) trait Lanes:
+    Copy
     + Send
     + Sync
     + 'static
@@ -30,7 +25,7 @@ pub trait Lanes:
     + BitAnd<Output = Self>
     + BitOr<Output = Self>
     + Not<Output = Self>
-    + crate::numeric::Arith
+    + super::exact::Arith
 {
     /// Number of lanes.
     const WIDTH: usize;
@@ -101,8 +96,7 @@ pub trait Lanes:
 
 macro_rules! impl_lanes {
     ($t:ty, $s:ty, $i:ty, $is:ty, $w:expr, $double:expr, $g64:expr, $g32:expr) => {
-        impl sealed::Sealed for $t {}
-        impl crate::numeric::Arith for $t {
+        impl super::exact::Arith for $t {
             #[inline(always)]
             fn constant(x: f64) -> Self {
                 <$t>::splat(x as $s)

@@ -1,231 +1,21 @@
 //! Many rays at once, for host renderers: flat inputs, CSR output, per-ray callbacks and a
-//! streaming sampler, multi-threaded with rayon.
-//!
-//! Rays are split into fixed chunks of consecutive rays; threads take chunks as they free
-//! up, so uneven rays do not leave a thread idle. Every ray is walked by exactly the same
-//! code whatever the thread count, so the CSR output and every callback's arguments are
-//! bit for bit the same for 1 thread or many; only the order in which rays reach a
-//! callback, and which accumulator of [`Batch::sample`] they land in, depend on scheduling.
-//!
-//! Each thread keeps its scratch buffers (one packet's visits, or one ray's for the scalar
-//! walker) from batch to batch: a few hundred kilobytes per thread for the seed benchmark.
-//!
-//! ```
-//! use spherical_traversal::{Convention, Edges, Ray, SphericalGrid};
-//! use glam::DVec3;
-//!
-//! let grid = SphericalGrid::builder(Convention::Seed)
-//!     .radial(Edges::uniform(0.0, 1.0, 8))
-//!     .build()?;
-//! let rays: Vec<Ray> = (0..100)
-//!     .map(|i| Ray::new(DVec3::new(-2.0, i as f64 / 100.0 - 0.5, 0.1), DVec3::X))
-//!     .collect();
-//! let csr = grid.batch().threads(2).walk_csr(&rays[..]);
-//! assert_eq!(csr.offsets.len(), rays.len() + 1);
-//! let first = csr.visits_of(0); // visits of ray 0
-//! assert_eq!(first, &grid.walk_vec(&rays[0])?[..]);
-//! # Ok::<(), Box<dyn std::error::Error>>(())
-//! ```
+//! streaming sampler, multi-threaded with rayon (see [`Batch`]).
+
+mod kernel;
+mod rays;
+
+pub use kernel::{Kernel, UnknownKernel};
+pub use rays::{LengthMismatch, Rays, RaysSoa};
 
 use crate::grid::SphericalGrid;
-use crate::packet::lanes::{Lanes, MAX_LANES};
-use crate::packet::output::LaneVisits;
-use crate::packet::walker::walk_packet;
+use crate::packet::{LaneVisits, walk_packet};
 use crate::ray::{Ray, WalkError};
+use crate::simd::{Lanes, MAX_LANES};
 use crate::voxel::{Visit, VoxelIndex};
 use glam::DVec3;
 use rayon::prelude::*;
 use std::cell::RefCell;
-use std::fmt;
 use wide::{f32x8, f32x16, f64x4, f64x8};
-
-/// Which walker a batch runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Kernel {
-    /// The scalar reference walker, one ray at a time.
-    Scalar,
-    /// Packets of 4 rays in `f64` lanes.
-    F64x4,
-    /// Packets of 8 rays in `f32` lanes.
-    F32x8,
-    /// Packets of 8 rays in `f64` lanes (one AVX-512 register, two halves elsewhere).
-    F64x8,
-    /// Packets of 16 rays in `f32` lanes (one AVX-512 register, two halves elsewhere).
-    F32x16,
-    /// The fastest kernel of this build that reproduces the scalar walker bit for bit
-    /// ([`Kernel::resolve`]): `f64x8` where it is one AVX-512 register (about 1.8 times
-    /// the scalar walker on the seed benchmark and on the physics grid, 1.3 times on
-    /// incoherent rays in the README's measurements), the scalar walker otherwise (in
-    /// AVX2 halves the `f64` packets are no faster than it). Choose an `f32` kernel
-    /// explicitly to trade precision for speed.
-    Auto,
-}
-
-impl Kernel {
-    /// Every kernel this build provides, by name.
-    pub const ALL: &'static [Kernel] = &[
-        Kernel::Scalar,
-        Kernel::F64x4,
-        Kernel::F32x8,
-        Kernel::F64x8,
-        Kernel::F32x16,
-        Kernel::Auto,
-    ];
-
-    /// The kernel's name on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Kernel::Scalar => "scalar",
-            Kernel::F64x4 => "f64x4",
-            Kernel::F32x8 => "f32x8",
-            Kernel::F64x8 => "f64x8",
-            Kernel::F32x16 => "f32x16",
-            Kernel::Auto => "auto",
-        }
-    }
-
-    /// The kernel called `name`, if this build has it.
-    pub fn from_name(name: &str) -> Option<Kernel> {
-        Kernel::ALL.iter().copied().find(|k| k.name() == name)
-    }
-
-    /// The concrete kernel `Auto` stands for in this build; others are themselves.
-    pub fn resolve(self) -> Kernel {
-        match self {
-            Kernel::Auto if cfg!(target_feature = "avx512f") => Kernel::F64x8,
-            Kernel::Auto => Kernel::Scalar,
-            k => k,
-        }
-    }
-
-    /// The concrete kernel `Auto` stands for in this build on `grid` (the same for every
-    /// grid at present: [`Kernel::resolve`]); others are themselves.
-    pub fn resolve_for(self, grid: &SphericalGrid) -> Kernel {
-        let _ = grid;
-        self.resolve()
-    }
-
-    /// Whether the kernel computes in double precision (and so reproduces the scalar
-    /// walker bit for bit).
-    pub fn is_double(self) -> bool {
-        !matches!(self.resolve(), Kernel::F32x8 | Kernel::F32x16)
-    }
-}
-
-/// A source of rays: a slice of [`Ray`] or structure-of-arrays slices ([`RaysSoa`]).
-pub trait Rays: Sync {
-    /// Number of rays.
-    fn len(&self) -> usize;
-    /// Whether there are no rays.
-    fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-    /// Ray `i`.
-    fn ray(&self, i: usize) -> Ray;
-}
-
-impl Rays for [Ray] {
-    fn len(&self) -> usize {
-        <[Ray]>::len(self)
-    }
-    fn ray(&self, i: usize) -> Ray {
-        self[i]
-    }
-}
-
-/// Rays as structure-of-arrays slices, one slice per component, all of one length.
-#[derive(Clone, Copy, Debug)]
-pub struct RaysSoa<'a> {
-    ox: &'a [f64],
-    oy: &'a [f64],
-    oz: &'a [f64],
-    dx: &'a [f64],
-    dy: &'a [f64],
-    dz: &'a [f64],
-    t_begin: &'a [f64],
-    t_end: &'a [f64],
-}
-
-/// The slices of a [`RaysSoa`] differ in length.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct LengthMismatch {
-    /// Length of the first slice (`ox`).
-    pub expected: usize,
-    /// Position of the first slice of another length (0 = `ox`, ..., 7 = `t_end`).
-    pub slice: usize,
-    /// Its length.
-    pub found: usize,
-}
-
-impl fmt::Display for LengthMismatch {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        const NAMES: [&str; 8] = ["ox", "oy", "oz", "dx", "dy", "dz", "t_begin", "t_end"];
-        write!(
-            f,
-            "ray slice {} has {} elements, ox has {}",
-            NAMES[self.slice], self.found, self.expected
-        )
-    }
-}
-
-impl std::error::Error for LengthMismatch {}
-
-impl<'a> RaysSoa<'a> {
-    /// Rays from component slices; all must have the same length.
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        ox: &'a [f64],
-        oy: &'a [f64],
-        oz: &'a [f64],
-        dx: &'a [f64],
-        dy: &'a [f64],
-        dz: &'a [f64],
-        t_begin: &'a [f64],
-        t_end: &'a [f64],
-    ) -> Result<Self, LengthMismatch> {
-        let lens = [
-            ox.len(),
-            oy.len(),
-            oz.len(),
-            dx.len(),
-            dy.len(),
-            dz.len(),
-            t_begin.len(),
-            t_end.len(),
-        ];
-        if let Some(slice) = lens.iter().position(|&l| l != lens[0]) {
-            return Err(LengthMismatch {
-                expected: lens[0],
-                slice,
-                found: lens[slice],
-            });
-        }
-        Ok(RaysSoa {
-            ox,
-            oy,
-            oz,
-            dx,
-            dy,
-            dz,
-            t_begin,
-            t_end,
-        })
-    }
-}
-
-impl Rays for RaysSoa<'_> {
-    fn len(&self) -> usize {
-        self.ox.len()
-    }
-    fn ray(&self, i: usize) -> Ray {
-        Ray::with_range(
-            DVec3::new(self.ox[i], self.oy[i], self.oz[i]),
-            DVec3::new(self.dx[i], self.dy[i], self.dz[i]),
-            self.t_begin[i],
-            self.t_end[i],
-        )
-    }
-}
 
 /// Visits of many rays in compressed sparse rows: the visits of ray `i` are
 /// `visits[offsets[i]..offsets[i + 1]]`. A ray that fails has no visits and an entry in
@@ -254,7 +44,33 @@ type ChunkOutput = (Vec<Visit>, Vec<usize>, Vec<(usize, WalkError)>);
 /// on a few thousand rays.
 const DEFAULT_CHUNK: usize = 256;
 
-/// A configured batch walk; see the [module documentation](self).
+/// A configured batch walk: many rays at once, on all cores.
+///
+/// Rays are split into fixed chunks of consecutive rays; threads take chunks as they free
+/// up, so uneven rays do not leave a thread idle. Every ray is walked by exactly the same
+/// code whatever the thread count, so the CSR output and every callback's arguments are
+/// bit for bit the same for 1 thread or many; only the order in which rays reach a
+/// callback, and which accumulator of [`Batch::sample`] they land in, depend on scheduling.
+///
+/// Each thread keeps its scratch buffers (one packet's visits, or one ray's for the scalar
+/// walker) from batch to batch: a few hundred kilobytes per thread for the seed benchmark.
+///
+/// ```
+/// use spherical_traversal::{Convention, Edges, Ray, SphericalGrid};
+/// use glam::DVec3;
+///
+/// let grid = SphericalGrid::builder(Convention::Seed)
+///     .radial(Edges::uniform(0.0, 1.0, 8))
+///     .build()?;
+/// let rays: Vec<Ray> = (0..100)
+///     .map(|i| Ray::new(DVec3::new(-2.0, i as f64 / 100.0 - 0.5, 0.1), DVec3::X))
+///     .collect();
+/// let csr = grid.batch().threads(2).walk_csr(&rays[..]);
+/// assert_eq!(csr.offsets.len(), rays.len() + 1);
+/// let first = csr.visits_of(0); // visits of ray 0
+/// assert_eq!(first, &grid.walk_vec(&rays[0])?[..]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct Batch<'g> {
     grid: &'g SphericalGrid,

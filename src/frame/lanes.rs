@@ -1,21 +1,17 @@
-//! A packet's set-up in lanes: every ray's local frame and start (the scalar walker's
-//! `prepare`), computed for a group of lanes at once in `f64`, with the scalar walker's
-//! operations in the same order, so that each lane gets exactly the scalar result.
+//! A packet's frames in lanes: every ray's local frame and start ([`prepare`]), computed
+//! for a group of lanes at once in `f64`, with the scalar operations in the same order,
+//! so that each lane gets exactly the scalar result. The few lanes that need one of the
+//! scalar special cases (a frame out of range, a chord below the time resolution, times
+//! that overflow) are prepared lane by lane by the scalar code.
 //!
-//! The families' first states are made from these frames in lanes too
-//! ([`ShellLanesBuilder::start_lanes`], [`FanLanesBuilder::start_lanes`]); cones, and
-//! the few lanes that need one of the scalar walker's special cases (a frame out of
-//! range, a line through a fan's axis), are set up lane by lane by the scalar code.
-//!
-//! [`ShellLanesBuilder::start_lanes`]: crate::families::shells::ShellLanesBuilder::start_lanes
-//! [`FanLanesBuilder::start_lanes`]: crate::families::fans::FanLanesBuilder::start_lanes
+//! [`prepare`]: super::prepare
 
-use super::lanes::{Lanes, MAX_LANES, lanes_of};
-use crate::families::LocalRay;
-use crate::grid::SphericalGrid;
-use crate::numeric::{diff_of_products, pow2};
+use super::{
+    DirectionTerms, EVENT_TOLERANCE, GridFrame, LocalRay, Prepared, TIME_RESOLUTION, prepare_into,
+};
 use crate::ray::{Ray, WalkError};
-use crate::walk::{DirectionTerms, EVENT_TOLERANCE, Prepared, TIME_RESOLUTION, prepare_into};
+use crate::simd::exact::{diff_of_products, pow2};
+use crate::simd::{Lanes, MAX_LANES, lanes_of};
 
 /// The widest lanes for the set-up of packets of eight lanes or more: `f64x8` where
 /// AVX-512 is compiled in (`f64x4` elsewhere, whose halves are as fast). Packets of four
@@ -142,7 +138,7 @@ impl Frames {
 /// it visits nothing), its result in `status[i]`: what [`prepare_into`] gives, for every
 /// lane. The orthographic packet's rays (`shared`) have one direction's terms.
 pub(crate) fn frames<G: Lanes>(
-    grid: &SphericalGrid,
+    grid: &GridFrame,
     rays: &[Ray],
     shared: Option<&DirectionTerms>,
     status: &mut [Result<(), WalkError>],
@@ -155,7 +151,7 @@ pub(crate) fn frames<G: Lanes>(
     // Lanes to compute in groups; the others go the scalar way.
     let mut grouped = 0u32;
     let mut scalar = 0u32;
-    let center = grid.center();
+    let center = grid.center;
     let ks = grid.scale_exp;
     let scale_in_range = (-1000..=1000).contains(&ks);
     for (i, ray) in rays.iter().enumerate() {
@@ -193,7 +189,7 @@ pub(crate) fn frames<G: Lanes>(
         fr.t_end[i] = ray.t_end;
         grouped |= 1 << i;
     }
-    let outer = grid.shells.outer();
+    let outer = grid.outer;
     for o in (0..rays.len()).step_by(G::WIDTH) {
         let at = |x: &[f64; MAX_LANES]| G::load(&x[o..]);
         let group_bits = (grouped >> o) & ((1u32 << G::WIDTH) - 1);

@@ -1,0 +1,211 @@
+//! A fan axis as the fan family reads it: the ring of its edges' unit vectors.
+//!
+//! The edges live on a *ring*: the unit vectors of all edges in counter-clockwise order,
+//! with extra non-boundary entries so that no gap between neighbours exceeds pi/2 (then
+//! "the next edge in the sweep" is always within the half-turn test's reach). Each gap
+//! carries its bin, or [`OUTSIDE`] for the part of a sector's circle outside its range.
+
+use super::error::{Axis, GridError};
+use super::limits::MAX_ANGLE;
+use crate::simd::Table;
+use crate::simd::angle::APPROX_ATAN2_ERROR;
+use glam::{DVec2, DVec3};
+use std::f64::consts::{FRAC_PI_2, TAU};
+
+/// Bin label of ring gaps outside a sector's range.
+pub(crate) const OUTSIDE: i32 = -1;
+
+/// Which two coordinates span the fan's plane (the fan's axis is the third one).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum FanPlane {
+    /// Angle `atan2(y, x)`, axis z (seed polar, physics phi).
+    Xy,
+    /// Angle `atan2(z, x)`, axis y (seed azimuthal).
+    Xz,
+}
+
+impl FanPlane {
+    #[inline(always)]
+    pub fn project(self, v: DVec3) -> DVec2 {
+        match self {
+            FanPlane::Xy => DVec2::new(v.x, v.y),
+            FanPlane::Xz => DVec2::new(v.x, v.z),
+        }
+    }
+}
+
+/// `u x v` in 2-D.
+#[inline(always)]
+pub(crate) fn cross(u: DVec2, v: DVec2) -> f64 {
+    u.x * v.y - u.y * v.x
+}
+
+/// Unit vector of angle `a`, exact at multiples of pi/2 (so the coordinate planes are
+/// represented exactly and rays lying in them are classified exactly).
+pub(crate) fn unit_vector(a: f64) -> DVec2 {
+    let k = (a / FRAC_PI_2).round();
+    if (a - k * FRAC_PI_2).abs() <= 4.0 * f64::EPSILON * a.abs().max(1.0) {
+        match (k as i64).rem_euclid(4) {
+            0 => DVec2::new(1.0, 0.0),
+            1 => DVec2::new(0.0, 1.0),
+            2 => DVec2::new(-1.0, 0.0),
+            _ => DVec2::new(0.0, -1.0),
+        }
+    } else {
+        let (s, c) = a.sin_cos();
+        DVec2::new(c, s)
+    }
+}
+
+/// Whether `hi - lo` is the full circle, to within a few ulps of 2 pi.
+pub(crate) fn is_full_circle(lo: f64, hi: f64) -> bool {
+    ((hi - lo) - TAU).abs() <= 8.0 * f64::EPSILON * TAU.max(lo.abs()).max(hi.abs())
+}
+
+/// Precomputed ring of one fan axis.
+#[derive(Clone, Debug)]
+pub(crate) struct FanAxis {
+    pub plane: FanPlane,
+    pub(crate) n: i32,
+    pub(crate) lo: f64,
+    /// Unit vectors, counter-clockwise from the lowest edge.
+    pub(crate) ring: Vec<DVec2>,
+    /// Angle of each ring entry relative to `lo`, in `[0, 2 pi)`.
+    pub(crate) ring_rel: Vec<f64>,
+    /// Bin of the gap from ring entry `g` to entry `g + 1` (cyclically).
+    pub(crate) gap_bin: Vec<i32>,
+    /// Whether crossing ring entry `g` changes the bin.
+    pub(crate) changes: Vec<bool>,
+    /// Ring position of a sector's top edge (whose own points belong to the last bin).
+    pub(crate) top: Option<usize>,
+    /// The ring's unit vectors, gap bins and `changes` (as 1.0 and 0.0) as flat tables
+    /// for packet lanes, each three turns of the ring long: entry `g + len` is ring
+    /// position `g` for any `g` in `-len..2 * len` (see [`FanLanes`]).
+    pub(crate) ring_x: Table,
+    pub(crate) ring_y: Table,
+    pub(crate) gap_bin_f: Table,
+    pub(crate) changes_f: Table,
+    /// Whether every ring entry is a bin boundary (no extra entries to skip).
+    pub(crate) simple: bool,
+    /// Whether every ring gap's bin is its own position (a full circle, no extra entries).
+    pub(crate) bin_is_gap: bool,
+    /// Whether ring entry `g` lies within a gap of `g / len` of the turn (as for uniform
+    /// edges), so that the gap of an angle can be guessed by a multiplication.
+    pub(crate) near_uniform: bool,
+    /// `len / 2 pi`, the guess' factor.
+    pub(crate) gaps_per_radian: f64,
+    /// Whether every ring gap is wider than `1000 *` [`APPROX_ATAN2_ERROR`], so that an
+    /// angle from [`approx_atan2`] puts a direction at most one gap from its own.
+    pub(crate) fast_angle: bool,
+}
+
+/// A table of three turns of a ring's `values` (see [`FanAxis::ring_x`]).
+fn three_turns(values: impl Iterator<Item = f64> + Clone) -> Table {
+    Table::new(values.clone().chain(values.clone()).chain(values).collect())
+}
+
+impl FanAxis {
+    /// Builds the ring for validated, strictly increasing `edges` (radians).
+    pub fn new(plane: FanPlane, edges: &[f64], axis: Axis) -> Result<Self, GridError> {
+        let lo = edges[0];
+        let hi = edges[edges.len() - 1];
+        if lo.abs().max(hi.abs()) > MAX_ANGLE {
+            return Err(GridError::AngleRange {
+                axis,
+                lo,
+                hi,
+                reason: "angular edges must lie within [-1024, 1024] radians",
+            });
+        }
+        let periodic = is_full_circle(lo, hi);
+        if !periodic && hi - lo > TAU {
+            return Err(GridError::AngleRange {
+                axis,
+                lo,
+                hi,
+                reason: "the range must not exceed 2 pi",
+            });
+        }
+        let n = edges.len() - 1;
+        // Real edges: (angle, relative angle, bin of the gap after it).
+        let mut real: Vec<(f64, f64, i32)> = (0..n)
+            .map(|j| (edges[j], edges[j] - lo, j as i32))
+            .collect();
+        if !periodic {
+            real.push((hi, hi - lo, OUTSIDE));
+        }
+        let mut ring = Vec::new();
+        let mut ring_rel = Vec::new();
+        let mut gap_bin = Vec::new();
+        let mut is_real = Vec::new();
+        let mut top = None;
+        for (i, &(angle, rel, bin)) in real.iter().enumerate() {
+            if !periodic && i == n {
+                top = Some(ring.len());
+            }
+            ring.push(unit_vector(angle));
+            ring_rel.push(rel);
+            gap_bin.push(bin);
+            is_real.push(true);
+            let next_rel = real.get(i + 1).map_or(TAU, |r| r.1);
+            let gap = next_rel - rel;
+            let pieces = (gap / FRAC_PI_2).ceil().max(1.0) as usize;
+            for p in 1..pieces {
+                let r = rel + gap * (p as f64) / (pieces as f64);
+                ring.push(unit_vector(lo + r));
+                ring_rel.push(r);
+                gap_bin.push(bin);
+                is_real.push(false);
+            }
+        }
+        let len = ring.len();
+        for g in 0..len {
+            let nx = (g + 1) % len;
+            if cross(ring[g], ring[nx]) <= 0.0 {
+                let index = (0..n)
+                    .find(|&j| edges[j] - lo >= ring_rel[g])
+                    .unwrap_or(n - 1);
+                return Err(GridError::EdgesTooClose { axis, index });
+            }
+        }
+        let changes = (0..len)
+            .map(|g| gap_bin[(g + len - 1) % len] != gap_bin[g])
+            .collect();
+        let changes: Vec<bool> = changes;
+        Ok(FanAxis {
+            plane,
+            n: n as i32,
+            lo,
+            ring_x: three_turns(ring.iter().map(|e| e.x)),
+            ring_y: three_turns(ring.iter().map(|e| e.y)),
+            gap_bin_f: three_turns(gap_bin.iter().map(|&b| b as f64)),
+            changes_f: three_turns(changes.iter().map(|&c| c as u8 as f64)),
+            simple: changes.iter().all(|&c| c),
+            gaps_per_radian: len as f64 / TAU,
+            fast_angle: (0..len).all(|g| {
+                let next = if g + 1 == len { TAU } else { ring_rel[g + 1] };
+                next - ring_rel[g] > 1000.0 * APPROX_ATAN2_ERROR
+            }),
+            near_uniform: ring_rel
+                .iter()
+                .enumerate()
+                .all(|(g, &r)| (r - g as f64 * TAU / len as f64).abs() < 0.5 * TAU / len as f64),
+            bin_is_gap: gap_bin.iter().enumerate().all(|(g, &b)| b == g as i32),
+            ring,
+            ring_rel,
+            gap_bin,
+            changes,
+            top,
+        })
+    }
+
+    #[inline(always)]
+    pub(crate) fn next_gap(&self, g: usize) -> usize {
+        if g + 1 == self.ring.len() { 0 } else { g + 1 }
+    }
+
+    #[inline(always)]
+    pub(crate) fn prev_gap(&self, g: usize) -> usize {
+        if g == 0 { self.ring.len() - 1 } else { g - 1 }
+    }
+}

@@ -1,0 +1,94 @@
+//! A fast approximation of `atan2`: a first guess of a direction's ring gap, which the
+//! fans' exact predicates settle.
+
+use super::Lanes;
+use std::f64::consts::{FRAC_PI_2, PI};
+
+/// Bound on the error of [`approx_atan2`], in radians (3.7e-8 measured).
+pub(crate) const APPROX_ATAN2_ERROR: f64 = 1e-7;
+
+/// The polynomial of [`approx_atan2`]: `atan(t) / t` in powers of `t^2`.
+const APPROX_ATAN2_COEFFICIENTS: [f64; 8] = [
+    0.9999993356473169,
+    -0.33329860911010056,
+    0.19946566316094375,
+    -0.1390863064122965,
+    0.0964219648705875,
+    -0.055912281768854835,
+    0.021862910323978156,
+    -0.004054550787279718,
+];
+
+/// `atan2(y, x)` to within [`APPROX_ATAN2_ERROR`] (for `(x, y) != 0`), in a handful of
+/// multiply-adds: a first guess of a direction's ring gap, which the exact predicates
+/// settle. The polynomial in `t^2` approximates `atan(t) / t` on `[0, 1]` (a weighted
+/// least-squares fit).
+#[inline]
+pub(crate) fn approx_atan2(y: f64, x: f64) -> f64 {
+    const C: [f64; 8] = APPROX_ATAN2_COEFFICIENTS;
+    let (ax, ay) = (x.abs(), y.abs());
+    let steep = ay > ax;
+    let t = if steep { ax / ay } else { ay / ax };
+    let s = t * t;
+    let mut poly = C[7];
+    for &c in C[..7].iter().rev() {
+        poly = poly.mul_add(s, c);
+    }
+    let mut a = t * poly;
+    if steep {
+        a = FRAC_PI_2 - a;
+    }
+    if x < 0.0 {
+        a = PI - a;
+    }
+    if y < 0.0 { -a } else { a }
+}
+
+/// [`approx_atan2`] in every lane, with the same operations.
+#[inline(always)]
+pub(crate) fn approx_atan2_lanes<G: Lanes>(y: G, x: G) -> G {
+    const C: [f64; 8] = APPROX_ATAN2_COEFFICIENTS;
+    let zero = G::splat(0.0);
+    let (ax, ay) = (x.abs(), y.abs());
+    let steep = ax.lt(ay);
+    let t = G::select(steep, ax / ay, ay / ax);
+    let s = t * t;
+    let mut poly = G::splat(C[7]);
+    for &c in C[..7].iter().rev() {
+        poly = poly.mul_add(s, G::splat(c));
+    }
+    let a = t * poly;
+    let a = G::select(steep, G::splat(FRAC_PI_2) - a, a);
+    let a = G::select(x.lt(zero), G::splat(PI) - a, a);
+    G::select(y.lt(zero), -a, a)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic sequence of points spread over the plane (a simple LCG).
+    fn points(n: usize) -> Vec<(f64, f64)> {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        (0..n).map(|_| (next(), next())).collect()
+    }
+
+    #[test]
+    fn approximate_angle_is_within_its_bound() {
+        let mut worst: f64 = 0.0;
+        let axes = [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0), (1.0, 1.0)];
+        for (x, y) in points(200_000).into_iter().chain(axes) {
+            let err = (approx_atan2(y, x) - y.atan2(x)).abs();
+            worst = worst.max(err);
+        }
+        assert!(worst < 0.5 * APPROX_ATAN2_ERROR, "worst error {worst:e}");
+        assert_eq!(approx_atan2(1.0, 0.0), FRAC_PI_2);
+        assert_eq!(approx_atan2(0.0, 1.0), 0.0);
+    }
+}

@@ -1,0 +1,21 @@
+//! The bottom layer: exact floating-point helpers and the lane types of the packet
+//! kernels. Nothing here knows about grids or rays.
+//!
+//! * `exact.rs`: power-of-two scaling, the exact product and the accurate difference of
+//!   products, for `f64` and lanes alike.
+//! * `lanes.rs`: [`Lanes`], a trait over `wide`'s `f64x4`, `f32x8`, `f64x8` and `f32x16`.
+//! * `gather.rs`: table lookups for every lane at once (hardware gathers where the build
+//!   has them; the crate's `unsafe` code, each block with its reason).
+//! * `angle.rs`: a fast approximation of `atan2` (a first guess the fans settle).
+//! * `table.rs`: [`Table`], a lookup table kept in both precisions.
+
+pub(crate) mod angle;
+pub(crate) mod exact;
+// Hardware gathers; the reason for its `unsafe` is in the module.
+#[allow(unsafe_code)]
+mod gather;
+mod lanes;
+mod table;
+
+pub(crate) use lanes::{Lanes, MAX_LANES, lanes_of};
+pub(crate) use table::Table;
