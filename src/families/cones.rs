@@ -408,7 +408,7 @@ impl<'g, L: Lanes> ConeLanes<'g, L> {
         };
         // Lanes with no crossing left get a meaningless state ahead, never taken.
         let mut ahead = now;
-        lanes.step(&mut ahead, L::splat(0.0).eq(L::splat(0.0)));
+        lanes.step(&mut ahead, L::all_lanes());
         lanes.ahead = ahead;
         lanes
     }
@@ -421,11 +421,11 @@ impl<'g, L: Lanes> ConeLanes<'g, L> {
         let zero = L::splat(0.0);
         let inf = L::splat(f64::INFINITY);
         let in_phase = |s: L| L::select(second, self.s_ext.lt(s), s.lt(self.s_ext));
-        let c = ax.cos.gather(k);
+        let c = ax.cos.at(k);
         // The equator: the plane z = 0.
         let s_plane = -self.z0 / self.dz;
         let plane = !self.dz.eq(zero) & in_phase(s_plane);
-        let (c2, s2) = (ax.cos2.gather(k), ax.sin2.gather(k));
+        let (c2, s2) = (ax.cos2.at(k), ax.sin2.at(k));
         let qa = s2 * self.dzdz - c2 * self.dd;
         let qb = s2 * self.z0dz - c2 * self.fd;
         let qc = s2 * self.z0z0 - c2 * self.ff;
@@ -453,7 +453,7 @@ impl<'g, L: Lanes> ConeLanes<'g, L> {
         loop {
             let k = L::select(zero.lt(st.dir), st.idx + one, st.idx);
             let crossable =
-                !st.dir.eq(zero) & !k.lt(zero) & !self.n.lt(k) & !self.axis.sin.gather(k).eq(zero);
+                !st.dir.eq(zero) & !k.lt(zero) & !self.n.lt(k) & !self.axis.sin.at(k).eq(zero);
             let (s, ok) = self.root(st.second, k);
             let found = crossable & ok;
             st.next = L::select(todo & found, s, st.next);

@@ -22,7 +22,7 @@ use crate::frame::LocalRay;
 use crate::frame::lanes::Frames;
 use crate::grid::edges::{search_from, search_from_lanes};
 use crate::grid::fan_axis::{FanAxis, FanPlane, OUTSIDE, cross};
-use crate::simd::angle::{approx_atan2, approx_atan2_lanes};
+use crate::simd::angle::approx_atan2;
 use crate::simd::exact::diff_of_products;
 use crate::simd::{Lanes, MAX_LANES, lanes_of};
 use glam::DVec2;
@@ -309,7 +309,7 @@ impl FanAxis {
     #[inline(always)]
     fn entry_lanes<G: Lanes>(&self, g: G) -> (G, G) {
         let at = g + G::splat(self.ring.len() as f64);
-        (self.ring_x.gather(at), self.ring_y.gather(at))
+        (self.ring_x.at(at), self.ring_y.at(at))
     }
 
     /// [`FanAxis::classify`] of the directions `(x, y)` in the lanes of `live`, for rings
@@ -322,7 +322,7 @@ impl FanAxis {
         let (zero, one) = (G::splat(0.0), G::splat(1.0));
         let origin = x.eq(zero) & y.eq(zero);
         let (x, y) = (G::select(origin, one, x), G::select(origin, zero, y));
-        let rel = approx_atan2_lanes(y, x) - G::splat(self.lo);
+        let rel = approx_atan2(y, x) - G::splat(self.lo);
         let tau = G::splat(TAU);
         let within = zero.le(rel) & rel.lt(tau);
         let below = (-tau).le(rel) & rel.lt(zero);
@@ -385,7 +385,7 @@ impl FanAxis {
                 zero.lt(zero)
             } else {
                 let at = e_idx + G::splat(self.ring.len() as f64);
-                crossed & self.changes_f.gather(at).eq(zero)
+                crossed & self.changes_f.at(at).eq(zero)
             };
             let t = -(ex * p0.1 - ey * p0.0) / ed;
             next = G::select(pending & !skip, G::select(crossed, t, inf), next);
@@ -456,9 +456,7 @@ impl<'g> FanLanesBuilder<'g> {
                 };
                 let in_lanes = in_lanes & !off_sweep;
                 let sweeps = sweeps & !off_sweep;
-                let bin = axis
-                    .gap_bin_f
-                    .gather(gap + G::splat(axis.ring.len() as f64));
+                let bin = axis.gap_bin_f.at(gap + G::splat(axis.ring.len() as f64));
                 // The scalar walker's `start`: crossings within the tolerance of the start.
                 let fields = [p0.0, p0.1, d.0, d.1, next, sense, gap, bin, zero];
                 let mut lanes = FanLanes::<G>::from_fields(axis, fields);
@@ -550,7 +548,7 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
             stale: 0,
         };
         if axis.simple && L::WIDTH <= LAZY_LANES {
-            let every = L::splat(0.0).eq(L::splat(0.0));
+            let every = L::all_lanes();
             lanes.after = lanes.crossing(lanes.gap + lanes.sense, every, lanes.after);
         }
         lanes
@@ -562,8 +560,8 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
     fn crossing(&self, g: L, mask: L, old: L) -> L {
         let zero = L::splat(0.0);
         let e_idx = g + self.edge_base;
-        let ex = self.axis.ring_x.gather(e_idx);
-        let ey = self.axis.ring_y.gather(e_idx);
+        let ex = self.axis.ring_x.at(e_idx);
+        let ey = self.axis.ring_y.at(e_idx);
         let ed = ex * self.dy - ey * self.dx;
         let crossed = (zero.lt(self.sense) & zero.lt(ed)) | (self.sense.lt(zero) & ed.lt(zero));
         let t = -(ex * self.p0y - ey * self.p0x) / ed;
@@ -577,11 +575,7 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
         self.bin = if self.axis.bin_is_gap {
             self.wrap(self.gap)
         } else {
-            L::select(
-                mask,
-                self.axis.gap_bin_f.gather(self.gap + self.len),
-                self.bin,
-            )
+            L::select(mask, self.axis.gap_bin_f.at(self.gap + self.len), self.bin)
         };
     }
 
@@ -653,14 +647,14 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
         let mut todo = mask & sweeping;
         loop {
             let e_idx = self.gap + self.edge_base;
-            let ex = self.axis.ring_x.gather(e_idx);
-            let ey = self.axis.ring_y.gather(e_idx);
+            let ex = self.axis.ring_x.at(e_idx);
+            let ey = self.axis.ring_y.at(e_idx);
             let ed = ex * self.dy - ey * self.dx;
             let crossed = (ccw & zero.lt(ed)) | (cw & ed.lt(zero));
             let skip = if self.axis.simple {
                 zero.lt(zero)
             } else {
-                todo & crossed & self.axis.changes_f.gather(e_idx).eq(zero)
+                todo & crossed & self.axis.changes_f.at(e_idx).eq(zero)
             };
             let t = -(ex * self.p0y - ey * self.p0x) / ed;
             let crossing = L::select(crossed, t, inf);

@@ -322,7 +322,7 @@ impl<'g, L: Lanes> ShellLanes<'g, L> {
                 let r = k * L::splat(u.step) + L::splat(u.lo_scaled);
                 L::select(k.eq(self.n), L::splat(u.outer), r)
             }
-            None => self.table.gather(k),
+            None => self.table.at(k),
         }
     }
 }

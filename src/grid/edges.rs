@@ -145,14 +145,14 @@ pub(crate) fn search_from_lanes<L: Lanes>(edges: &[f64], x: L, guess: L, live: u
     let mut k = guess.max(L::splat(0.0)).min(L::splat(last - 1.0));
     loop {
         let down = walk & x.lt(L::gather(edges, k));
-        if L::bits(down) == 0 {
+        if !L::any(down) {
             break;
         }
         k = L::select(down, k - one, k);
     }
     loop {
         let up = walk & L::gather(edges, k + one).le(x);
-        if L::bits(up) == 0 {
+        if !L::any(up) {
             break;
         }
         k = L::select(up, k + one, k);

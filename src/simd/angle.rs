@@ -1,7 +1,7 @@
 //! A fast approximation of `atan2`: a first guess of a direction's ring gap, which the
 //! fans' exact predicates settle.
 
-use super::Lanes;
+use super::Real;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Bound on the error of [`approx_atan2`], in radians (3.7e-8 measured).
@@ -20,47 +20,25 @@ const APPROX_ATAN2_COEFFICIENTS: [f64; 8] = [
 ];
 
 /// `atan2(y, x)` to within [`APPROX_ATAN2_ERROR`] (for `(x, y) != 0`), in a handful of
-/// multiply-adds: a first guess of a direction's ring gap, which the exact predicates
-/// settle. The polynomial in `t^2` approximates `atan(t) / t` on `[0, 1]` (a weighted
-/// least-squares fit).
-#[inline]
-pub(crate) fn approx_atan2(y: f64, x: f64) -> f64 {
-    const C: [f64; 8] = APPROX_ATAN2_COEFFICIENTS;
-    let (ax, ay) = (x.abs(), y.abs());
-    let steep = ay > ax;
-    let t = if steep { ax / ay } else { ay / ax };
-    let s = t * t;
-    let mut poly = C[7];
-    for &c in C[..7].iter().rev() {
-        poly = poly.mul_add(s, c);
-    }
-    let mut a = t * poly;
-    if steep {
-        a = FRAC_PI_2 - a;
-    }
-    if x < 0.0 {
-        a = PI - a;
-    }
-    if y < 0.0 { -a } else { a }
-}
-
-/// [`approx_atan2`] in every lane, with the same operations.
+/// multiply-adds, for `f64` and lanes alike: a first guess of a direction's ring gap,
+/// which the exact predicates settle. The polynomial in `t^2` approximates `atan(t) / t`
+/// on `[0, 1]` (a weighted least-squares fit).
 #[inline(always)]
-pub(crate) fn approx_atan2_lanes<G: Lanes>(y: G, x: G) -> G {
+pub(crate) fn approx_atan2<R: Real>(y: R, x: R) -> R {
     const C: [f64; 8] = APPROX_ATAN2_COEFFICIENTS;
-    let zero = G::splat(0.0);
+    let zero = R::splat(0.0);
     let (ax, ay) = (x.abs(), y.abs());
     let steep = ax.lt(ay);
-    let t = G::select(steep, ax / ay, ay / ax);
+    let t = R::select(steep, ax, ay) / R::select(steep, ay, ax);
     let s = t * t;
-    let mut poly = G::splat(C[7]);
+    let mut poly = R::splat(C[7]);
     for &c in C[..7].iter().rev() {
-        poly = poly.mul_add(s, G::splat(c));
+        poly = poly.mul_add(s, R::splat(c));
     }
     let a = t * poly;
-    let a = G::select(steep, G::splat(FRAC_PI_2) - a, a);
-    let a = G::select(x.lt(zero), G::splat(PI) - a, a);
-    G::select(y.lt(zero), -a, a)
+    let a = R::select(steep, R::splat(FRAC_PI_2) - a, a);
+    let a = R::select(x.lt(zero), R::splat(PI) - a, a);
+    R::select(y.lt(zero), -a, a)
 }
 
 #[cfg(test)]
@@ -90,5 +68,18 @@ mod tests {
         assert!(worst < 0.5 * APPROX_ATAN2_ERROR, "worst error {worst:e}");
         assert_eq!(approx_atan2(1.0, 0.0), FRAC_PI_2);
         assert_eq!(approx_atan2(0.0, 1.0), 0.0);
+    }
+
+    #[test]
+    fn lanes_compute_what_f64_computes() {
+        let p = points(4096);
+        for chunk in p.chunks(4) {
+            let x = wide::f64x4::new(std::array::from_fn(|k| chunk[k].0));
+            let y = wide::f64x4::new(std::array::from_fn(|k| chunk[k].1));
+            let got = approx_atan2(y, x).to_array();
+            for (k, &(xk, yk)) in chunk.iter().enumerate() {
+                assert_eq!(got[k].to_bits(), approx_atan2(yk, xk).to_bits());
+            }
+        }
     }
 }

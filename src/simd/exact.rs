@@ -1,8 +1,8 @@
 //! Small exact floating-point helpers: power-of-two scaling and an accurate
 //! difference of products (Kahan's algorithm with a fused multiply-add).
 
+use super::Real;
 use glam::DVec3;
-use std::ops::{Add, Mul, Neg, Sub};
 
 /// `2^k` for `k` in the normal exponent range `[-1022, 1023]`.
 pub(crate) fn pow2(k: i32) -> f64 {
@@ -35,41 +35,18 @@ pub(crate) fn scale_pow2(mut x: f64, mut k: i32) -> f64 {
     x * pow2(k)
 }
 
-/// The arithmetic of [`two_product`] and [`diff_of_products`], for `f64` and for lanes
-/// ([`Lanes`](super::Lanes)) alike, so that both compute exactly the same values.
-pub trait Arith:
-    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self>
-{
-    /// `x` (in every lane; used only where the build has no FMA).
-    #[cfg_attr(target_feature = "fma", allow(dead_code))]
-    fn constant(x: f64) -> Self;
-    /// `self * a + b` with one rounding (used only where the build has FMA).
-    fn fused_mul_add(self, a: Self, b: Self) -> Self;
-}
-
-impl Arith for f64 {
-    #[inline(always)]
-    fn constant(x: f64) -> Self {
-        x
-    }
-    #[inline(always)]
-    fn fused_mul_add(self, a: Self, b: Self) -> Self {
-        self.mul_add(a, b)
-    }
-}
-
 /// `(p, e)` with `p = fl(a*b)` and `a*b = p + e` exactly.
 #[inline(always)]
-pub(crate) fn two_product<T: Arith>(a: T, b: T) -> (T, T) {
+pub(crate) fn two_product<T: Real>(a: T, b: T) -> (T, T) {
     let p = a * b;
     #[cfg(target_feature = "fma")]
-    let e = a.fused_mul_add(b, -p);
+    let e = a.mul_add(b, -p);
     #[cfg(not(target_feature = "fma"))]
     let e = {
         // Veltkamp/Dekker splitting: exact without a fused multiply-add instruction
         // (`mul_add` would be a slow library call there).
         let split = |x: T| {
-            let c = T::constant(134_217_729.0) * x; // 2^27 + 1
+            let c = T::splat(134_217_729.0) * x; // 2^27 + 1
             let hi = c - (c - x);
             (hi, x - hi)
         };
@@ -82,7 +59,7 @@ pub(crate) fn two_product<T: Arith>(a: T, b: T) -> (T, T) {
 
 /// `a*b - c*d` to within a few ulps, without the cancellation of the naive form.
 #[inline(always)]
-pub(crate) fn diff_of_products<T: Arith>(a: T, b: T, c: T, d: T) -> T {
+pub(crate) fn diff_of_products<T: Real>(a: T, b: T, c: T, d: T) -> T {
     let (p, ep) = two_product(a, b);
     let (q, eq) = two_product(c, d);
     (p - q) + (ep - eq)

@@ -4,72 +4,39 @@
 //!
 //! A mask is a vector of the same type whose lanes are all ones (true) or all zeros.
 
+use super::Table;
 use super::gather::{gather_f32x8, gather_f32x16, gather_f64x4, gather_f64x8, lane_by_lane};
-use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+use super::real::Real;
+use std::ops::{BitAnd, BitOr, Not};
 use wide::{f32x8, f32x16, f64x4, f64x8};
 
 /// Largest lane count of any lane type.
 pub(crate) const MAX_LANES: usize = 16;
 
-/// A vector of `WIDTH` floating-point lanes.
+/// A vector of `WIDTH` floating-point lanes: a [`Real`] whose masks are vectors of the
+/// same type, plus what only lanes have (width, loads and stores, gathers, bit masks).
 pub(crate) trait Lanes:
-    Copy
+    Real<Mask = Self>
     + Send
     + Sync
     + 'static
-    + Add<Output = Self>
-    + Sub<Output = Self>
-    + Mul<Output = Self>
-    + Div<Output = Self>
-    + Neg<Output = Self>
     + BitAnd<Output = Self>
     + BitOr<Output = Self>
     + Not<Output = Self>
-    + super::exact::Arith
 {
     /// Number of lanes.
     const WIDTH: usize;
     /// Whether the lanes are `f64` (else `f32`).
     const DOUBLE: bool;
-    /// Every lane `x` (rounded to the lane precision).
-    fn splat(x: f64) -> Self;
     /// Lanes from the first `WIDTH` values of `x` (rounded to the lane precision).
     fn load(x: &[f64]) -> Self;
     /// Writes the lanes to the first `WIDTH` values of `out`.
     fn store(self, out: &mut [f64]);
     /// Writes the lanes, whole numbers within `i32`, to the first `WIDTH` values of `out`.
     fn store_ints(self, out: &mut [i32]);
-    /// Lane-wise square root.
-    fn sqrt(self) -> Self;
-    /// `self * a + b`, fused (one rounding) where the build has FMA, else two roundings.
-    fn mul_add(self, a: Self, b: Self) -> Self;
-    /// Lane-wise floor.
-    fn floor(self) -> Self;
-    /// Lane-wise absolute value.
-    fn abs(self) -> Self;
-    /// The magnitude of `self` with the sign bit of `sign`, lane-wise.
-    fn copysign(self, sign: Self) -> Self;
-    /// Mask of the finite lanes (not infinite, not NaN).
-    fn is_finite(self) -> Self;
-    /// Lane-wise minimum, x86's: `self < other ? self : other`, so `other` on a tie (of
-    /// `0.0` and `-0.0`, say) or where either is NaN.
-    fn min(self, other: Self) -> Self;
-    /// Lane-wise maximum, x86's: `self > other ? self : other`.
-    fn max(self, other: Self) -> Self;
-    /// Mask of `self < other`.
-    fn lt(self, other: Self) -> Self;
-    /// Mask of `self <= other`.
-    fn le(self, other: Self) -> Self;
-    /// Mask of `self == other`.
-    fn eq(self, other: Self) -> Self;
     /// `table[idx]` per lane (`idx` holds whole numbers; any other lane, such as an
     /// inactive one, reads some entry of the table; see `gather.rs`).
     fn gather(table: &[f64], idx: Self) -> Self;
-    /// [`Lanes::gather`] from a single-precision table (for `f32` lanes, whose tables are
-    /// kept in their own precision so that one gather instruction serves all lanes).
-    fn gather_f32(table: &[f32], idx: Self) -> Self;
-    /// `if_true` where `mask` is set, `if_false` elsewhere.
-    fn select(mask: Self, if_true: Self, if_false: Self) -> Self;
     /// Bit `i` set where lane `i` of `mask` is set.
     fn bits(mask: Self) -> u32;
     /// The mask with lane `i` set where bit `i` of `bits` is.
@@ -96,58 +63,11 @@ pub(crate) trait Lanes:
 
 macro_rules! impl_lanes {
     ($t:ty, $s:ty, $i:ty, $is:ty, $w:expr, $double:expr, $g64:expr, $g32:expr) => {
-        impl super::exact::Arith for $t {
-            #[inline(always)]
-            fn constant(x: f64) -> Self {
-                <$t>::splat(x as $s)
-            }
-            #[inline(always)]
-            fn fused_mul_add(self, a: Self, b: Self) -> Self {
-                <$t>::mul_add(self, a, b)
-            }
-        }
-        impl Lanes for $t {
-            const WIDTH: usize = $w;
-            const DOUBLE: bool = $double;
+        impl Real for $t {
+            type Mask = Self;
             #[inline(always)]
             fn splat(x: f64) -> Self {
                 <$t>::splat(x as $s)
-            }
-            #[inline(always)]
-            fn load(x: &[f64]) -> Self {
-                let mut a = [0.0 as $s; $w];
-                for (d, s) in a.iter_mut().zip(&x[..$w]) {
-                    *d = *s as $s;
-                }
-                <$t>::new(a)
-            }
-            #[inline(always)]
-            fn store(self, out: &mut [f64]) {
-                for (d, s) in out[..$w].iter_mut().zip(self.to_array()) {
-                    *d = s as f64;
-                }
-            }
-            #[inline(always)]
-            fn store_ints(self, out: &mut [i32]) {
-                // Without AVX-512DQ `wide` converts f64 lanes to integers one by one;
-                // there, adding 1.5 * 2^52 leaves a whole number below 2^31 in magnitude,
-                // in two's complement, in the low 32 bits of the mantissa: exact, a vector
-                // addition and a shuffle (x86-64-v3, seed 256^2 x 64^3: f64x4 0.76 of the
-                // time). With AVX-512DQ the conversion instruction is a little faster.
-                let by_bias = !cfg!(all(
-                    target_feature = "avx512dq",
-                    target_feature = "avx512vl"
-                ));
-                if $double && by_bias {
-                    let biased = (self + <$t>::splat(6755399441055744.0 as $s)).to_array();
-                    for (d, b) in out[..$w].iter_mut().zip(biased) {
-                        *d = b.to_bits() as i32;
-                    }
-                } else {
-                    for (d, s) in out[..$w].iter_mut().zip(self.fast_trunc_int().to_array()) {
-                        *d = s as i32;
-                    }
-                }
             }
             #[inline(always)]
             fn sqrt(self) -> Self {
@@ -194,16 +114,68 @@ macro_rules! impl_lanes {
                 self.simd_eq(other)
             }
             #[inline(always)]
-            fn gather(table: &[f64], idx: Self) -> Self {
-                $g64(table, idx)
-            }
-            #[inline(always)]
-            fn gather_f32(table: &[f32], idx: Self) -> Self {
-                $g32(table, idx)
-            }
-            #[inline(always)]
             fn select(mask: Self, if_true: Self, if_false: Self) -> Self {
                 wide::Select::select(mask, if_true, if_false)
+            }
+            #[inline(always)]
+            fn any(mask: Self) -> bool {
+                mask.to_bitmask() != 0
+            }
+            #[inline(always)]
+            fn all_lanes() -> Self {
+                <$t>::splat(0.0).simd_eq(<$t>::splat(0.0))
+            }
+            #[inline(always)]
+            fn lookup(table: &Table, idx: Self) -> Self {
+                if $double {
+                    $g64(table.f64s(), idx)
+                } else {
+                    $g32(table.f32s(), idx)
+                }
+            }
+        }
+        impl Lanes for $t {
+            const WIDTH: usize = $w;
+            const DOUBLE: bool = $double;
+            #[inline(always)]
+            fn load(x: &[f64]) -> Self {
+                let mut a = [0.0 as $s; $w];
+                for (d, s) in a.iter_mut().zip(&x[..$w]) {
+                    *d = *s as $s;
+                }
+                <$t>::new(a)
+            }
+            #[inline(always)]
+            fn store(self, out: &mut [f64]) {
+                for (d, s) in out[..$w].iter_mut().zip(self.to_array()) {
+                    *d = s as f64;
+                }
+            }
+            #[inline(always)]
+            fn store_ints(self, out: &mut [i32]) {
+                // Without AVX-512DQ `wide` converts f64 lanes to integers one by one;
+                // there, adding 1.5 * 2^52 leaves a whole number below 2^31 in magnitude,
+                // in two's complement, in the low 32 bits of the mantissa: exact, a vector
+                // addition and a shuffle (x86-64-v3, seed 256^2 x 64^3: f64x4 0.76 of the
+                // time). With AVX-512DQ the conversion instruction is a little faster.
+                let by_bias = !cfg!(all(
+                    target_feature = "avx512dq",
+                    target_feature = "avx512vl"
+                ));
+                if $double && by_bias {
+                    let biased = (self + <$t>::splat(6755399441055744.0 as $s)).to_array();
+                    for (d, b) in out[..$w].iter_mut().zip(biased) {
+                        *d = b.to_bits() as i32;
+                    }
+                } else {
+                    for (d, s) in out[..$w].iter_mut().zip(self.fast_trunc_int().to_array()) {
+                        *d = s as i32;
+                    }
+                }
+            }
+            #[inline(always)]
+            fn gather(table: &[f64], idx: Self) -> Self {
+                $g64(table, idx)
             }
             #[inline(always)]
             fn bits(mask: Self) -> u32 {
@@ -327,12 +299,10 @@ mod tests {
         );
         g.store(&mut out);
         assert_eq!(&out[..4], &[12.0, 10.0, 12.0, 11.0]);
-        let g = L::gather_f32(
-            &[10.0, 11.0, 12.0],
-            L::load(&[
-                2.0, -1.0, 7.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-            ]),
-        );
+        // From a table in both precisions (f32 lanes read its f32 copy).
+        let g = Table::new(table.to_vec()).at(L::load(&[
+            2.0, -1.0, 7.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        ]));
         g.store(&mut out);
         assert_eq!(&out[..4], &[12.0, 10.0, 12.0, 11.0]);
         assert_eq!(L::bits(v.eq(L::splat(0.5))), 0b100);

@@ -3,6 +3,8 @@
 //!
 //! * `exact.rs`: power-of-two scaling, the exact product and the accurate difference of
 //!   products, for `f64` and lanes alike.
+//! * `real.rs`: [`Real`], the arithmetic `f64` and every lane type share, so that the
+//!   families' arithmetic is written once for the scalar walker and the packet kernels.
 //! * `lanes.rs`: [`Lanes`], a trait over `wide`'s `f64x4`, `f32x8`, `f64x8` and `f32x16`.
 //! * `gather.rs`: table lookups for every lane at once (hardware gathers where the build
 //!   has them; the crate's `unsafe` code, each block with its reason).
@@ -15,7 +17,9 @@ pub(crate) mod exact;
 #[allow(unsafe_code)]
 mod gather;
 mod lanes;
+mod real;
 mod table;
 
 pub(crate) use lanes::{Lanes, MAX_LANES, lanes_of};
+pub(crate) use real::Real;
 pub(crate) use table::Table;

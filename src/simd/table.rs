@@ -1,7 +1,5 @@
 //! A lookup table in both precisions.
 
-use super::Lanes;
-
 /// A lookup table in both precisions: scalar code and `f64` lanes read the `f64` values
 /// (the table derefs to them), `f32` lanes gather from their own copy (one gather
 /// instruction for all lanes).
@@ -27,13 +25,15 @@ impl Table {
         }
     }
 
-    /// `table[idx]` per lane (as [`Lanes::gather`]).
+    /// The values.
     #[inline(always)]
-    pub fn gather<L: Lanes>(&self, idx: L) -> L {
-        if L::DOUBLE {
-            L::gather(&self.f64, idx)
-        } else {
-            L::gather_f32(&self.f32, idx)
-        }
+    pub fn f64s(&self) -> &[f64] {
+        &self.f64
+    }
+
+    /// The values rounded to `f32`.
+    #[inline(always)]
+    pub fn f32s(&self) -> &[f32] {
+        &self.f32
     }
 }
