@@ -91,10 +91,10 @@ impl SphericalGrid {
 
     pub(crate) fn walk_prepared<F: FnMut(Visit)>(
         &self,
-        p: &Prepared,
+        p: &Prepared<f64>,
         visit: &mut F,
     ) -> Result<(), WalkError> {
-        let shells = Shells::new(&self.shells, &p.local, p.s_start);
+        let shells = Shells::new(&self.shells, &p.local, p.s_start, true);
         let azimuthal = Fan::new(&self.azimuthal, &p.local, p.s_start);
         let limit = self.step_limit();
         match &self.polar {
@@ -122,14 +122,16 @@ impl SphericalGrid {
 /// and whether that voxel is inside the grid.
 #[inline(always)]
 fn start<S: Family, P: Family, A: Family>(
-    p: &Prepared,
+    p: &Prepared<f64>,
     sh: &mut S,
     po: &mut P,
     az: &mut A,
     steps: &mut usize,
 ) -> (f64, (i32, i32, i32), bool) {
     let lim = p.s_start + p.tol;
-    *steps += sh.settle(lim) + po.settle(lim) + az.settle(lim);
+    sh.settle(lim, steps);
+    po.settle(lim, steps);
+    az.settle(lim, steps);
     let t_enter = p.t_start();
     let cur = (sh.bin(), po.bin(), az.bin());
     (t_enter, cur, sh.inside() & po.inside() & az.inside())
@@ -138,8 +140,8 @@ fn start<S: Family, P: Family, A: Family>(
 /// The walk loop, generic over the polar and azimuthal families.
 #[inline(always)]
 fn run<P: Family, A: Family, F: FnMut(Visit)>(
-    p: &Prepared,
-    mut sh: Shells<'_>,
+    p: &Prepared<f64>,
+    mut sh: Shells<'_, f64>,
     mut po: P,
     mut az: A,
     limit: usize,
@@ -176,7 +178,7 @@ pub(crate) struct WalkState {
 /// finish their last lanes.
 #[inline(always)]
 pub(crate) fn resume<S: Family, P: Family, A: Family, F: FnMut(Visit)>(
-    p: &Prepared,
+    p: &Prepared<f64>,
     mut sh: S,
     mut po: P,
     mut az: A,
@@ -212,9 +214,9 @@ pub(crate) fn resume<S: Family, P: Family, A: Family, F: FnMut(Visit)>(
         let s_e = max(s_next, s_cur);
         let lim = s_e + tol;
         let before = steps;
-        steps += sh.settle(lim);
-        steps += po.settle(lim);
-        steps += az.settle(lim);
+        sh.settle(lim, &mut steps);
+        po.settle(lim, &mut steps);
+        az.settle(lim, &mut steps);
         // Some family always crosses at s_next; none can only mean a NaN time, which no
         // state of the scalar families produces (a guard for states taken over from
         // single-precision lanes).

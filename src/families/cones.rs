@@ -102,9 +102,9 @@ pub(crate) struct Cone<'g> {
 
 impl<'g> Cone<'g> {
     /// State at local time `s0`; it may lag by one crossing within rounding of `s0`.
-    pub fn new(axis: &'g ConeAxis, ray: &LocalRay, s0: f64) -> Self {
-        let foot = ray.foot;
-        let d = ray.dir;
+    pub fn new(axis: &'g ConeAxis, ray: &LocalRay<f64>, s0: f64) -> Self {
+        let foot = DVec3::from_array(ray.foot);
+        let d = DVec3::from_array(ray.dir);
         let (z0, dz) = (foot.z, d.z);
         let f = DVec2::new(foot.x, foot.y);
         let dxy = DVec2::new(d.x, d.y);
@@ -152,7 +152,7 @@ impl<'g> Cone<'g> {
         // d(cos theta)/ds has the sign of (dz h2 - z0 b) - s (a z0 - b dz).
         let slope = diff_of_products(dz, h2, z0, ray.b);
         let k = diff_of_products(ray.a, z0, ray.b, dz);
-        cone.idx = axis.bin_of(ray.at(s0));
+        cone.idx = axis.bin_of(DVec3::from_array(ray.at(s0)));
         if k == 0.0 {
             if slope == 0.0 {
                 return cone; // constant theta
@@ -421,11 +421,11 @@ impl<'g, L: Lanes> ConeLanes<'g, L> {
         let zero = L::splat(0.0);
         let inf = L::splat(f64::INFINITY);
         let in_phase = |s: L| L::select(second, self.s_ext.lt(s), s.lt(self.s_ext));
-        let c = ax.cos.at(k);
+        let c = ax.cos.at_lanes(k);
         // The equator: the plane z = 0.
         let s_plane = -self.z0 / self.dz;
         let plane = !self.dz.eq(zero) & in_phase(s_plane);
-        let (c2, s2) = (ax.cos2.at(k), ax.sin2.at(k));
+        let (c2, s2) = (ax.cos2.at_lanes(k), ax.sin2.at_lanes(k));
         let qa = s2 * self.dzdz - c2 * self.dd;
         let qb = s2 * self.z0dz - c2 * self.fd;
         let qc = s2 * self.z0z0 - c2 * self.ff;
@@ -452,8 +452,10 @@ impl<'g, L: Lanes> ConeLanes<'g, L> {
         let inf = L::splat(f64::INFINITY);
         loop {
             let k = L::select(zero.lt(st.dir), st.idx + one, st.idx);
-            let crossable =
-                !st.dir.eq(zero) & !k.lt(zero) & !self.n.lt(k) & !self.axis.sin.at(k).eq(zero);
+            let crossable = !st.dir.eq(zero)
+                & !k.lt(zero)
+                & !self.n.lt(k)
+                & !self.axis.sin.at_lanes(k).eq(zero);
             let (s, ok) = self.root(st.second, k);
             let found = crossable & ok;
             st.next = L::select(todo & found, s, st.next);

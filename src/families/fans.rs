@@ -20,12 +20,12 @@
 use super::{Family, LaneFamily};
 use crate::frame::LocalRay;
 use crate::frame::lanes::Frames;
-use crate::grid::edges::{search_from, search_from_lanes};
+use crate::grid::edges::search_from;
 use crate::grid::fan_axis::{FanAxis, FanPlane, OUTSIDE, cross};
 use crate::simd::angle::approx_atan2;
 use crate::simd::exact::diff_of_products;
-use crate::simd::{Lanes, MAX_LANES, lanes_of};
-use glam::DVec2;
+use crate::simd::{Int, Lanes, MAX_LANES, lanes_of};
+use glam::{DVec2, DVec3};
 use std::f64::consts::TAU;
 
 impl FanAxis {
@@ -63,7 +63,7 @@ impl FanAxis {
         };
         let mut g = if self.near_uniform {
             let guess = (rel * self.gaps_per_radian) as i32;
-            search_from(&self.ring_rel, rel, guess).max(0) as usize
+            Ord::max(search_from(&self.ring_rel, rel, guess, true), 0) as usize
         } else {
             self.ring_rel
                 .partition_point(|&r| r <= rel)
@@ -105,9 +105,9 @@ pub(crate) struct Fan<'g> {
 
 impl<'g> Fan<'g> {
     /// State at local time `s0`; it may lag by one crossing within rounding of `s0`.
-    pub fn new(axis: &'g FanAxis, ray: &LocalRay, s0: f64) -> Self {
-        let p0 = axis.plane.project(ray.foot);
-        let d = axis.plane.project(ray.dir);
+    pub fn new(axis: &'g FanAxis, ray: &LocalRay<f64>, s0: f64) -> Self {
+        let p0 = axis.plane.project(DVec3::from_array(ray.foot));
+        let d = axis.plane.project(DVec3::from_array(ray.dir));
         let mut fan = Fan {
             axis,
             n: axis.n,
@@ -309,7 +309,7 @@ impl FanAxis {
     #[inline(always)]
     fn entry_lanes<G: Lanes>(&self, g: G) -> (G, G) {
         let at = g + G::splat(self.ring.len() as f64);
-        (self.ring_x.at(at), self.ring_y.at(at))
+        (self.ring_x.at_lanes(at), self.ring_y.at_lanes(at))
     }
 
     /// [`FanAxis::classify`] of the directions `(x, y)` in the lanes of `live`, for rings
@@ -335,7 +335,9 @@ impl FanAxis {
         let odd = G::bits(!(within | below | above)) & live;
         let live = live & !odd;
         let guess = (rel * G::splat(self.gaps_per_radian)).floor();
-        let mut g = search_from_lanes(&self.ring_rel, rel, guess, live).max(zero);
+        let mut g = search_from(&self.ring_rel, rel, guess.to_int(), G::mask(live))
+            .to_real()
+            .max(zero);
         // The exact edge predicates, as in the scalar loop: at most four moves.
         let cross_at = |g: G| {
             let (ex, ey) = self.entry_lanes(g);
@@ -385,7 +387,7 @@ impl FanAxis {
                 zero.lt(zero)
             } else {
                 let at = e_idx + G::splat(self.ring.len() as f64);
-                crossed & self.changes_f.at(at).eq(zero)
+                crossed & self.changes_f.at_lanes(at).eq(zero)
             };
             let t = -(ex * p0.1 - ey * p0.0) / ed;
             next = G::select(pending & !skip, G::select(crossed, t, inf), next);
@@ -425,9 +427,9 @@ impl<'g> FanLanesBuilder<'g> {
                     FanPlane::Xy => (0, 1),
                     FanPlane::Xz => (0, 2),
                 };
-                let p0 = (at(&fr.foot[a]), at(&fr.foot[b]));
-                let d = (at(&fr.dir[a]), at(&fr.dir[b]));
-                let s0 = at(&fr.s_start);
+                let p0 = (at(&fr.walk.local.foot[a]), at(&fr.walk.local.foot[b]));
+                let d = (at(&fr.walk.local.dir[a]), at(&fr.walk.local.dir[b]));
+                let s0 = at(&fr.walk.s_start);
                 let c = diff_of_products(p0.0, d.1, p0.1, d.0);
                 // Parallel to the axis: a constant angle, that of `p0`. Through the axis:
                 // one by one.
@@ -456,11 +458,13 @@ impl<'g> FanLanesBuilder<'g> {
                 };
                 let in_lanes = in_lanes & !off_sweep;
                 let sweeps = sweeps & !off_sweep;
-                let bin = axis.gap_bin_f.at(gap + G::splat(axis.ring.len() as f64));
+                let bin = axis
+                    .gap_bin_f
+                    .at_lanes(gap + G::splat(axis.ring.len() as f64));
                 // The scalar walker's `start`: crossings within the tolerance of the start.
                 let fields = [p0.0, p0.1, d.0, d.1, next, sense, gap, bin, zero];
                 let mut lanes = FanLanes::<G>::from_fields(axis, fields);
-                lanes.settle(s0 + at(&fr.tol), G::mask(sweeps));
+                lanes.settle(s0 + at(&fr.walk.tol), G::mask(sweeps));
                 let m = G::mask(in_lanes);
                 for (field, x) in self.v.iter_mut().zip(lanes.fields()) {
                     x.store_where(m, &mut field[o..]);
@@ -468,9 +472,9 @@ impl<'g> FanLanesBuilder<'g> {
                 one_by_one &= !in_lanes;
             }
             for j in lanes_of(one_by_one) {
-                let (i, s_start) = (o + j, fr.s_start[o + j]);
+                let (i, s_start) = (o + j, fr.walk.s_start[o + j]);
                 let mut fan = Fan::new(axis, &fr.local(i), s_start);
-                fan.settle(s_start + fr.tol[i]);
+                fan.settle(s_start + fr.walk.tol[i], &mut 0);
                 self.set(i, &fan);
             }
         }
@@ -560,8 +564,8 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
     fn crossing(&self, g: L, mask: L, old: L) -> L {
         let zero = L::splat(0.0);
         let e_idx = g + self.edge_base;
-        let ex = self.axis.ring_x.at(e_idx);
-        let ey = self.axis.ring_y.at(e_idx);
+        let ex = self.axis.ring_x.at_lanes(e_idx);
+        let ey = self.axis.ring_y.at_lanes(e_idx);
         let ed = ex * self.dy - ey * self.dx;
         let crossed = (zero.lt(self.sense) & zero.lt(ed)) | (self.sense.lt(zero) & ed.lt(zero));
         let t = -(ex * self.p0y - ey * self.p0x) / ed;
@@ -575,7 +579,11 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
         self.bin = if self.axis.bin_is_gap {
             self.wrap(self.gap)
         } else {
-            L::select(mask, self.axis.gap_bin_f.at(self.gap + self.len), self.bin)
+            L::select(
+                mask,
+                self.axis.gap_bin_f.at_lanes(self.gap + self.len),
+                self.bin,
+            )
         };
     }
 
@@ -647,14 +655,14 @@ impl<'g, L: Lanes> FanLanes<'g, L> {
         let mut todo = mask & sweeping;
         loop {
             let e_idx = self.gap + self.edge_base;
-            let ex = self.axis.ring_x.at(e_idx);
-            let ey = self.axis.ring_y.at(e_idx);
+            let ex = self.axis.ring_x.at_lanes(e_idx);
+            let ey = self.axis.ring_y.at_lanes(e_idx);
             let ed = ex * self.dy - ey * self.dx;
             let crossed = (ccw & zero.lt(ed)) | (cw & ed.lt(zero));
             let skip = if self.axis.simple {
                 zero.lt(zero)
             } else {
-                todo & crossed & self.axis.changes_f.at(e_idx).eq(zero)
+                todo & crossed & self.axis.changes_f.at_lanes(e_idx).eq(zero)
             };
             let t = -(ex * self.p0y - ey * self.p0x) / ed;
             let crossing = L::select(crossed, t, inf);

@@ -5,91 +5,281 @@
 //! impact distance `h`, shell `r > h` is crossed at `s_closest -/+ sqrt((r - h)(r + h)) / |d|`
 //! (the factored form keeps full relative accuracy for nearly tangent rays). A shell with
 //! `r <= h` is never crossed: a tangent touch is not a crossing.
+//!
+//! One state, [`Shells`], serves the scalar walker (`f64`) and the packet kernels (lanes):
+//! its arithmetic is written once, so `f64` lanes compute the scalar walker's crossings bit
+//! for bit.
 
 use super::{Family, LaneFamily};
-use crate::frame::LocalRay;
-use crate::frame::lanes::Frames;
-use crate::grid::edges::{search, search_from, search_from_lanes};
-use crate::grid::shell_axis::{ShellAxis, UniformRadii};
-use crate::simd::exact::max;
-use crate::simd::{Lanes, MAX_LANES, Table, lanes_of};
+use crate::frame::lanes::{Column, Frames};
+use crate::frame::{LocalRay, dot};
+use crate::grid::edges::search_from;
+use crate::grid::shell_axis::ShellAxis;
+use crate::simd::{Int, Lanes, MAX_LANES, Real};
 
-impl ShellAxis {
-    /// Shell of radius `r`: `-1` in the hollow core, `N` at or outside the outer sphere.
-    pub fn bin(&self, r: f64) -> i32 {
-        match self.uniform {
-            // The bin the uniform spacing predicts, settled against the radii.
-            Some(u) => search_from(&self.radii, r, (r * u.bins_per_unit - u.bins_below) as i32),
-            None => search(&self.radii, r),
+/// The shell family's state along a ray (numbers `T = f64`, indices `I = i32`, masks
+/// `M = bool`), along the rays of a packet's lanes (all three the lane type), or as
+/// per-lane columns while a packet is set up ([`Column`]s, masks as `u32` bits).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Shells<'g, T, I = i32, M = bool> {
+    axis: &'g ShellAxis,
+    /// Number of shells `N`.
+    n: I,
+    /// Impact distance.
+    h: T,
+    /// `1 / |d|`.
+    inv_len: T,
+    /// Local time of closest approach.
+    s_closest: T,
+    /// Innermost shell the ray reaches (the bin of `h`; `-1` for the core).
+    innermost: I,
+    /// The current shell (`N` outside the outer sphere).
+    idx: I,
+    /// Past the closest approach (or turned at the innermost shell): moving out.
+    outbound: M,
+    /// Local time of the next crossing, `+inf` if none.
+    next: T,
+    /// The crossing after `next`, computed a step ahead so that its square root is off
+    /// the walk's chain of dependent operations.
+    after: T,
+}
+
+impl<'g, T, I, M> Shells<'g, T, I, M> {
+    /// The same state with every number mapped by `f`, every index by `g` and the mask
+    /// by `m`.
+    #[inline(always)]
+    fn map<U, J, N>(
+        &self,
+        f: impl Fn(&T) -> U,
+        g: impl Fn(&I) -> J,
+        m: impl Fn(&M) -> N,
+    ) -> Shells<'g, U, J, N> {
+        Shells {
+            axis: self.axis,
+            n: g(&self.n),
+            h: f(&self.h),
+            inv_len: f(&self.inv_len),
+            s_closest: f(&self.s_closest),
+            innermost: g(&self.innermost),
+            idx: g(&self.idx),
+            outbound: m(&self.outbound),
+            next: f(&self.next),
+            after: f(&self.after),
         }
+    }
+
+    /// Applies `f` to every number of `self` and the same number of `other`, `g` to their
+    /// indices and `m` to their masks.
+    #[inline(always)]
+    fn zip_with<U, J, N>(
+        &mut self,
+        other: &Shells<U, J, N>,
+        f: impl Fn(&mut T, &U),
+        g: impl Fn(&mut I, &J),
+        m: impl Fn(&mut M, &N),
+    ) {
+        g(&mut self.n, &other.n);
+        f(&mut self.h, &other.h);
+        f(&mut self.inv_len, &other.inv_len);
+        f(&mut self.s_closest, &other.s_closest);
+        g(&mut self.innermost, &other.innermost);
+        g(&mut self.idx, &other.idx);
+        m(&mut self.outbound, &other.outbound);
+        f(&mut self.next, &other.next);
+        f(&mut self.after, &other.after);
     }
 }
 
-/// The shell family's state along one ray.
-#[derive(Clone, Debug)]
-pub(crate) struct Shells<'g> {
-    pub(crate) radii: &'g [f64],
-    pub(crate) h: f64,
-    pub(crate) inv_len: f64,
-    pub(crate) s_closest: f64,
-    pub(crate) n: i32,
-    /// Innermost shell the ray reaches (the bin of `h`; `-1` for the core).
-    pub(crate) innermost: i32,
-    pub(crate) idx: i32,
-    pub(crate) outbound: bool,
-    pub(crate) next: f64,
-}
-
-impl<'g> Shells<'g> {
-    /// State at local time `s0` (a point inside or on the outer sphere). The state may lag
-    /// by one crossing within rounding of `s0`; the walker advances it.
-    pub fn new(axis: &'g ShellAxis, ray: &LocalRay, s0: f64) -> Self {
-        let innermost = axis.bin(ray.h);
-        let mut idx = axis.bin(ray.at(s0).length()).max(innermost);
-        let outbound = s0 >= ray.s_closest || idx == innermost;
-        if outbound && idx == axis.bins() {
-            // Rounding put a point before the exit outside; lag by one crossing instead.
-            idx -= 1;
-            idx = idx.max(innermost);
-        }
-        let mut sh = Shells {
-            radii: &axis.radii,
+impl<'g, R: Real> Shells<'g, R, R::Int, R::Mask> {
+    /// State at local time `s0` (a point inside or on the outer sphere), in the lanes of
+    /// `live`. The state may lag by one crossing within rounding of `s0`; the walker
+    /// advances it.
+    #[inline(always)]
+    pub fn new(axis: &'g ShellAxis, ray: &LocalRay<R>, s0: R, live: R::Mask) -> Self {
+        let n = R::Int::splat(axis.bins());
+        let innermost = bin(axis, ray.h, live);
+        let p = ray.at(s0);
+        let idx = bin(axis, dot(p, p).sqrt(), live).at_least(innermost);
+        let outbound = ray.s_closest.le(s0) | idx.eq(innermost);
+        // Rounding put a point before the exit outside; lag by one crossing instead.
+        let lag = (idx - R::Int::splat(1)).at_least(innermost);
+        let idx = R::Int::select(outbound & idx.eq(n), lag, idx);
+        let mut shells = Shells {
+            axis,
+            n,
             h: ray.h,
             inv_len: ray.inv_len,
             s_closest: ray.s_closest,
-            n: axis.bins(),
             innermost,
             idx,
             outbound,
-            next: f64::INFINITY,
+            next: R::splat(f64::INFINITY),
+            after: R::splat(f64::INFINITY),
         };
-        sh.next = sh.crossing_after();
-        sh
+        shells.refresh_where();
+        shells
     }
 
-    /// Half-chord to shell `k`: `sqrt(r_k^2 - h^2) / |d|`, for `r_k > h` (0 if a state
-    /// taken over from single-precision lanes has `h` rounded past `r_k`).
+    /// The state after crossing the next shell from `(idx, outbound)`.
     #[inline(always)]
-    fn half_chord(&self, k: i32) -> f64 {
-        let r = self.radii[k as usize];
-        max(0.0, (r - self.h) * (r + self.h)).sqrt() * self.inv_len
-    }
-
-    #[inline(always)]
-    fn crossing_after(&self) -> f64 {
-        if self.outbound {
-            if self.idx < self.n {
-                self.s_closest + self.half_chord(self.idx + 1)
-            } else {
-                f64::INFINITY
-            }
-        } else {
-            self.s_closest - self.half_chord(self.idx)
+    fn stepped(&self, idx: R::Int, outbound: R::Mask) -> (R::Int, R::Mask) {
+        let one = R::Int::splat(1);
+        if R::all(outbound) {
+            return (idx + one, outbound);
         }
+        if R::all(!outbound) {
+            let idx = idx - one;
+            return (idx, idx.eq(self.innermost));
+        }
+        let idx = idx + R::Int::select(outbound, one, -one);
+        (idx, outbound | idx.eq(self.innermost))
+    }
+
+    /// The next crossing from the state `(idx, outbound)`: outward, the shell above `idx`
+    /// (none past the outer one); inward, shell `idx` itself. Where every lane moves the
+    /// same way (in one ray, always) only that way is computed.
+    #[inline(always)]
+    fn crossing(&self, idx: R::Int, outbound: R::Mask) -> R {
+        let one = R::Int::splat(1);
+        let inf = R::splat(f64::INFINITY);
+        if R::all(outbound) {
+            let gone = !idx.lt(self.n);
+            if R::all(gone) {
+                return inf;
+            }
+            return R::select(gone, inf, self.s_closest + self.half_chord(idx + one));
+        }
+        if R::all(!outbound) {
+            return self.s_closest - self.half_chord(idx);
+        }
+        let gone = outbound & !idx.lt(self.n);
+        let half = self.half_chord(R::Int::select(outbound, idx + one, idx));
+        let crossing = R::select(outbound, self.s_closest + half, self.s_closest - half);
+        R::select(gone, inf, crossing)
+    }
+
+    /// Half the chord of shell `k`, in local time: `sqrt(r_k^2 - h^2) / |d|`. Never
+    /// negative in f64 (`r_k > h`); f32 rounding may put `h` past `r_k`, where the shell
+    /// is taken as touched at the closest approach.
+    #[inline(always)]
+    fn half_chord(&self, k: R::Int) -> R {
+        let r = self.radius(k);
+        ((r - self.h) * (r + self.h)).max(R::splat(0.0)).sqrt() * self.inv_len
+    }
+
+    /// `radii[k]`.
+    #[inline(always)]
+    fn radius(&self, k: R::Int) -> R {
+        match self.axis.uniform {
+            // Lanes recompute uniform radii, a gather costing more than the arithmetic:
+            // f64 lanes repeat the table's expression, bit for bit; f32 lanes, which round
+            // every radius anyway, take the shorter chain of one multiply-add.
+            Some(u) if R::WIDTH > 1 && R::DOUBLE => {
+                let wk = R::splat(u.width) * k.to_real();
+                let q = match u.inv_n {
+                    Some(inv_n) => wk * R::splat(inv_n),
+                    None => wk / R::splat(u.n),
+                };
+                let r = (R::splat(u.lo) + q) * R::splat(u.scale);
+                R::select(k.eq(self.n), R::splat(u.outer), r)
+            }
+            Some(u) if R::WIDTH > 1 => {
+                let r = k.to_real() * R::splat(u.step) + R::splat(u.lo_scaled);
+                R::select(k.eq(self.n), R::splat(u.outer), r)
+            }
+            _ => self.axis.radii.at(k),
+        }
+    }
+
+    /// Crosses the next shell where `mask` holds.
+    #[inline(always)]
+    fn advance_where(&mut self, mask: R::Mask) {
+        let (idx, outbound) = self.stepped(self.idx, self.outbound);
+        self.idx = R::Int::select(mask, idx, self.idx);
+        self.outbound = R::select_mask(mask, outbound, self.outbound);
+        if R::WIDTH == 1 {
+            // One ray has no lanes to keep busy while a crossing is computed.
+            self.next = self.crossing(self.idx, self.outbound);
+            return;
+        }
+        self.next = R::select(mask, self.after, self.next);
+        let (idx, outbound) = self.stepped(self.idx, self.outbound);
+        self.after = R::select(mask, self.crossing(idx, outbound), self.after);
+    }
+
+    /// Computes `next` and `after` from the rest of the state.
+    #[inline(always)]
+    fn refresh_where(&mut self) {
+        self.next = self.crossing(self.idx, self.outbound);
+        self.look_ahead();
+    }
+
+    /// Computes `after` from the rest of the state.
+    #[inline(always)]
+    fn look_ahead(&mut self) {
+        let (idx, outbound) = self.stepped(self.idx, self.outbound);
+        self.after = self.crossing(idx, outbound);
     }
 }
 
-impl Family for Shells<'_> {
+/// Shell of radius `r` in the lanes of `live` (others unspecified): `-1` in the hollow
+/// core, `N` at or outside the outer sphere.
+#[inline(always)]
+fn bin<R: Real>(axis: &ShellAxis, r: R, live: R::Mask) -> R::Int {
+    match axis.uniform {
+        // The bin the uniform spacing predicts, settled against the radii.
+        Some(u) => {
+            let guess = (r * R::splat(u.bins_per_unit) - R::splat(u.bins_below)).floor();
+            search_from(&axis.radii, r, guess.to_int(), live)
+        }
+        None => R::search(&axis.radii, r, live),
+    }
+}
+
+impl<'g, L: Lanes> Shells<'g, L, L::Int, L> {
+    /// Every live lane of `fr` takes the state [`Shells::new`] gives at its start, brought
+    /// to the start as the scalar walker's `start` does: computed in lanes of `G`, so that
+    /// each lane's state is the scalar walker's own.
+    pub fn start<G: Lanes>(axis: &'g ShellAxis, fr: &Frames) -> Self {
+        let unset: Shells<f64> = Shells {
+            axis,
+            n: axis.bins(),
+            h: 0.0,
+            inv_len: 1.0,
+            s_closest: 0.0,
+            innermost: 0,
+            idx: axis.bins(),
+            outbound: false,
+            next: f64::INFINITY,
+            after: f64::INFINITY,
+        };
+        let mut columns: Shells<Column, Column, u32> =
+            unset.map(|&x| [x; MAX_LANES], |&i| [i as f64; MAX_LANES], |_| 0);
+        for o in (0..fr.count).step_by(G::WIDTH) {
+            let live = fr.live_in::<G>(o);
+            if live == 0 {
+                continue;
+            }
+            let m = G::mask(live);
+            let walk = fr.group::<G>(o);
+            let mut shells = Shells::<G, G::Int, G>::new(axis, &walk.local, walk.s_start, m);
+            shells.settle(walk.s_start + walk.tol, m);
+            columns.zip_with(
+                &shells,
+                |c, &x| x.store_where(m, &mut c[o..]),
+                |c, &i| i.to_real().store_where(m, &mut c[o..]),
+                |bits, &b| *bits |= (G::bits(b) & live) << o,
+            );
+        }
+        columns.map(
+            |c| L::load(c),
+            |c| L::load(c).to_int(),
+            |&bits| L::mask(bits),
+        )
+    }
+}
+
+impl Family for Shells<'_, f64> {
     #[inline(always)]
     fn next(&self) -> f64 {
         self.next
@@ -97,19 +287,11 @@ impl Family for Shells<'_> {
 
     #[inline(always)]
     fn advance(&mut self) {
-        if self.outbound {
-            self.idx += 1;
-        } else {
-            self.idx -= 1;
-            if self.idx == self.innermost {
-                self.outbound = true;
-            }
-        }
-        self.next = self.crossing_after();
+        self.advance_where(true);
     }
 
     fn refresh(&mut self) {
-        self.next = self.crossing_after();
+        self.refresh_where();
     }
 
     #[inline(always)]
@@ -123,225 +305,15 @@ impl Family for Shells<'_> {
     }
 }
 
-/// Per-lane scalar shell states, collected lane by lane (field by field, so that no
-/// whole state is copied) and then loaded into [`ShellLanes`]. Unset lanes are unused:
-/// never advanced.
-pub(crate) struct ShellLanesBuilder<'g> {
-    axis: &'g ShellAxis,
-    v: [[f64; MAX_LANES]; 6],
-    outbound: u32,
-}
+impl<'g, L: Lanes> LaneFamily<L> for Shells<'g, L, L::Int, L> {
+    type Scalar = Shells<'g, f64>;
 
-impl<'g> ShellLanesBuilder<'g> {
-    /// No lane set yet.
-    pub fn new(axis: &'g ShellAxis) -> Self {
-        let mut v = [[0.0; MAX_LANES]; 6];
-        v[1] = [1.0; MAX_LANES];
-        v[3] = [f64::INFINITY; MAX_LANES];
-        v[5] = [axis.bins() as f64; MAX_LANES];
-        ShellLanesBuilder {
-            axis,
-            v,
-            outbound: 0,
-        }
-    }
-}
-
-impl ShellAxis {
-    /// [`ShellAxis::bin`] in the lanes of `live` (other lanes unspecified).
-    #[inline(always)]
-    fn bin_lanes<G: Lanes>(&self, r: G, live: u32) -> G {
-        match self.uniform {
-            Some(u) => {
-                let guess = (r * G::splat(u.bins_per_unit) - G::splat(u.bins_below)).floor();
-                search_from_lanes(&self.radii, r, guess, live)
-            }
-            None => {
-                let (mut x, mut bins) = ([0.0; MAX_LANES], [0.0; MAX_LANES]);
-                r.store(&mut x);
-                for j in lanes_of(live) {
-                    bins[j] = self.bin(x[j]) as f64;
-                }
-                G::load(&bins)
-            }
-        }
-    }
-}
-
-impl ShellLanesBuilder<'_> {
-    /// Every lane of `fr.live` takes the state [`Shells::new`] gives at the lane's start,
-    /// brought to the start as the scalar walker's `start` does: computed in lanes of `G`
-    /// with the same operations (so the same state).
-    pub fn start_lanes<G: Lanes>(&mut self, fr: &Frames) {
-        let axis = self.axis;
-        let (zero, one) = (G::splat(0.0), G::splat(1.0));
-        let n = G::splat(axis.bins() as f64);
-        for o in (0..fr.count).step_by(G::WIDTH) {
-            let live = (fr.live >> o) & ((1u32 << G::WIDTH) - 1);
-            if live == 0 {
-                continue;
-            }
-            let at = |x: &[f64; MAX_LANES]| G::load(&x[o..]);
-            let (h, inv_len, s_closest, s0) = (
-                at(&fr.h),
-                at(&fr.inv_len),
-                at(&fr.s_closest),
-                at(&fr.s_start),
-            );
-            let p: [G; 3] = std::array::from_fn(|k| at(&fr.foot[k]) + at(&fr.dir[k]) * s0);
-            let r0 = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-            let innermost = axis.bin_lanes(h, live);
-            let idx = axis.bin_lanes(r0, live).max(innermost);
-            let outbound = s_closest.le(s0) | idx.eq(innermost);
-            // Rounding put a point before the exit outside; lag by one crossing instead.
-            let idx = G::select(outbound & idx.eq(n), (idx - one).max(innermost), idx);
-            // `crossing_after`.
-            let k = G::select(outbound, idx + one, idx);
-            let r = G::gather(&axis.radii, k);
-            let d = (r - h) * (r + h);
-            let half = G::select(zero.lt(d), d, zero).sqrt() * inv_len;
-            let next = G::select(
-                outbound,
-                G::select(idx.lt(n), s_closest + half, G::splat(f64::INFINITY)),
-                s_closest - half,
-            );
-            // The scalar walker's `start`: crossings within the tolerance of the start.
-            let fields = [h, inv_len, s_closest, next, innermost, idx];
-            let mut lanes = ShellLanes::<G>::from_fields(axis, fields, outbound);
-            lanes.settle(s0 + at(&fr.tol), G::mask(live));
-            let fields = [
-                lanes.h,
-                lanes.inv_len,
-                lanes.s_closest,
-                lanes.next,
-                lanes.innermost,
-                lanes.idx,
-            ];
-            let m = G::mask(live);
-            for (field, x) in self.v.iter_mut().zip(fields) {
-                x.store_where(m, &mut field[o..]);
-            }
-            self.outbound |= (G::bits(lanes.outbound) & live) << o;
-        }
-    }
-}
-
-/// The shell family for the lanes of a packet, with the scalar family's arithmetic (so
-/// double-precision lanes reproduce it bit for bit). Indices are kept as whole numbers in
-/// lanes; uniform radii are recomputed in lanes, explicit ones gathered from the table.
-pub(crate) struct ShellLanes<'g, L> {
-    table: &'g Table,
-    uniform: Option<UniformRadii>,
-    n: L,
-    h: L,
-    inv_len: L,
-    s_closest: L,
-    innermost: L,
-    idx: L,
-    /// Mask of the lanes past their closest approach.
-    outbound: L,
-    next: L,
-    /// The crossing after `next`, computed a step ahead so that the division and square
-    /// root are off the step loop's critical path.
-    after: L,
-}
-
-impl<'g, L: Lanes> ShellLanes<'g, L> {
-    /// Lanes from the per-lane scalar states collected in `b`.
-    pub fn new(b: &ShellLanesBuilder<'g>) -> Self {
-        let v = &b.v;
-        Self::from_fields(
-            b.axis,
-            std::array::from_fn(|k| L::load(&v[k])),
-            L::mask(b.outbound),
-        )
-    }
-
-    /// Lanes from the fields of [`ShellLanesBuilder`] (`h, inv_len, s_closest, next,
-    /// innermost, idx`) and the outbound mask.
-    #[inline(always)]
-    fn from_fields(axis: &'g ShellAxis, v: [L; 6], outbound: L) -> Self {
-        let [h, inv_len, s_closest, next, innermost, idx] = v;
-        let mut lanes = ShellLanes {
-            table: &axis.radii,
-            uniform: axis.uniform,
-            n: L::splat(axis.bins() as f64),
-            h,
-            inv_len,
-            s_closest,
-            next,
-            after: L::splat(f64::INFINITY),
-            innermost,
-            idx,
-            outbound,
-        };
-        let (idx, outbound) = lanes.stepped(lanes.idx, lanes.outbound);
-        lanes.after = lanes.crossing(idx, outbound);
-        lanes
-    }
-
-    /// The state after crossing the next shell from `(idx, outbound)`, in every lane.
-    #[inline(always)]
-    fn stepped(&self, idx: L, outbound: L) -> (L, L) {
-        let one = L::splat(1.0);
-        let idx = idx + L::select(outbound, one, -one);
-        (idx, outbound | idx.eq(self.innermost))
-    }
-
-    /// The next crossing from the state `(idx, outbound)`, in every lane: the scalar
-    /// family's `crossing_after`.
-    #[inline(always)]
-    fn crossing(&self, idx: L, outbound: L) -> L {
-        let gone = outbound & !idx.lt(self.n);
-        let k = L::select(outbound, idx + L::splat(1.0), idx);
-        let r = self.radius(k);
-        // Never negative for f64 lanes (r > h); f32 rounding may put h past r, where the
-        // shell is taken as touched at the closest approach.
-        let half = ((r - self.h) * (r + self.h)).max(L::splat(0.0)).sqrt() * self.inv_len;
-        let crossing = L::select(outbound, self.s_closest + half, self.s_closest - half);
-        L::select(gone, L::splat(f64::INFINITY), crossing)
-    }
-
-    /// `radii[k]` per lane.
-    #[inline(always)]
-    fn radius(&self, k: L) -> L {
-        match self.uniform {
-            // f64 lanes repeat the table's expression, bit for bit; f32 lanes, which round
-            // every radius anyway, take the shorter chain of one multiply-add (no
-            // division on the way to the crossing's square root).
-            Some(u) if L::DOUBLE => {
-                let wk = L::splat(u.width) * k;
-                let q = match u.inv_n {
-                    Some(inv_n) => wk * L::splat(inv_n),
-                    None => wk / L::splat(u.n),
-                };
-                let r = (L::splat(u.lo) + q) * L::splat(u.scale);
-                L::select(k.eq(self.n), L::splat(u.outer), r)
-            }
-            Some(u) => {
-                let r = k * L::splat(u.step) + L::splat(u.lo_scaled);
-                L::select(k.eq(self.n), L::splat(u.outer), r)
-            }
-            None => self.table.at(k),
-        }
-    }
-}
-
-impl<'g, L: Lanes> LaneFamily<L> for ShellLanes<'g, L> {
-    type Scalar = Shells<'g>;
-
-    fn lane(&self, i: usize) -> Shells<'g> {
-        Shells {
-            radii: self.table,
-            h: self.h.lane(i),
-            inv_len: self.inv_len.lane(i),
-            s_closest: self.s_closest.lane(i),
-            n: self.n.lane(i) as i32,
-            innermost: self.innermost.lane(i) as i32,
-            idx: self.idx.lane(i) as i32,
-            outbound: self.outbound.lane_set(i),
-            next: self.next.lane(i),
-        }
+    fn lane(&self, i: usize) -> Shells<'g, f64> {
+        let int = |k: &L::Int| k.to_real().lane(i) as i32;
+        let mut shells = self.map(|x| x.lane(i), int, |m| m.lane_set(i));
+        // The crossing after the pending one in f64 (f32 lanes rounded it).
+        shells.look_ahead();
+        shells
     }
 
     #[inline(always)]
@@ -351,21 +323,16 @@ impl<'g, L: Lanes> LaneFamily<L> for ShellLanes<'g, L> {
 
     #[inline(always)]
     fn advance(&mut self, mask: L, _bits: u32) {
-        let (idx, outbound) = self.stepped(self.idx, self.outbound);
-        self.idx = L::select(mask, idx, self.idx);
-        self.outbound = L::select(mask, outbound, self.outbound);
-        self.next = L::select(mask, self.after, self.next);
-        let (idx, outbound) = self.stepped(self.idx, self.outbound);
-        self.after = L::select(mask, self.crossing(idx, outbound), self.after);
+        self.advance_where(mask);
     }
 
     #[inline(always)]
     fn bins(&self) -> L {
-        self.idx
+        self.idx.to_real()
     }
 
     #[inline(always)]
     fn count(&self) -> f64 {
-        self.table.len() as f64 - 1.0
+        self.axis.bins() as f64
     }
 }

@@ -22,7 +22,8 @@
 pub(crate) mod lanes;
 
 use crate::ray::{Ray, WalkError};
-use crate::simd::exact::{cross_accurate, exponent, max, min, pow2, scale_pow2};
+use crate::simd::Real;
+use crate::simd::exact::{cross_accurate, exponent, pow2, scale_pow2};
 use glam::DVec3;
 
 /// Relative event tolerance: crossings closer than
@@ -56,68 +57,155 @@ impl GridFrame {
             outer: scale_pow2(r_max, scale_exp),
         }
     }
-
-    /// Local times at which `ray` enters and leaves the outer sphere, or `None` if it
-    /// misses (or only touches) it.
-    pub fn span(&self, ray: &LocalRay) -> Option<(f64, f64)> {
-        let r = self.outer;
-        if ray.h >= r {
-            return None;
-        }
-        let half = ((r - ray.h) * (r + ray.h)).sqrt() * ray.inv_len;
-        Some((ray.s_closest - half, ray.s_closest + half))
-    }
 }
 
 /// A ray in grid-local coordinates (centre at the origin, outer radius in `[0.5, 1)`),
 /// re-based at its closest approach to the centre. Positions along it are
-/// `foot + s * dir`, local time `s`.
+/// `foot + s * dir`, local time `s`. `T` is `f64` for one ray, a lane type for a packet's
+/// group of rays, or a column of per-lane values while a packet is set up.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct LocalRay {
+pub(crate) struct LocalRay<T> {
     /// Closest point to the centre, computed without cancellation (cross products).
-    pub foot: DVec3,
+    pub foot: [T; 3],
     /// Direction, scaled by a power of two so its largest component lies in `[1, 2)`.
-    pub dir: DVec3,
+    pub dir: [T; 3],
     /// `dir . dir`.
-    pub a: f64,
+    pub a: T,
     /// `1 / |dir|`.
-    pub inv_len: f64,
+    pub inv_len: T,
     /// `foot . dir` (zero up to rounding).
-    pub b: f64,
+    pub b: T,
     /// Local time of closest approach, `-b / a` (zero up to rounding).
-    pub s_closest: f64,
+    pub s_closest: T,
     /// Impact distance `|foot|`.
-    pub h: f64,
+    pub h: T,
 }
 
-impl LocalRay {
-    /// Point at local time `s`.
-    #[inline]
-    pub fn at(&self, s: f64) -> DVec3 {
-        self.foot + self.dir * s
+impl<T> LocalRay<T> {
+    /// The same ray with every number mapped by `f`.
+    #[inline(always)]
+    pub fn map<U>(&self, f: impl Fn(&T) -> U) -> LocalRay<U> {
+        LocalRay {
+            foot: [f(&self.foot[0]), f(&self.foot[1]), f(&self.foot[2])],
+            dir: [f(&self.dir[0]), f(&self.dir[1]), f(&self.dir[2])],
+            a: f(&self.a),
+            inv_len: f(&self.inv_len),
+            b: f(&self.b),
+            s_closest: f(&self.s_closest),
+            h: f(&self.h),
+        }
+    }
+
+    /// Applies `f` to every number of `self` and the same number of `other`.
+    #[inline(always)]
+    pub fn zip_with<U>(&mut self, other: &LocalRay<U>, f: impl Fn(&mut T, &U)) {
+        for k in 0..3 {
+            f(&mut self.foot[k], &other.foot[k]);
+            f(&mut self.dir[k], &other.dir[k]);
+        }
+        f(&mut self.a, &other.a);
+        f(&mut self.inv_len, &other.inv_len);
+        f(&mut self.b, &other.b);
+        f(&mut self.s_closest, &other.s_closest);
+        f(&mut self.h, &other.h);
     }
 }
 
-/// A ray prepared for the families: local frame, time conversion, clipped range.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Prepared {
-    pub local: LocalRay,
-    /// Local time `s` maps to ray time `(tau_closest + s) * time_scale`.
-    pub tau_closest: f64,
-    pub time_scale: f64,
-    /// Local start of the walk: `t_begin`, or the entry into the outer sphere if later.
-    pub s_start: f64,
-    /// Whether the walk starts at `t_begin` itself (rather than at the entry).
-    pub starts_at_begin: bool,
-    /// Local end of the walk (`+inf` for `t_end = inf`).
-    pub s_end: f64,
-    /// Event tolerance in local time.
-    pub tol: f64,
-    pub t_begin: f64,
-    pub t_end: f64,
+impl<R: Real> LocalRay<R> {
+    /// The local ray of a ray whose origin lies at `q` (grid units, relative to the
+    /// centre) with the direction terms `dir`, `a`, `inv_len` ([`DirectionTerms`]), and
+    /// its local time of closest approach to the centre, `tau_closest`, counted from the
+    /// origin.
+    #[inline(always)]
+    pub fn new(q: [R; 3], dir: [R; 3], a: R, inv_len: R) -> (Self, R) {
+        let w = cross_accurate(dir, cross_accurate(q, dir));
+        let foot = [w[0] / a, w[1] / a, w[2] / a];
+        let tau_closest = -dot(q, dir) / a;
+        let b = dot(foot, dir);
+        let ray = LocalRay {
+            foot,
+            dir,
+            a,
+            inv_len,
+            b,
+            s_closest: -b / a,
+            h: dot(foot, foot).sqrt(),
+        };
+        (ray, tau_closest)
+    }
+
+    /// Point at local time `s`.
+    #[inline(always)]
+    pub fn at(&self, s: R) -> [R; 3] {
+        std::array::from_fn(|k| self.foot[k] + self.dir[k] * s)
+    }
 }
 
-impl Prepared {
+/// `u . v`, summed in the order x, y, z (as `glam`'s).
+#[inline(always)]
+pub(crate) fn dot<R: Real>(u: [R; 3], v: [R; 3]) -> R {
+    u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+}
+
+/// A ray prepared for the families: local frame, time conversion, clipped range. `T` and
+/// `M` as for [`LocalRay`]: numbers and masks (`f64` and `bool` for one ray).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Prepared<T, M = bool> {
+    pub local: LocalRay<T>,
+    /// Local time `s` maps to ray time `(tau_closest + s) * time_scale`.
+    pub tau_closest: T,
+    pub time_scale: T,
+    /// Local start of the walk: `t_begin`, or the entry into the outer sphere if later.
+    pub s_start: T,
+    /// Whether the walk starts at `t_begin` itself (rather than at the entry).
+    pub starts_at_begin: M,
+    /// Local end of the walk (`+inf` for `t_end = inf`).
+    pub s_end: T,
+    /// Event tolerance in local time.
+    pub tol: T,
+    pub t_begin: T,
+    pub t_end: T,
+}
+
+impl<T, M> Prepared<T, M> {
+    /// The same walk with every number mapped by `f` and the mask by `m`.
+    #[inline(always)]
+    pub fn map<U, N>(&self, f: impl Fn(&T) -> U, m: impl Fn(&M) -> N) -> Prepared<U, N> {
+        Prepared {
+            local: self.local.map(&f),
+            tau_closest: f(&self.tau_closest),
+            time_scale: f(&self.time_scale),
+            s_start: f(&self.s_start),
+            starts_at_begin: m(&self.starts_at_begin),
+            s_end: f(&self.s_end),
+            tol: f(&self.tol),
+            t_begin: f(&self.t_begin),
+            t_end: f(&self.t_end),
+        }
+    }
+
+    /// Applies `f` to every number of `self` and the same number of `other`, and `m` to
+    /// their masks.
+    #[inline(always)]
+    pub fn zip_with<U, N>(
+        &mut self,
+        other: &Prepared<U, N>,
+        f: impl Fn(&mut T, &U),
+        m: impl Fn(&mut M, &N),
+    ) {
+        self.local.zip_with(&other.local, &f);
+        f(&mut self.tau_closest, &other.tau_closest);
+        f(&mut self.time_scale, &other.time_scale);
+        f(&mut self.s_start, &other.s_start);
+        m(&mut self.starts_at_begin, &other.starts_at_begin);
+        f(&mut self.s_end, &other.s_end);
+        f(&mut self.tol, &other.tol);
+        f(&mut self.t_begin, &other.t_begin);
+        f(&mut self.t_end, &other.t_end);
+    }
+}
+
+impl Prepared<f64> {
     /// Ray time of local time `s`.
     #[inline(always)]
     pub fn time(&self, s: f64) -> f64 {
@@ -135,68 +223,108 @@ impl Prepared {
     }
 }
 
+/// The event tolerance in local time of a ray with the given `inv_len` and
+/// `tau_closest` (see the module documentation).
+#[inline(always)]
+pub(crate) fn tolerance<R: Real>(grid: &GridFrame, inv_len: R, tau_closest: R) -> R {
+    R::splat(EVENT_TOLERANCE * grid.outer) * inv_len + R::splat(TIME_RESOLUTION) * tau_closest.abs()
+}
+
+/// A ray's walk clipped to the outer sphere and to its time range, in local time, with
+/// the reasons it may have none.
+pub(crate) struct Clip<R: Real> {
+    /// Where the walk starts: `t_begin`, or the entry into the outer sphere if later.
+    pub s_start: R,
+    /// Where the walk ends (`+inf` for `t_end = inf`; the exit may come first).
+    pub s_end: R,
+    /// Whether the walk starts at `t_begin` itself: an entry within the tolerance after
+    /// `t_begin` counts as at `t_begin`.
+    pub starts_at_begin: R::Mask,
+    /// The ray misses the outer sphere (or only touches it).
+    pub miss: R::Mask,
+    /// The grid's chord is below the resolution of f64 times this far along the ray (an
+    /// error where the ray does not miss).
+    pub unresolved: R::Mask,
+    /// The walked range holds no time inside the sphere.
+    pub empty: R::Mask,
+    /// The walk's first or last ray time overflows (an error where there is a walk).
+    pub overflow: R::Mask,
+}
+
+impl<R: Real> Clip<R> {
+    /// Clips the walk of `ray` (closest approach at `tau_closest`, tolerance `tol`) over
+    /// the local times `tau_begin..tau_end` counted from its origin to `grid`'s outer
+    /// sphere; `time_scale` converts local to ray times.
+    #[inline(always)]
+    pub fn new(
+        grid: &GridFrame,
+        ray: &LocalRay<R>,
+        [tau_closest, tol, time_scale]: [R; 3],
+        [tau_begin, tau_end]: [R; 2],
+    ) -> Self {
+        let r = R::splat(grid.outer);
+        let h = ray.h;
+        let half = ((r - h) * (r + h)).sqrt() * ray.inv_len;
+        let (s_in, s_out) = (ray.s_closest - half, ray.s_closest + half);
+        let s_begin = tau_begin - tau_closest;
+        let s_end = tau_end - tau_closest;
+        let s_start = R::select(s_begin.lt(s_in), s_in, s_begin);
+        // The walk's times lie between its start and its end or the exit.
+        let time = |s: R| (tau_closest + s) * time_scale;
+        Clip {
+            s_start,
+            s_end,
+            starts_at_begin: s_in.le(s_begin + tol),
+            miss: r.le(h),
+            unresolved: (s_out - s_in).le(R::splat(TIME_RESOLUTION) * tau_closest.abs()),
+            empty: s_out.le(s_start + tol) | (s_end - tol).le(s_start),
+            overflow: !time(s_start).is_finite() | !time(s_out.min(s_end)).is_finite(),
+        }
+    }
+}
+
 /// Validates `ray` and maps it into the local frame of `grid`. `Ok(None)`: it visits
 /// nothing.
-pub(crate) fn prepare(grid: &GridFrame, ray: &Ray) -> Result<Option<Prepared>, WalkError> {
-    let mut out = None;
-    prepare_into(
-        grid,
-        ray,
-        &DirectionTerms::new(grid, ray.direction),
-        &mut out,
-    )?;
-    Ok(out)
+pub(crate) fn prepare(grid: &GridFrame, ray: &Ray) -> Result<Option<Prepared<f64>>, WalkError> {
+    prepare_with(grid, ray, &DirectionTerms::new(grid, ray.direction))
 }
 
 /// [`prepare`] with the direction's terms computed already (`terms` must be those of
-/// `ray.direction`: rays of one direction share them), writing its result into `out`
-/// (left `None` on an error), which a packet's set-up uses for the lanes it leaves to the
-/// scalar code.
-pub(crate) fn prepare_into(
+/// `ray.direction`: rays of one direction share them).
+pub(crate) fn prepare_with(
     grid: &GridFrame,
     ray: &Ray,
     terms: &DirectionTerms,
-    out: &mut Option<Prepared>,
-) -> Result<(), WalkError> {
-    *out = None;
-    let (local, tau_closest, time_scale, tol) = local_frame_with(grid, ray, terms)?;
-    let Some((s_in, s_out)) = grid.span(&local) else {
-        return Ok(());
-    };
-    let tau_begin = scale_pow2(ray.t_begin, -exponent(time_scale));
-    let tau_end = scale_pow2(ray.t_end, -exponent(time_scale));
-    if s_out - s_in <= TIME_RESOLUTION * tau_closest.abs() {
-        // The grid's chord is below the resolution of f64 times this far along the ray.
+) -> Result<Option<Prepared<f64>>, WalkError> {
+    let (local, tau_closest, tol) = local_frame(grid, ray, terms)?;
+    let (time_scale, to_local) = (terms.time_scale, terms.to_local);
+    let times = [ray.t_begin * to_local, ray.t_end * to_local];
+    let clip = Clip::new(grid, &local, [tau_closest, tol, time_scale], times);
+    if clip.miss {
+        return Ok(None);
+    }
+    if clip.unresolved {
         return Err(WalkError::OutOfRange);
     }
-    let s_begin = tau_begin - tau_closest;
-    let s_end = tau_end - tau_closest;
-    // An entry within the tolerance after t_begin counts as at t_begin.
-    let starts_at_begin = s_begin + tol >= s_in;
-    let s_start = max(s_begin, s_in);
-    if s_start + tol >= s_out || s_end - tol <= s_start {
-        return Ok(());
+    if clip.empty {
+        return Ok(None);
     }
     // Ray times beyond the double range (a tiny direction far from the grid, say) cannot
-    // be reported: an error, not a miss. The walk's times lie between these two.
-    let s_last = min(s_end, s_out);
-    if !((tau_closest + s_start) * time_scale).is_finite()
-        || !((tau_closest + s_last) * time_scale).is_finite()
-    {
+    // be reported: an error, not a miss.
+    if clip.overflow {
         return Err(WalkError::OutOfRange);
     }
-    *out = Some(Prepared {
+    Ok(Some(Prepared {
         local,
         tau_closest,
         time_scale,
-        s_start,
-        starts_at_begin,
-        s_end,
+        s_start: clip.s_start,
+        starts_at_begin: clip.starts_at_begin,
+        s_end: clip.s_end,
         tol,
         t_begin: ray.t_begin,
         t_end: ray.t_end,
-    });
-    Ok(())
+    }))
 }
 
 /// The terms of a ray's local frame that depend on its direction alone, computed once
@@ -207,6 +335,9 @@ pub(crate) struct DirectionTerms {
     pub dir: DVec3,
     /// Exponent of the time scale: local time = ray time * 2^(-k_t).
     pub k_t: i32,
+    /// `2^k_t` and `2^-k_t`, where `k_t` lies within `+-1000` (else 1).
+    pub time_scale: f64,
+    pub to_local: f64,
     /// `dir . dir`.
     pub a: f64,
     /// `1 / |dir|`.
@@ -222,6 +353,8 @@ impl DirectionTerms {
             return DirectionTerms {
                 dir: DVec3::X,
                 k_t: 0,
+                time_scale: 1.0,
+                to_local: 1.0,
                 a: 1.0,
                 inv_len: 1.0,
             };
@@ -234,12 +367,21 @@ impl DirectionTerms {
         );
         // Grid-unit position at ray time t is q + t * dir * 2^(e_d + ks); local tau = t * 2^(e_d + ks).
         let a = dir.length_squared();
+        let k_t = -(e_d + grid.scale_exp);
+        let in_range = (-1000..=1000).contains(&k_t);
         DirectionTerms {
             dir,
-            k_t: -(e_d + grid.scale_exp),
+            k_t,
+            time_scale: if in_range { pow2(k_t) } else { 1.0 },
+            to_local: if in_range { pow2(-k_t) } else { 1.0 },
             a,
             inv_len: 1.0 / a.sqrt(),
         }
+    }
+
+    /// Whether local and ray times convert by `2^+-k_t` within the exponent range.
+    pub fn in_range(&self) -> bool {
+        (-1000..=1000).contains(&self.k_t)
     }
 }
 
@@ -247,51 +389,38 @@ impl DirectionTerms {
 /// documentation).
 pub(crate) fn time_tolerance(grid: &GridFrame, ray: &Ray) -> Result<f64, WalkError> {
     let terms = DirectionTerms::new(grid, ray.direction);
-    let (_, _, time_scale, tol) = local_frame_with(grid, ray, &terms)?;
-    Ok(tol * time_scale)
+    let (_, _, tol) = local_frame(grid, ray, &terms)?;
+    Ok(tol * terms.time_scale)
 }
 
 /// The local frame of `ray` in `grid`, with the direction's terms computed already:
-/// local ray, `tau_closest`, time scale, tolerance.
+/// local ray, `tau_closest` and tolerance.
 #[inline]
-fn local_frame_with(
+fn local_frame(
     grid: &GridFrame,
     ray: &Ray,
     terms: &DirectionTerms,
-) -> Result<(LocalRay, f64, f64, f64), WalkError> {
+) -> Result<(LocalRay<f64>, f64, f64), WalkError> {
     ray.validate()?;
+    // Scalar only: grids beyond 2^1000 in scale need the exact scaling's loop, which
+    // packets leave to this code.
     let ks = grid.scale_exp;
     let rel = ray.origin - grid.center;
-    let q = DVec3::new(
+    let q = [
         scale_pow2(rel.x, ks),
         scale_pow2(rel.y, ks),
         scale_pow2(rel.z, ks),
-    );
-    let &DirectionTerms {
-        dir,
-        k_t,
-        a,
-        inv_len,
-    } = terms;
-    if !(-1000..=1000).contains(&k_t) || !q.is_finite() {
+    ];
+    if !terms.in_range() || !q.iter().all(|x| x.is_finite()) {
         return Err(WalkError::OutOfRange);
     }
-    let time_scale = pow2(k_t);
-    let foot = cross_accurate(dir, cross_accurate(q, dir)) / a;
-    let tau_closest = -q.dot(dir) / a;
-    if !foot.is_finite() || !tau_closest.is_finite() {
+    let (local, tau_closest) = LocalRay::new(q, terms.dir.to_array(), terms.a, terms.inv_len);
+    if !local.foot.iter().all(|x| x.is_finite()) || !tau_closest.is_finite() {
         return Err(WalkError::OutOfRange);
     }
-    let b = foot.dot(dir);
-    let local = LocalRay {
-        foot,
-        dir,
-        a,
-        inv_len,
-        b,
-        s_closest: -b / a,
-        h: foot.length(),
-    };
-    let tol = EVENT_TOLERANCE * grid.outer * inv_len + TIME_RESOLUTION * tau_closest.abs();
-    Ok((local, tau_closest, time_scale, tol))
+    Ok((
+        local,
+        tau_closest,
+        tolerance(grid, terms.inv_len, tau_closest),
+    ))
 }

@@ -2,7 +2,7 @@
 
 use super::error::{Axis, GridError};
 use super::limits::MAX_BINS;
-use crate::simd::Lanes;
+use crate::simd::{Int, Real, Table};
 
 /// The bin edges of one axis.
 ///
@@ -102,71 +102,50 @@ impl Edges {
     }
 }
 
-/// Index of the bin of `x` in sorted `edges`: the largest `j` with `edges[j] <= x`,
-/// `-1` below the first edge and `edges.len() - 1` at or above the last one.
-pub(crate) fn search(edges: &[f64], x: f64) -> i32 {
-    edges.partition_point(|&e| e <= x) as i32 - 1
-}
-
-/// [`search`] from a guess: the same result, found by walking from `guess` (any value;
+/// The bin of `x` among the sorted `edges` ([`Real::search`]) from a guess, in the lanes of
+/// `live` (others unspecified): the same result, found by walking from `guess` (any value;
 /// clamped), in a step or two when the guess is within a bin or two of the answer, as it
 /// is for nearly uniform edges. The binary search's chain of dependent loads is what it
 /// saves.
-pub(crate) fn search_from(edges: &[f64], x: f64, guess: i32) -> i32 {
-    let last = edges.len() - 1;
-    // Also NaN: below every edge, as for `search`.
-    if x.is_nan() || x < edges[0] {
-        return -1;
-    }
-    if x >= edges[last] {
-        return last as i32;
-    }
-    // Now edges[0] <= x < edges[last]: the answer is in 0..last, and both walks stop.
-    let mut k = (guess.max(0) as usize).min(last - 1);
-    while edges[k] > x {
-        k -= 1;
-    }
-    while edges[k + 1] <= x {
-        k += 1;
-    }
-    k as i32
-}
-
-/// [`search_from`] in every lane of `live` (bit `i`: lane `i`): the same bins, whatever
-/// the guesses (lanes holding whole numbers). Other lanes are unspecified.
 #[inline(always)]
-pub(crate) fn search_from_lanes<L: Lanes>(edges: &[f64], x: L, guess: L, live: u32) -> L {
-    let last = (edges.len() - 1) as f64;
+pub(crate) fn search_from<R: Real>(edges: &Table, x: R, guess: R::Int, live: R::Mask) -> R::Int {
+    let last = edges.len() as i32 - 1;
     // Also NaN: below every edge.
-    let below = !L::splat(edges[0]).le(x);
-    let above = L::splat(edges[edges.len() - 1]).le(x);
-    let walk = L::mask(live) & !below & !above;
-    let one = L::splat(1.0);
-    let mut k = guess.max(L::splat(0.0)).min(L::splat(last - 1.0));
+    let below = !R::splat(edges[0]).le(x);
+    let above = R::splat(edges[edges.len() - 1]).le(x);
+    // Now edges[0] <= x < edges[last] in the lanes that walk: the answer is in 0..last,
+    // and both walks stop.
+    let walk = live & !below & !above;
+    let one = R::Int::splat(1);
+    let mut k = guess
+        .at_least(R::Int::splat(0))
+        .at_most(R::Int::splat(last - 1));
     loop {
-        let down = walk & x.lt(L::gather(edges, k));
-        if !L::any(down) {
+        let down = walk & x.lt(edges.at(k));
+        if !R::any(down) {
             break;
         }
-        k = L::select(down, k - one, k);
+        k = R::Int::select(down, k - one, k);
     }
     loop {
-        let up = walk & L::gather(edges, k + one).le(x);
-        if !L::any(up) {
+        let up = walk & edges.at(k + one).le(x);
+        if !R::any(up) {
             break;
         }
-        k = L::select(up, k + one, k);
+        k = R::Int::select(up, k + one, k);
     }
-    L::select(below, -one, L::select(above, L::splat(last), k))
+    R::Int::select(below, -one, R::Int::select(above, R::Int::splat(last), k))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::simd::Lanes;
 
     #[test]
     fn search_from_any_guess_agrees_with_search() {
         let edges = [0.0, 0.5, 0.75, 2.0, 3.0];
+        let table = Table::new(edges.to_vec());
         let xs = [
             -1.0,
             0.0,
@@ -183,29 +162,35 @@ mod tests {
             f64::INFINITY,
             f64::NEG_INFINITY,
         ];
+        let guesses = [-100.0, -1.0, 0.0, 2.0, 4.0, 100.0, f64::NAN, 1e30];
         for x in xs {
-            for guess in [-100, -1, 0, 1, 2, 3, 4, 5, 100, i32::MIN, i32::MAX] {
+            let want = f64::search(&edges, x, true);
+            assert_eq!(want, edges.partition_point(|&e| e <= x) as i32 - 1);
+            for guess in guesses {
+                let guess = guess as i32;
                 assert_eq!(
-                    search_from(&edges, x, guess),
-                    search(&edges, x),
+                    search_from(&table, x, guess, true),
+                    want,
                     "x {x}, guess {guess}"
                 );
             }
         }
         // In lanes: eight of the points at a time, with guesses anywhere (NaN included).
-        let guesses = [-100.0, -1.0, 0.0, 2.0, 4.0, 100.0, f64::NAN, 1e30];
         for shift in 0..xs.len() {
             let x: Vec<f64> = (0..8).map(|j| xs[(shift + j) % xs.len()]).collect();
             let g: Vec<f64> = (0..8).map(|j| guesses[(shift + j) % 8]).collect();
-            let got = search_from_lanes(
-                &edges,
-                wide::f64x8::new(x[..].try_into().unwrap()),
-                wide::f64x8::new(g[..].try_into().unwrap()),
-                0xff,
+            let (x, g) = (wide::f64x8::load(&x), wide::f64x8::load(&g));
+            let all = wide::f64x8::all_lanes();
+            let got = search_from(&table, x, g, all);
+            assert_eq!(got.to_array(), f64x8_search(&edges, x));
+            assert_eq!(
+                wide::f64x8::search(&edges, x, all).to_array(),
+                f64x8_search(&edges, x)
             );
-            for (j, &xj) in x.iter().enumerate() {
-                assert_eq!(got.to_array()[j], search(&edges, xj) as f64, "x {xj}");
-            }
         }
+    }
+
+    fn f64x8_search(edges: &[f64], x: wide::f64x8) -> [f64; 8] {
+        x.to_array().map(|x| f64::search(edges, x, true) as f64)
     }
 }

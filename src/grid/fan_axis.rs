@@ -71,7 +71,7 @@ pub(crate) struct FanAxis {
     /// Unit vectors, counter-clockwise from the lowest edge.
     pub(crate) ring: Vec<DVec2>,
     /// Angle of each ring entry relative to `lo`, in `[0, 2 pi)`.
-    pub(crate) ring_rel: Vec<f64>,
+    pub(crate) ring_rel: Table,
     /// Bin of the gap from ring entry `g` to entry `g + 1` (cyclically).
     pub(crate) gap_bin: Vec<i32>,
     /// Whether crossing ring entry `g` changes the bin.
@@ -192,7 +192,7 @@ impl FanAxis {
                 .all(|(g, &r)| (r - g as f64 * TAU / len as f64).abs() < 0.5 * TAU / len as f64),
             bin_is_gap: gap_bin.iter().enumerate().all(|(g, &b)| b == g as i32),
             ring,
-            ring_rel,
+            ring_rel: Table::new(ring_rel),
             gap_bin,
             changes,
             top,

@@ -18,13 +18,13 @@
 use super::output::LaneVisits;
 use crate::families::cones::{Cone, ConeLanes, ConeLanesBuilder};
 use crate::families::fans::{FanLanes, FanLanesBuilder};
-use crate::families::shells::{ShellLanes, ShellLanesBuilder};
+use crate::families::shells::Shells;
 use crate::families::{Family, LaneFamily};
 use crate::frame::DirectionTerms;
 use crate::frame::lanes::{self as setup, Frames, Wide};
 use crate::grid::{PolarAxis, SphericalGrid};
 use crate::ray::{Ray, WalkError};
-use crate::simd::{Lanes, MAX_LANES, lanes_of};
+use crate::simd::{Lanes, MAX_LANES, Real, lanes_of};
 use crate::voxel::Visit;
 use crate::walk::{WalkState, make_visit, resume};
 use wide::{f64x4, f64x8, i64x4, i64x8};
@@ -75,11 +75,10 @@ fn walk_packet_with<L: Lanes, G: Lanes>(
     let lanes = lane_state(&frames);
     // The families' first states at each lane's start, in lanes where the scalar cases
     // allow it.
-    let mut sh = ShellLanesBuilder::new(&grid.shells);
-    sh.start_lanes::<G>(&frames);
+    let sh = Shells::<L, L::Int, L>::start::<G>(&grid.shells, &frames);
     let mut az = FanLanesBuilder::new(&grid.azimuthal);
     az.start_lanes::<G>(&frames);
-    let (sh, az) = (ShellLanes::<L>::new(&sh), FanLanes::<L>::new(&az));
+    let az = FanLanes::<L>::new(&az);
     match &grid.polar {
         PolarAxis::Fan(axis) => {
             let mut po = FanLanesBuilder::new(axis);
@@ -98,9 +97,9 @@ fn walk_packet_with<L: Lanes, G: Lanes>(
         PolarAxis::Cone(axis) => {
             let mut po = ConeLanesBuilder::new(axis);
             for i in lanes_of(frames.live) {
-                let s_start = frames.s_start[i];
+                let s_start = frames.walk.s_start[i];
                 let mut cone = Cone::new(axis, &frames.local(i), s_start);
-                cone.settle(s_start + frames.tol[i]);
+                cone.settle(s_start + frames.walk.tol[i], &mut 0);
                 po.set(i, &cone);
             }
             run(
@@ -155,9 +154,9 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
     status: &mut [Result<(), WalkError>],
     out: &mut LaneVisits,
 ) {
-    let s_stop: [f64; MAX_LANES] = std::array::from_fn(|i| fr.s_end[i] - fr.tol[i]);
-    let tol = L::load(&fr.tol);
-    let mut s_cur = L::load(&fr.s_start);
+    let s_stop: [f64; MAX_LANES] = std::array::from_fn(|i| fr.walk.s_end[i] - fr.walk.tol[i]);
+    let tol = L::load(&fr.walk.tol);
+    let mut s_cur = L::load(&fr.walk.s_start);
     let s_stop = L::load(&s_stop);
     let counts = (sh.count(), po.count(), az.count());
     // Full circles of fans need no test of whether their bins are inside.
@@ -203,7 +202,7 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
                 // With f32 lanes the pending crossings may round to before the lane's
                 // last transition or past its end: the visits are held to that range
                 // (and dropped where nothing is left), as in the packet loop.
-                let (mut floor, t_end) = (lanes.t_enter[i], fr.t_end[i]);
+                let (mut floor, t_end) = (lanes.t_enter[i], fr.walk.t_end[i]);
                 let before = out.count(i);
                 let mut put = |mut v: Visit| {
                     if !L::DOUBLE {
@@ -257,7 +256,7 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
             cur_p.store_ints(&mut cur_arr[1]);
             cur_a.store_ints(&mut cur_arr[2]);
             for i in lanes_of(stop & lanes.inside) {
-                let t_end = fr.t_end[i];
+                let t_end = fr.walk.t_end[i];
                 if !t_end.is_finite() {
                     status[i] = Err(WalkError::StepLimit);
                 } else if t_end > lanes.t_enter[i] {
@@ -338,10 +337,10 @@ fn ray_times<L: Lanes>(
     let quads = |a: &[f64; MAX_LANES]| -> [f64x4; MAX_LANES / 4] { bytemuck::cast(*a) };
     let (s, tau, scale, enter, end) = (
         quads(s),
-        quads(&fr.tau_closest),
-        quads(&fr.time_scale),
+        quads(&fr.walk.tau_closest),
+        quads(&fr.walk.time_scale),
         quads(t_enter),
-        quads(&fr.t_end),
+        quads(&fr.walk.t_end),
     );
     let mut t = [f64x4::ZERO; MAX_LANES / 4];
     let mut later = 0;

@@ -2,7 +2,6 @@
 //! difference of products (Kahan's algorithm with a fused multiply-add).
 
 use super::Real;
-use glam::DVec3;
 
 /// `2^k` for `k` in the normal exponent range `[-1022, 1023]`.
 pub(crate) fn pow2(k: i32) -> f64 {
@@ -78,13 +77,13 @@ pub(crate) fn max(a: f64, b: f64) -> f64 {
 }
 
 /// Cross product `u x v` with every component computed by [`diff_of_products`].
-#[inline]
-pub(crate) fn cross_accurate(u: DVec3, v: DVec3) -> DVec3 {
-    DVec3::new(
-        diff_of_products(u.y, v.z, u.z, v.y),
-        diff_of_products(u.z, v.x, u.x, v.z),
-        diff_of_products(u.x, v.y, u.y, v.x),
-    )
+#[inline(always)]
+pub(crate) fn cross_accurate<R: Real>(u: [R; 3], v: [R; 3]) -> [R; 3] {
+    [
+        diff_of_products(u[1], v[2], u[2], v[1]),
+        diff_of_products(u[2], v[0], u[0], v[2]),
+        diff_of_products(u[0], v[1], u[1], v[0]),
+    ]
 }
 
 #[cfg(test)]

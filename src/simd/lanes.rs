@@ -6,7 +6,7 @@
 
 use super::Table;
 use super::gather::{gather_f32x8, gather_f32x16, gather_f64x4, gather_f64x8, lane_by_lane};
-use super::real::Real;
+use super::real::{Int, Real, search};
 use std::ops::{BitAnd, BitOr, Not};
 use wide::{f32x8, f32x16, f64x4, f64x8};
 
@@ -24,19 +24,12 @@ pub(crate) trait Lanes:
     + BitOr<Output = Self>
     + Not<Output = Self>
 {
-    /// Number of lanes.
-    const WIDTH: usize;
-    /// Whether the lanes are `f64` (else `f32`).
-    const DOUBLE: bool;
     /// Lanes from the first `WIDTH` values of `x` (rounded to the lane precision).
     fn load(x: &[f64]) -> Self;
     /// Writes the lanes to the first `WIDTH` values of `out`.
     fn store(self, out: &mut [f64]);
     /// Writes the lanes, whole numbers within `i32`, to the first `WIDTH` values of `out`.
     fn store_ints(self, out: &mut [i32]);
-    /// `table[idx]` per lane (`idx` holds whole numbers; any other lane, such as an
-    /// inactive one, reads some entry of the table; see `gather.rs`).
-    fn gather(table: &[f64], idx: Self) -> Self;
     /// Bit `i` set where lane `i` of `mask` is set.
     fn bits(mask: Self) -> u32;
     /// The mask with lane `i` set where bit `i` of `bits` is.
@@ -64,7 +57,10 @@ pub(crate) trait Lanes:
 macro_rules! impl_lanes {
     ($t:ty, $s:ty, $i:ty, $is:ty, $w:expr, $double:expr, $g64:expr, $g32:expr) => {
         impl Real for $t {
+            const WIDTH: usize = $w;
+            const DOUBLE: bool = $double;
             type Mask = Self;
+            type Int = Self;
             #[inline(always)]
             fn splat(x: f64) -> Self {
                 <$t>::splat(x as $s)
@@ -118,12 +114,24 @@ macro_rules! impl_lanes {
                 wide::Select::select(mask, if_true, if_false)
             }
             #[inline(always)]
+            fn select_mask(mask: Self, if_true: Self, if_false: Self) -> Self {
+                wide::Select::select(mask, if_true, if_false)
+            }
+            #[inline(always)]
             fn any(mask: Self) -> bool {
                 mask.to_bitmask() != 0
             }
             #[inline(always)]
+            fn all(mask: Self) -> bool {
+                mask.to_bitmask() as u32 == (1u32 << $w) - 1
+            }
+            #[inline(always)]
             fn all_lanes() -> Self {
                 <$t>::splat(0.0).simd_eq(<$t>::splat(0.0))
+            }
+            #[inline(always)]
+            fn to_int(self) -> Self {
+                self
             }
             #[inline(always)]
             fn lookup(table: &Table, idx: Self) -> Self {
@@ -133,10 +141,48 @@ macro_rules! impl_lanes {
                     $g32(table.f32s(), idx)
                 }
             }
+            #[inline(always)]
+            fn search(edges: &[f64], x: Self, live: Self) -> Self {
+                // One lane at a time (a binary search's loads depend on each other).
+                let (x, mut bins) = (x.to_array(), [0.0 as $s; $w]);
+                for j in lanes_of(live.to_bitmask() as u32) {
+                    bins[j] = search(edges, x[j] as f64) as $s;
+                }
+                <$t>::new(bins)
+            }
+        }
+        impl Int for $t {
+            type Real = Self;
+            #[inline(always)]
+            fn splat(i: i32) -> Self {
+                <$t>::splat(i as $s)
+            }
+            #[inline(always)]
+            fn lt(self, other: Self) -> Self {
+                self.simd_lt(other)
+            }
+            #[inline(always)]
+            fn eq(self, other: Self) -> Self {
+                self.simd_eq(other)
+            }
+            #[inline(always)]
+            fn select(mask: Self, if_true: Self, if_false: Self) -> Self {
+                wide::Select::select(mask, if_true, if_false)
+            }
+            #[inline(always)]
+            fn at_least(self, lo: Self) -> Self {
+                <$t>::fast_max(self, lo)
+            }
+            #[inline(always)]
+            fn at_most(self, hi: Self) -> Self {
+                <$t>::fast_min(self, hi)
+            }
+            #[inline(always)]
+            fn to_real(self) -> Self {
+                self
+            }
         }
         impl Lanes for $t {
-            const WIDTH: usize = $w;
-            const DOUBLE: bool = $double;
             #[inline(always)]
             fn load(x: &[f64]) -> Self {
                 let mut a = [0.0 as $s; $w];
@@ -172,10 +218,6 @@ macro_rules! impl_lanes {
                         *d = s as i32;
                     }
                 }
-            }
-            #[inline(always)]
-            fn gather(table: &[f64], idx: Self) -> Self {
-                $g64(table, idx)
             }
             #[inline(always)]
             fn bits(mask: Self) -> u32 {
@@ -257,6 +299,14 @@ impl_lanes!(
     gather_f32x16
 );
 
+impl Table {
+    /// `self[idx]` for lanes holding whole numbers.
+    #[inline(always)]
+    pub fn at_lanes<L: Lanes>(&self, idx: L) -> L {
+        L::lookup(self, idx.to_int())
+    }
+}
+
 /// Iterates over the set bits of `m`, lowest first.
 #[inline(always)]
 pub(crate) fn lanes_of(mut m: u32) -> impl Iterator<Item = usize> {
@@ -291,16 +341,8 @@ mod tests {
             assert_eq!(L::bits(L::mask(m)), m);
         }
         let table = [10.0, 11.0, 12.0];
-        let g = L::gather(
-            &table,
-            L::load(&[
-                2.0, -1.0, 7.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-            ]),
-        );
-        g.store(&mut out);
-        assert_eq!(&out[..4], &[12.0, 10.0, 12.0, 11.0]);
         // From a table in both precisions (f32 lanes read its f32 copy).
-        let g = Table::new(table.to_vec()).at(L::load(&[
+        let g = Table::new(table.to_vec()).at_lanes(L::load(&[
             2.0, -1.0, 7.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
         ]));
         g.store(&mut out);

@@ -9,7 +9,8 @@ use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
 /// A number type the families compute in: `f64` (one ray) or a lane type (one ray per
 /// lane). Comparisons give a [`Real::Mask`]: `bool` for `f64`, a lane mask for lanes.
-/// Bins and ring positions are held as whole numbers of this type.
+/// Bins and ring positions are its [`Real::Int`]: `i32` for `f64`, whole numbers in the
+/// lanes themselves for lanes (so that indices and times share the lanes' registers).
 pub(crate) trait Real:
     Copy
     + Add<Output = Self>
@@ -18,11 +19,17 @@ pub(crate) trait Real:
     + Div<Output = Self>
     + Neg<Output = Self>
 {
+    /// Number of lanes (1 for `f64`).
+    const WIDTH: usize;
+    /// Whether the numbers are `f64` (else `f32`).
+    const DOUBLE: bool;
     /// The result of a comparison, per lane.
     type Mask: Copy
         + BitAnd<Output = Self::Mask>
         + BitOr<Output = Self::Mask>
         + Not<Output = Self::Mask>;
+    /// Whole numbers (bins, ring positions) of the same lanes.
+    type Int: Int<Real = Self>;
     /// `x` (in every lane; rounded to the lane precision).
     fn splat(x: f64) -> Self;
     /// Square root.
@@ -50,17 +57,100 @@ pub(crate) trait Real:
     fn is_finite(self) -> Self::Mask;
     /// `if_true` where `mask` holds, `if_false` elsewhere.
     fn select(mask: Self::Mask, if_true: Self, if_false: Self) -> Self;
+    /// [`Real::select`] of masks.
+    fn select_mask(mask: Self::Mask, if_true: Self::Mask, if_false: Self::Mask) -> Self::Mask;
     /// Whether `mask` holds in any lane.
     fn any(mask: Self::Mask) -> bool;
+    /// Whether `mask` holds in every lane.
+    fn all(mask: Self::Mask) -> bool;
     /// The mask that holds in every lane.
     fn all_lanes() -> Self::Mask;
-    /// `table[idx]` (`idx` a whole number; any other value, such as an unused lane's,
-    /// reads some entry of the table, never out of bounds).
-    fn lookup(table: &Table, idx: Self) -> Self;
+    /// `self`, a whole number, as an [`Int`].
+    fn to_int(self) -> Self::Int;
+    /// `table[idx]` (an index outside the table, such as an unused lane's, reads some
+    /// entry of the table, never out of bounds).
+    fn lookup(table: &Table, idx: Self::Int) -> Self;
+    /// The bin of `x` among the sorted `edges` by binary search, in the lanes of `live`
+    /// (others unspecified): the largest `j` with `edges[j] <= x`, `-1` below the first
+    /// edge (and for NaN), `edges.len() - 1` at or above the last.
+    fn search(edges: &[f64], x: Self, live: Self::Mask) -> Self::Int;
+}
+
+/// The mask type of an [`Int`].
+pub(crate) type MaskOf<I> = <<I as Int>::Real as Real>::Mask;
+
+/// Whole numbers (bins, ring positions, edge numbers) of a [`Real`]: `i32` for `f64`, the
+/// lane type itself for lanes. Comparisons give the [`Real`]'s masks.
+pub(crate) trait Int:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Neg<Output = Self>
+{
+    /// The numbers of the same lanes.
+    type Real: Real<Int = Self>;
+    /// `i` (in every lane).
+    fn splat(i: i32) -> Self;
+    /// `self < other`.
+    fn lt(self, other: Self) -> MaskOf<Self>;
+    /// `self == other`.
+    fn eq(self, other: Self) -> MaskOf<Self>;
+    /// `if_true` where `mask` holds, `if_false` elsewhere.
+    fn select(mask: MaskOf<Self>, if_true: Self, if_false: Self) -> Self;
+    /// `self`, or `lo` where that is larger (or `self` is not a number, in unused lanes).
+    fn at_least(self, lo: Self) -> Self;
+    /// `self`, or `hi` where that is smaller.
+    fn at_most(self, hi: Self) -> Self;
+    /// The same whole number as a [`Real`].
+    fn to_real(self) -> Self::Real;
+}
+
+/// [`Real::search`] of one value.
+#[inline]
+pub(crate) fn search(edges: &[f64], x: f64) -> i32 {
+    edges.partition_point(|&e| e <= x) as i32 - 1
+}
+
+/// `i` clamped into a table of `len` entries (a negative `i` to the last).
+#[inline(always)]
+fn clamped(i: i32, len: usize) -> usize {
+    (i as u32 as usize).min(len - 1)
+}
+
+impl Int for i32 {
+    type Real = f64;
+    #[inline(always)]
+    fn splat(i: i32) -> Self {
+        i
+    }
+    #[inline(always)]
+    fn lt(self, other: Self) -> bool {
+        self < other
+    }
+    #[inline(always)]
+    fn eq(self, other: Self) -> bool {
+        self == other
+    }
+    #[inline(always)]
+    fn select(mask: bool, if_true: Self, if_false: Self) -> Self {
+        if mask { if_true } else { if_false }
+    }
+    #[inline(always)]
+    fn at_least(self, lo: Self) -> Self {
+        Ord::max(self, lo)
+    }
+    #[inline(always)]
+    fn at_most(self, hi: Self) -> Self {
+        Ord::min(self, hi)
+    }
+    #[inline(always)]
+    fn to_real(self) -> f64 {
+        self as f64
+    }
 }
 
 impl Real for f64 {
+    const WIDTH: usize = 1;
+    const DOUBLE: bool = true;
     type Mask = bool;
+    type Int = i32;
     #[inline(always)]
     fn splat(x: f64) -> Self {
         x
@@ -119,7 +209,15 @@ impl Real for f64 {
         if mask { if_true } else { if_false }
     }
     #[inline(always)]
+    fn select_mask(mask: bool, if_true: bool, if_false: bool) -> bool {
+        if mask { if_true } else { if_false }
+    }
+    #[inline(always)]
     fn any(mask: bool) -> bool {
+        mask
+    }
+    #[inline(always)]
+    fn all(mask: bool) -> bool {
         mask
     }
     #[inline(always)]
@@ -127,16 +225,23 @@ impl Real for f64 {
         true
     }
     #[inline(always)]
-    fn lookup(table: &Table, idx: Self) -> Self {
-        // Float-to-integer casts saturate: negative and NaN read entry 0.
-        table[(idx as usize).min(table.len() - 1)]
+    fn to_int(self) -> i32 {
+        self as i32
+    }
+    #[inline(always)]
+    fn lookup(table: &Table, idx: i32) -> Self {
+        table[clamped(idx, table.len())]
+    }
+    #[inline(always)]
+    fn search(edges: &[f64], x: Self, _live: bool) -> i32 {
+        search(edges, x)
     }
 }
 
 impl Table {
-    /// `self[idx]` for a whole number `idx` in `f64` or in lanes ([`Real::lookup`]).
+    /// `self[idx]` in `f64` or in lanes ([`Real::lookup`]).
     #[inline(always)]
-    pub fn at<R: Real>(&self, idx: R) -> R {
-        R::lookup(self, idx)
+    pub fn at<I: Int>(&self, idx: I) -> I::Real {
+        I::Real::lookup(self, idx)
     }
 }
