@@ -89,17 +89,18 @@ impl SphericalGrid {
         frame::time_tolerance(&self.frame, ray)
     }
 
+    #[inline(always)]
     pub(crate) fn walk_prepared<F: FnMut(Visit)>(
         &self,
         p: &Prepared<f64>,
         visit: &mut F,
     ) -> Result<(), WalkError> {
         let shells = Shells::new(&self.shells, &p.local, p.s_start, true);
-        let azimuthal = Fan::new(&self.azimuthal, &p.local, p.s_start);
+        let azimuthal = Fan::new(&self.azimuthal, &p.local, p.s_start, true);
         let limit = self.step_limit();
         match &self.polar {
             PolarAxis::Fan(axis) => {
-                let polar = Fan::new(axis, &p.local, p.s_start);
+                let polar = Fan::new(axis, &p.local, p.s_start, true);
                 run(p, shells, polar, azimuthal, limit, visit)
             }
             PolarAxis::Cone(axis) => {

@@ -12,211 +12,456 @@
 //! rounded start point may be classified in the gap before that edge while the edge tests
 //! `e x D` place the whole sweep after it: the sweep would never cross it and keep its
 //! first bin to the exit. [`Fan::new`] detects a start gap that lies wholly outside the
-//! sweep's half-turn ([`Fan::start_is_off_sweep`]) and moves the start across the edge.
+//! sweep's half-turn and moves the start across the edge.
 //!
 //! The edges are read from the axis' ring ([`FanAxis`]): unit vectors in counter-clockwise
-//! order, with extra non-boundary entries so that no gap exceeds pi/2.
+//! order, with extra non-boundary entries so that no gap exceeds pi/2. One state, [`Fan`],
+//! serves the scalar walker (`f64`) and the packet kernels (lanes), its arithmetic written
+//! once, so `f64` lanes compute the scalar walker's crossings bit for bit.
 
 use super::{Family, LaneFamily};
 use crate::frame::LocalRay;
-use crate::frame::lanes::Frames;
+use crate::frame::lanes::{Column, Frames};
 use crate::grid::edges::search_from;
-use crate::grid::fan_axis::{FanAxis, FanPlane, OUTSIDE, cross};
+use crate::grid::fan_axis::{FanAxis, FanPlane, OUTSIDE};
 use crate::simd::angle::approx_atan2;
 use crate::simd::exact::diff_of_products;
-use crate::simd::{Int, Lanes, MAX_LANES, lanes_of};
-use glam::{DVec2, DVec3};
+use crate::simd::{Int, Lanes, MAX_LANES, Real};
 use std::f64::consts::TAU;
 
+/// Packets of at most this many lanes step fans without extra ring entries with the lazy
+/// look-ahead ([`Fan::step_ahead`]): it measured 0.91-0.955 of the time of stepping
+/// without it for 4 and 8 lanes, but 1.06 for 16, where some stale lane crosses again in
+/// nearly every step, so that it saves no work and costs registers.
+const LAZY_LANES: usize = 8;
+
 impl FanAxis {
-    /// Ring gap containing the direction `p` (half-open: a point on an edge belongs to the
-    /// gap counter-clockwise of it, except on a sector's top edge, which closes the last
-    /// bin). The zero vector has angle 0.
-    pub fn classify(&self, p: DVec2) -> usize {
-        self.classify_with(p, self.fast_angle)
+    /// Ring gap (in `0..len`) of the direction `(x, y)` in the lanes of `live` (others
+    /// unspecified): half-open, a direction on an edge belongs to the gap counter-clockwise
+    /// of it, except on a sector's top edge, which closes the last bin. The zero vector has
+    /// angle 0.
+    #[inline(always)]
+    pub fn classify<R: Real>(&self, x: R, y: R, live: R::Mask) -> R::Int {
+        self.classify_with(x, y, live, self.fast_angle)
     }
 
     /// [`FanAxis::classify`], with the first guess from [`approx_atan2`] (`fast`, for
     /// rings whose gaps allow it) or from `atan2`: the same result either way.
-    fn classify_with(&self, p: DVec2, fast: bool) -> usize {
-        let p = if p == DVec2::ZERO {
-            DVec2::new(1.0, 0.0)
-        } else {
-            p
-        };
-        // A first guess (the exact predicates below settle it). For the usual ranges one
-        // addition brings it into [0, 2 pi), far more cheaply than `rem_euclid`.
+    #[inline(always)]
+    fn classify_with<R: Real>(&self, x: R, y: R, live: R::Mask, fast: bool) -> R::Int {
+        let (zero, one) = (R::splat(0.0), R::splat(1.0));
+        let origin = x.eq(zero) & y.eq(zero);
+        let (x, y) = (R::select(origin, one, x), R::select(origin, zero, y));
+        // A first guess (the exact predicates below settle it), brought into [0, 2 pi) by
+        // one addition for the usual ranges, far more cheaply than a remainder.
         let angle = if fast {
-            approx_atan2(p.y, p.x)
+            approx_atan2(y, x)
         } else {
-            p.y.atan2(p.x)
+            y.per_lane2(x, f64::atan2)
         };
-        let rel = angle - self.lo;
-        let rel = if (0.0..TAU).contains(&rel) {
-            rel
-        } else if (-TAU..0.0).contains(&rel) {
-            (rel + TAU).min(TAU.next_down())
-        } else if (TAU..2.0 * TAU).contains(&rel) {
-            rel - TAU
+        let rel = angle - R::splat(self.lo);
+        let tau = R::splat(TAU);
+        let within = zero.le(rel) & rel.lt(tau);
+        let below = (-tau).le(rel) & rel.lt(zero);
+        let above = tau.le(rel) & rel.lt(tau + tau);
+        let mut rel = R::select(
+            below,
+            (rel + tau).min(R::splat(TAU.next_down())),
+            R::select(above, rel - tau, rel),
+        );
+        let far = live & !(within | below | above);
+        if R::any(far) {
+            rel = R::select(far, rel.per_lane(|r| r.rem_euclid(TAU)), rel);
+        }
+        let guess = if self.near_uniform {
+            let near = (rel * R::splat(self.gaps_per_radian)).floor().to_int();
+            search_from(&self.ring_rel, rel, near, live)
         } else {
-            rel.rem_euclid(TAU)
+            R::search(&self.ring_rel, rel, live)
         };
-        let mut g = if self.near_uniform {
-            let guess = (rel * self.gaps_per_radian) as i32;
-            Ord::max(search_from(&self.ring_rel, rel, guess, true), 0) as usize
-        } else {
-            self.ring_rel
-                .partition_point(|&r| r <= rel)
-                .saturating_sub(1)
-        };
+        let mut g = guess.at_least(R::Int::splat(0));
         // The guess is at most one gap off (atan2 is accurate to an ulp or so, the
         // approximation to far less than a gap); settle it with the exact edge predicates.
+        let cross_at = |g: R::Int| {
+            let (ex, ey) = self.entry(g);
+            ex * y - ey * x
+        };
+        let mut moving = live;
         for _ in 0..4 {
-            if cross(self.ring[g], p) < 0.0 {
-                g = self.prev_gap(g);
-            } else if cross(self.ring[self.next_gap(g)], p) >= 0.0 {
-                g = self.next_gap(g);
-            } else {
+            let back = moving & cross_at(g).lt(zero);
+            let next = self.next_gap(g);
+            let forward = moving & !back & zero.le(cross_at(next));
+            g = R::Int::select(back, self.prev_gap(g), R::Int::select(forward, next, g));
+            moving = back | forward;
+            if !R::any(moving) {
                 break;
             }
         }
-        if Some(g) == self.top && cross(self.ring[g], p) == 0.0 {
-            g = self.prev_gap(g);
+        if let Some(top) = self.top {
+            let on_top = g.eq(R::Int::splat(top)) & cross_at(g).eq(zero);
+            g = R::Int::select(on_top, self.prev_gap(g), g);
         }
         g
     }
+
+    /// Ring entry `g`'s unit vector, for any `g` in `-len..2 * len`.
+    #[inline(always)]
+    fn entry<I: Int>(&self, g: I) -> (I::Real, I::Real) {
+        let at = g + I::splat(self.len);
+        (self.ring_x.at(at), self.ring_y.at(at))
+    }
+
+    /// `g + 1` cyclically, for `g` in `0..len`.
+    #[inline(always)]
+    fn next_gap<I: Int>(&self, g: I) -> I {
+        let up = g + I::splat(1);
+        I::select(up.eq(I::splat(self.len)), I::splat(0), up)
+    }
+
+    /// `g - 1` cyclically, for `g` in `0..len`.
+    #[inline(always)]
+    fn prev_gap<I: Int>(&self, g: I) -> I {
+        I::select(g.eq(I::splat(0)), I::splat(self.len - 1), g - I::splat(1))
+    }
+
+    /// The bin of ring gap `g`, for any `g` in `-len..2 * len`.
+    #[inline(always)]
+    fn bin_of<I: Int>(&self, g: I) -> I {
+        if self.bin_is_gap {
+            // `g` taken modulo the ring length: two selects instead of a lookup.
+            let len = I::splat(self.len);
+            let g = I::select(g.lt(I::splat(0)), g + len, g);
+            I::select(g.lt(len), g, g - len)
+        } else {
+            self.gap_bin.at(g + I::splat(self.len))
+        }
+    }
 }
 
-/// The fan family's state along one ray.
-#[derive(Clone, Debug)]
-pub(crate) struct Fan<'g> {
-    pub(crate) axis: &'g FanAxis,
-    pub(crate) n: i32,
-    pub(crate) p0: DVec2,
-    pub(crate) d: DVec2,
+/// The fan family's state along a ray (numbers `T = f64`, indices `I = i32`, masks
+/// `M = bool`), along the rays of a packet's lanes (all three the lane type), or as
+/// per-lane columns while a packet is set up ([`Column`]s, masks as `u32` bits).
+///
+/// The ring gap is not taken modulo the ring length as the line sweeps: from a start in
+/// `0..len` it stays in `-len..2 * len`, where the three-turn tables of [`FanAxis`] hold
+/// it. Only the bin is wrapped.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Fan<'g, T, I = i32, M = bool> {
+    axis: &'g FanAxis,
+    /// The line's foot and direction projected onto the fan's plane.
+    p0x: T,
+    p0y: T,
+    dx: T,
+    dy: T,
     /// +1 counter-clockwise sweep, -1 clockwise, 0 no sweep (jump or constant).
-    pub(crate) sense: i32,
-    pub(crate) gap: usize,
-    pub(crate) bin: i32,
-    pub(crate) next: f64,
+    sense: I,
+    gap: I,
+    bin: I,
     /// For a line through the axis: the gap after the jump.
-    pub(crate) jump_gap: usize,
+    jump_gap: I,
+    /// Local time of the next bin-changing crossing, `+inf` if none.
+    next: T,
+    /// Lanes only, rings without extra entries in packets of at most `LAZY_LANES` lanes
+    /// ([`Fan::step_ahead`]): the crossing after `next`, computed lazily: valid except in
+    /// the lanes of `stale`, which crossed since it was last computed.
+    after: T,
+    stale: M,
 }
 
-impl<'g> Fan<'g> {
-    /// State at local time `s0`; it may lag by one crossing within rounding of `s0`.
-    pub fn new(axis: &'g FanAxis, ray: &LocalRay<f64>, s0: f64) -> Self {
-        let p0 = axis.plane.project(DVec3::from_array(ray.foot));
-        let d = axis.plane.project(DVec3::from_array(ray.dir));
+impl<'g, T, I, M> Fan<'g, T, I, M> {
+    /// The same state with every number mapped by `f`, every index by `g` and every mask
+    /// by `m`.
+    #[inline(always)]
+    fn map<U, J, N>(
+        &self,
+        f: impl Fn(&T) -> U,
+        g: impl Fn(&I) -> J,
+        m: impl Fn(&M) -> N,
+    ) -> Fan<'g, U, J, N> {
+        Fan {
+            axis: self.axis,
+            p0x: f(&self.p0x),
+            p0y: f(&self.p0y),
+            dx: f(&self.dx),
+            dy: f(&self.dy),
+            sense: g(&self.sense),
+            gap: g(&self.gap),
+            bin: g(&self.bin),
+            jump_gap: g(&self.jump_gap),
+            next: f(&self.next),
+            after: f(&self.after),
+            stale: m(&self.stale),
+        }
+    }
+
+    /// Applies `f` to every number of `self` and the same number of `other`, `g` to their
+    /// indices and `m` to their masks.
+    #[inline(always)]
+    fn zip_with<U, J, N>(
+        &mut self,
+        other: &Fan<U, J, N>,
+        f: impl Fn(&mut T, &U),
+        g: impl Fn(&mut I, &J),
+        m: impl Fn(&mut M, &N),
+    ) {
+        f(&mut self.p0x, &other.p0x);
+        f(&mut self.p0y, &other.p0y);
+        f(&mut self.dx, &other.dx);
+        f(&mut self.dy, &other.dy);
+        g(&mut self.sense, &other.sense);
+        g(&mut self.gap, &other.gap);
+        g(&mut self.bin, &other.bin);
+        g(&mut self.jump_gap, &other.jump_gap);
+        f(&mut self.next, &other.next);
+        f(&mut self.after, &other.after);
+        m(&mut self.stale, &other.stale);
+    }
+}
+
+impl<'g, R: Real> Fan<'g, R, R::Int, R::Mask> {
+    /// State at local time `s0` in the lanes of `live`; it may lag by one crossing within
+    /// rounding of `s0`.
+    #[inline(always)]
+    pub fn new(axis: &'g FanAxis, ray: &LocalRay<R>, s0: R, live: R::Mask) -> Self {
+        let (zero, inf) = (R::splat(0.0), R::splat(f64::INFINITY));
+        let (a, b) = match axis.plane {
+            FanPlane::Xy => (0, 1),
+            FanPlane::Xz => (0, 2),
+        };
+        let (p0x, p0y) = (ray.foot[a], ray.foot[b]);
+        let (dx, dy) = (ray.dir[a], ray.dir[b]);
+        // Parallel to the axis: a constant angle, that of `p0` (0 on the axis itself).
+        let parallel = dx.eq(zero) & dy.eq(zero);
+        let c = diff_of_products(p0x, dy, p0y, dx);
+        let through = !parallel & c.eq(zero);
+        let sweeps = !parallel & !through;
+        let one = R::Int::splat(1);
+        let sense = R::Int::select(
+            sweeps,
+            R::Int::select(zero.lt(c), one, -one),
+            R::Int::splat(0),
+        );
+        let start = (
+            R::select(parallel, p0x, p0x + dx * s0),
+            R::select(parallel, p0y, p0y + dy * s0),
+        );
+        let gap = axis.classify(start.0, start.1, live & !through);
         let mut fan = Fan {
             axis,
-            n: axis.n,
-            p0,
-            d,
-            sense: 0,
-            gap: 0,
-            bin: OUTSIDE,
-            next: f64::INFINITY,
-            jump_gap: 0,
+            p0x,
+            p0y,
+            dx,
+            dy,
+            sense,
+            gap,
+            bin: R::Int::splat(OUTSIDE),
+            jump_gap: R::Int::splat(0),
+            next: inf,
+            after: inf,
+            stale: !R::all_lanes(),
         };
-        if d == DVec2::ZERO {
-            // Parallel to the axis: constant angle (0 on the axis itself).
-            fan.gap = axis.classify(p0);
-        } else {
-            let c = diff_of_products(p0.x, d.y, p0.y, d.x);
-            if c == 0.0 {
-                // Through the axis: angle of -D before, of D after.
-                let s_axis = -p0.dot(d) / d.dot(d);
-                let after = axis.classify(d);
-                if s0 < s_axis {
-                    fan.gap = axis.classify(-d);
-                    fan.jump_gap = after;
-                    if axis.gap_bin[fan.gap] != axis.gap_bin[after] {
-                        fan.next = s_axis;
-                    }
-                } else {
-                    fan.gap = after;
-                }
-            } else {
-                fan.sense = if c > 0.0 { 1 } else { -1 };
-                fan.gap = axis.classify(p0 + d * s0);
-                fan.find_next();
-                if fan.start_is_off_sweep() {
-                    // The start is within rounding of the edge the sweep begins at, on
-                    // the wrong side of it (see the module docs): across it (the gap
-                    // after it in the sweep's sense); the sweep then crosses the next.
-                    fan.gap = fan.gap_across(fan.sweep_edge());
-                    fan.find_next();
-                }
-            }
+        if R::any(live & through) {
+            // Through the axis: the angle of -D before, of D after.
+            let through = live & through;
+            let s_axis = -(p0x * dx + p0y * dy) / (dx * dx + dy * dy);
+            let after = axis.classify(dx, dy, through);
+            let before = axis.classify(-dx, -dy, through);
+            let first = through & s0.lt(s_axis);
+            fan.gap = R::Int::select(through, R::Int::select(first, before, after), fan.gap);
+            fan.jump_gap = R::Int::select(first, after, fan.jump_gap);
+            let jumps = first & !axis.bin_of(before).eq(axis.bin_of(after));
+            fan.next = R::select(jumps, s_axis, fan.next);
         }
-        fan.bin = axis.gap_bin[fan.gap];
+        let sweeps = live & sweeps;
+        fan.find_next(sweeps);
+        // A start within rounding of the edge the sweep begins at, on the wrong side of it
+        // (see the module docs), crosses nothing more though its gap lies outside the
+        // sweep: its edge behind the sweep lies past `D` (the sweep's end), and the edge
+        // ahead lies along `-D` (the sweep's start). It starts across that edge; the sweep
+        // then crosses the next.
+        let stuck = sweeps & fan.next.eq(inf);
+        if R::any(stuck) {
+            let ccw = R::Int::splat(0).lt(sense);
+            let behind = fan.gap + R::Int::select(ccw, R::Int::splat(0), one);
+            let ahead = fan.gap + R::Int::select(ccw, one, R::Int::splat(0));
+            let (bx, by) = axis.entry(behind);
+            let (ax, ay) = axis.entry(ahead);
+            let past_end = (sense.to_real() * (bx * dy - by * dx)).lt(zero);
+            let against = (ax * dx + ay * dy).lt(zero);
+            let off_sweep = stuck & past_end & against;
+            fan.gap = R::Int::select(off_sweep, fan.gap + sense, fan.gap);
+            fan.find_next(off_sweep);
+        }
+        fan.bin = axis.bin_of(fan.gap);
+        if fan.looks_ahead() {
+            fan.after = fan.crossing(fan.gap + fan.sense);
+        }
         fan
     }
 
-    /// Ring index of the edge the sweep meets on leaving the current gap.
+    /// Whether the state keeps the lazy look-ahead of [`Fan::step_ahead`].
     #[inline(always)]
-    fn sweep_edge(&self) -> usize {
-        if self.sense > 0 {
-            self.axis.next_gap(self.gap)
-        } else {
-            self.gap
-        }
+    fn looks_ahead(&self) -> bool {
+        R::WIDTH > 1 && R::WIDTH <= LAZY_LANES && self.axis.simple
     }
 
-    /// The gap beyond ring entry `e_idx` in the sweep's sense.
+    /// The time at which the line crosses the edge it meets on leaving gap `g` (`+inf` if
+    /// it never does; rings without extra entries).
     #[inline(always)]
-    fn gap_across(&self, e_idx: usize) -> usize {
-        if self.sense > 0 {
-            e_idx
-        } else {
-            self.axis.prev_gap(e_idx)
-        }
+    fn crossing(&self, g: R::Int) -> R {
+        let (ex, ey) = self.edge(g);
+        let ed = ex * self.dy - ey * self.dx;
+        let t = -(ex * self.p0y - ey * self.p0x) / ed;
+        R::select(self.crossed(ed), t, R::splat(f64::INFINITY))
     }
 
-    /// Whether a sweep that crosses nothing more (`next` infinite) is in a gap the line
-    /// never enters: the gap's edge behind the sweep lies past `D` (the sweep's end), and
-    /// the edge ahead lies along `-D` (the sweep's start). Only a start classified within
-    /// rounding of `-D` does this.
-    fn start_is_off_sweep(&self) -> bool {
-        if self.sense == 0 || self.next != f64::INFINITY {
-            return false;
+    /// Whether an edge with `e x D = ed` lies ahead in the sweep.
+    #[inline(always)]
+    fn crossed(&self, ed: R) -> R::Mask {
+        let (zero, none) = (R::splat(0.0), R::Int::splat(0));
+        let (ccw, cw) = (none.lt(self.sense), self.sense.lt(none));
+        if R::all(ccw) {
+            return zero.lt(ed);
         }
-        let ax = self.axis;
-        let behind = if self.sense > 0 {
-            self.gap
-        } else {
-            ax.next_gap(self.gap)
-        };
-        let past_end = self.sense as f64 * cross(ax.ring[behind], self.d) < 0.0;
-        past_end && ax.ring[self.sweep_edge()].dot(self.d) < 0.0
+        if R::all(cw) {
+            return ed.lt(zero);
+        }
+        (ccw & zero.lt(ed)) | (cw & ed.lt(zero))
     }
 
-    /// Sets `next` to the time of the next bin-changing edge of the sweep, skipping
-    /// non-boundary ring entries (which do not change the bin).
+    /// Offset from the gap to the table entry of the edge the sweep meets on leaving it:
+    /// `len` plus 1 counter-clockwise (the gap's upper edge), `len` clockwise.
     #[inline(always)]
-    fn find_next(&mut self) {
-        let ax = self.axis;
-        loop {
-            let e_idx = self.sweep_edge();
-            let e = ax.ring[e_idx];
-            let ed = cross(e, self.d);
-            let crossed = if self.sense > 0 { ed > 0.0 } else { ed < 0.0 };
-            if !crossed {
-                self.next = f64::INFINITY;
-                return;
-            }
-            if !ax.changes[e_idx] {
-                self.gap = self.gap_across(e_idx);
-                continue;
-            }
-            self.next = -cross(e, self.p0) / ed;
+    fn edge_base(&self) -> R::Int {
+        let len = R::Int::splat(self.axis.len);
+        R::Int::select(R::Int::splat(0).lt(self.sense), len + R::Int::splat(1), len)
+    }
+
+    /// The unit vector of the edge the sweep meets on leaving gap `g`.
+    #[inline(always)]
+    fn edge(&self, g: R::Int) -> (R, R) {
+        let e = g + self.edge_base();
+        (self.axis.ring_x.at(e), self.axis.ring_y.at(e))
+    }
+
+    /// Sets `next`, in the lanes of `todo` (all sweeping), to the time of the next
+    /// bin-changing edge of the sweep, moving the gap past the ring's extra entries (all
+    /// lanes together, one pass per entry skipped).
+    #[inline(always)]
+    fn find_next(&mut self, mut todo: R::Mask) {
+        if !R::any(todo) {
             return;
         }
+        let inf = R::splat(f64::INFINITY);
+        loop {
+            let e = self.gap + self.edge_base();
+            let (ex, ey) = (self.axis.ring_x.at(e), self.axis.ring_y.at(e));
+            let ed = ex * self.dy - ey * self.dx;
+            let crossed = self.crossed(ed);
+            let t = -(ex * self.p0y - ey * self.p0x) / ed;
+            if self.axis.simple {
+                self.next = R::select(todo, R::select(crossed, t, inf), self.next);
+                return;
+            }
+            let skip = todo & crossed & self.axis.changes.at(e).eq(R::Int::splat(0));
+            self.next = R::select(todo & !skip, R::select(crossed, t, inf), self.next);
+            if !R::any(skip) {
+                return;
+            }
+            self.gap = R::Int::select(skip, self.gap + self.sense, self.gap);
+            todo = skip;
+        }
+    }
+
+    /// Crosses the next edge where `mask` holds: lanes that sweep move one gap and find
+    /// their next bin-changing edge; lanes through the axis take their jump.
+    #[inline(always)]
+    fn advance_where(&mut self, mask: R::Mask) {
+        if self.looks_ahead() {
+            return self.step_ahead(mask);
+        }
+        let sweeping = !self.sense.eq(R::Int::splat(0));
+        if R::all(sweeping) {
+            // Every lane sweeps (in one ray, a branch the processor predicts).
+            self.gap = R::Int::select(mask, self.gap + self.sense, self.gap);
+            self.find_next(mask);
+        } else {
+            let stepped = R::Int::select(sweeping, self.gap + self.sense, self.jump_gap);
+            self.gap = R::Int::select(mask, stepped, self.gap);
+            self.next = R::select(mask & !sweeping, R::splat(f64::INFINITY), self.next);
+            self.find_next(mask & sweeping);
+        }
+        self.bin = R::Int::select(mask, self.axis.bin_of(self.gap), self.bin);
+    }
+
+    /// [`Fan::advance_where`] with the lazy look-ahead (lanes only; rings without extra
+    /// entries): the crossing after the next is brought up to date only when a stale lane
+    /// crosses again, for all stale lanes at once, so that lanes crossing the fan in
+    /// different steps share that work. The same states.
+    #[inline(always)]
+    fn step_ahead(&mut self, mask: R::Mask) {
+        if R::any(mask & self.stale) {
+            let fresh = self.crossing(self.gap + self.sense);
+            self.after = R::select(self.stale, fresh, self.after);
+            self.stale = !R::all_lanes();
+        }
+        let sweeping = !self.sense.eq(R::Int::splat(0));
+        let stepped = R::Int::select(sweeping, self.gap + self.sense, self.jump_gap);
+        self.gap = R::Int::select(mask, stepped, self.gap);
+        let next = R::select(sweeping, self.after, R::splat(f64::INFINITY));
+        self.next = R::select(mask, next, self.next);
+        self.stale = self.stale | (mask & sweeping);
+        self.bin = R::Int::select(mask, self.axis.bin_of(self.gap), self.bin);
     }
 }
 
-impl Family for Fan<'_> {
+impl<'g, L: Lanes> Fan<'g, L, L::Int, L> {
+    /// Every live lane of `fr` takes the state [`Fan::new`] gives at its start, brought to
+    /// the start as the scalar walker's `start` does: computed in lanes of `G`, so that
+    /// each lane's state is the scalar walker's own.
+    pub fn start<G: Lanes>(axis: &'g FanAxis, fr: &Frames) -> Self {
+        let inf = f64::INFINITY;
+        let unset: Fan<f64> = Fan {
+            axis,
+            p0x: 0.0,
+            p0y: 0.0,
+            dx: 0.0,
+            dy: 0.0,
+            sense: 0,
+            gap: 0,
+            bin: OUTSIDE,
+            jump_gap: 0,
+            next: inf,
+            after: inf,
+            stale: false,
+        };
+        let mut columns: Fan<Column, Column, u32> =
+            unset.map(|&x| [x; MAX_LANES], |&i| [i as f64; MAX_LANES], |_| 0);
+        for o in (0..fr.count).step_by(G::WIDTH) {
+            let live = fr.live_in::<G>(o);
+            if live == 0 {
+                continue;
+            }
+            let m = G::mask(live);
+            let walk = fr.group::<G>(o);
+            let mut fan = Fan::<G, G::Int, G>::new(axis, &walk.local, walk.s_start, m);
+            fan.settle(walk.s_start + walk.tol, m);
+            columns.zip_with(
+                &fan,
+                |c, &x| x.store_where(m, &mut c[o..]),
+                |c, &i| i.to_real().store_where(m, &mut c[o..]),
+                |_, _| {},
+            );
+        }
+        let mut fan = columns.map(|c| L::load(c), |c| L::load(c).to_int(), |_| !L::all_lanes());
+        if fan.looks_ahead() {
+            fan.after = fan.crossing(fan.gap + fan.sense);
+        }
+        fan
+    }
+}
+
+impl Family for Fan<'_, f64> {
     #[inline(always)]
     fn next(&self) -> f64 {
         self.next
@@ -224,26 +469,12 @@ impl Family for Fan<'_> {
 
     #[inline(always)]
     fn advance(&mut self) {
-        let ax = self.axis;
-        if self.sense == 0 {
-            self.gap = self.jump_gap;
-            self.next = f64::INFINITY;
-        } else {
-            self.gap = if self.sense > 0 {
-                ax.next_gap(self.gap)
-            } else {
-                ax.prev_gap(self.gap)
-            };
-            self.find_next();
-        }
-        self.bin = ax.gap_bin[self.gap];
+        self.advance_where(true);
     }
 
     fn refresh(&mut self) {
         // A jump (or no change at all) keeps its time.
-        if self.sense != 0 {
-            self.find_next();
-        }
+        self.find_next(self.sense != 0);
     }
 
     #[inline(always)]
@@ -253,445 +484,16 @@ impl Family for Fan<'_> {
 
     #[inline(always)]
     fn bins(&self) -> i32 {
-        self.n
+        self.axis.n
     }
 }
 
-/// Per-lane scalar fan states, collected lane by lane (field by field, so that no whole
-/// state is copied) and then loaded into [`FanLanes`]. Unset lanes are unused: never
-/// advanced.
-pub(crate) struct FanLanesBuilder<'g> {
-    axis: &'g FanAxis,
-    v: [[f64; MAX_LANES]; 9],
-}
+impl<'g, L: Lanes> LaneFamily<L> for Fan<'g, L, L::Int, L> {
+    type Scalar = Fan<'g, f64>;
 
-impl<'g> FanLanesBuilder<'g> {
-    /// No lane set yet.
-    pub fn new(axis: &'g FanAxis) -> Self {
-        let mut v = [[0.0; MAX_LANES]; 9];
-        v[4] = [f64::INFINITY; MAX_LANES];
-        v[7] = [OUTSIDE as f64; MAX_LANES];
-        FanLanesBuilder { axis, v }
-    }
-
-    /// Lane `i` takes the state `f`.
-    #[inline(always)]
-    pub fn set(&mut self, i: usize, f: &Fan<'g>) {
-        let v = &mut self.v;
-        v[0][i] = f.p0.x;
-        v[1][i] = f.p0.y;
-        v[2][i] = f.d.x;
-        v[3][i] = f.d.y;
-        v[4][i] = f.next;
-        v[5][i] = f.sense as f64;
-        v[6][i] = f.gap as f64;
-        v[7][i] = f.bin as f64;
-        v[8][i] = f.jump_gap as f64;
-    }
-}
-
-impl FanAxis {
-    /// `g + 1` cyclically, in lanes.
-    #[inline(always)]
-    fn next_gap_lanes<G: Lanes>(&self, g: G) -> G {
-        let up = g + G::splat(1.0);
-        G::select(up.eq(G::splat(self.ring.len() as f64)), G::splat(0.0), up)
-    }
-
-    /// `g - 1` cyclically, in lanes.
-    #[inline(always)]
-    fn prev_gap_lanes<G: Lanes>(&self, g: G) -> G {
-        let len = G::splat(self.ring.len() as f64);
-        G::select(g.eq(G::splat(0.0)), len - G::splat(1.0), g - G::splat(1.0))
-    }
-
-    /// Ring entry `g` (for `g` in `0..len`), in lanes.
-    #[inline(always)]
-    fn entry_lanes<G: Lanes>(&self, g: G) -> (G, G) {
-        let at = g + G::splat(self.ring.len() as f64);
-        (self.ring_x.at_lanes(at), self.ring_y.at_lanes(at))
-    }
-
-    /// [`FanAxis::classify`] of the directions `(x, y)` in the lanes of `live`, for rings
-    /// that are `fast_angle` and `near_uniform`: the same gaps. Also returns the lanes
-    /// whose first guess falls outside the ranges handled here (to be classified one by
-    /// one).
-    #[inline(always)]
-    fn classify_lanes<G: Lanes>(&self, x: G, y: G, live: u32) -> (G, u32) {
-        debug_assert!(self.fast_angle && self.near_uniform);
-        let (zero, one) = (G::splat(0.0), G::splat(1.0));
-        let origin = x.eq(zero) & y.eq(zero);
-        let (x, y) = (G::select(origin, one, x), G::select(origin, zero, y));
-        let rel = approx_atan2(y, x) - G::splat(self.lo);
-        let tau = G::splat(TAU);
-        let within = zero.le(rel) & rel.lt(tau);
-        let below = (-tau).le(rel) & rel.lt(zero);
-        let above = tau.le(rel) & rel.lt(tau + tau);
-        let rel = G::select(
-            below,
-            (rel + tau).min(G::splat(TAU.next_down())),
-            G::select(above, rel - tau, rel),
-        );
-        let odd = G::bits(!(within | below | above)) & live;
-        let live = live & !odd;
-        let guess = (rel * G::splat(self.gaps_per_radian)).floor();
-        let mut g = search_from(&self.ring_rel, rel, guess.to_int(), G::mask(live))
-            .to_real()
-            .max(zero);
-        // The exact edge predicates, as in the scalar loop: at most four moves.
-        let cross_at = |g: G| {
-            let (ex, ey) = self.entry_lanes(g);
-            ex * y - ey * x
-        };
-        let mut moving = G::mask(live);
-        for _ in 0..4 {
-            let back = moving & cross_at(g).lt(zero);
-            let next = self.next_gap_lanes(g);
-            let forward = moving & !back & zero.le(cross_at(next));
-            g = G::select(back, self.prev_gap_lanes(g), G::select(forward, next, g));
-            moving = back | forward;
-            if G::bits(moving) == 0 {
-                break;
-            }
-        }
-        if let Some(top) = self.top {
-            let on_top = g.eq(G::splat(top as f64)) & cross_at(g).eq(zero);
-            g = G::select(on_top, self.prev_gap_lanes(g), g);
-        }
-        (g, odd)
-    }
-
-    /// [`Fan::find_next`] in the lanes of `live` (all sweeping: `sense` is +1 or -1):
-    /// returns the next crossing (`+inf` in the other lanes) and the gap (moved past the
-    /// ring's extra entries).
-    #[inline(always)]
-    fn find_next_lanes<G: Lanes>(
-        &self,
-        mut gap: G,
-        sense: G,
-        p0: (G, G),
-        d: (G, G),
-        live: u32,
-    ) -> (G, G) {
-        let zero = G::splat(0.0);
-        let inf = G::splat(f64::INFINITY);
-        let ccw = zero.lt(sense);
-        let mut next = inf;
-        let mut pending = G::mask(live);
-        loop {
-            let e_idx = G::select(ccw, self.next_gap_lanes(gap), gap);
-            let (ex, ey) = self.entry_lanes(e_idx);
-            let ed = ex * d.1 - ey * d.0;
-            let crossed = (ccw & zero.lt(ed)) | (!ccw & ed.lt(zero));
-            let skip = if self.simple {
-                zero.lt(zero)
-            } else {
-                let at = e_idx + G::splat(self.ring.len() as f64);
-                crossed & self.changes_f.at_lanes(at).eq(zero)
-            };
-            let t = -(ex * p0.1 - ey * p0.0) / ed;
-            next = G::select(pending & !skip, G::select(crossed, t, inf), next);
-            pending = pending & skip;
-            if G::bits(pending) == 0 {
-                return (next, gap);
-            }
-            gap = G::select(
-                pending,
-                G::select(ccw, e_idx, self.prev_gap_lanes(e_idx)),
-                gap,
-            );
-        }
-    }
-}
-
-impl<'g> FanLanesBuilder<'g> {
-    /// Every lane of `fr.live` takes the state [`Fan::new`] gives at the lane's start
-    /// (`fr`: the lanes' prepared walks), brought to the start as the scalar walker's
-    /// `start` does: computed in lanes of `G` with the same operations where the ring
-    /// allows it (a fast, near-uniform ring; a line that sweeps or is parallel to the
-    /// axis), by the scalar family itself elsewhere.
-    pub fn start_lanes<G: Lanes>(&mut self, fr: &Frames) {
-        let axis = self.axis;
-        let zero = G::splat(0.0);
-        let one = G::splat(1.0);
-        let in_lanes = axis.fast_angle && axis.near_uniform;
-        for o in (0..fr.count).step_by(G::WIDTH) {
-            let live = (fr.live >> o) & ((1u32 << G::WIDTH) - 1);
-            if live == 0 {
-                continue;
-            }
-            let mut one_by_one = live;
-            if in_lanes {
-                let at = |x: &[f64; MAX_LANES]| G::load(&x[o..]);
-                let (a, b) = match axis.plane {
-                    FanPlane::Xy => (0, 1),
-                    FanPlane::Xz => (0, 2),
-                };
-                let p0 = (at(&fr.walk.local.foot[a]), at(&fr.walk.local.foot[b]));
-                let d = (at(&fr.walk.local.dir[a]), at(&fr.walk.local.dir[b]));
-                let s0 = at(&fr.walk.s_start);
-                let c = diff_of_products(p0.0, d.1, p0.1, d.0);
-                // Parallel to the axis: a constant angle, that of `p0`. Through the axis:
-                // one by one.
-                let parallel = d.0.eq(zero) & d.1.eq(zero);
-                let through = !parallel & c.eq(zero);
-                let sense = G::select(parallel, zero, G::select(zero.lt(c), one, -one));
-                let start = (
-                    G::select(parallel, p0.0, p0.0 + d.0 * s0),
-                    G::select(parallel, p0.1, p0.1 + d.1 * s0),
-                );
-                let in_lanes = live & !G::bits(through);
-                let (gap, odd) = axis.classify_lanes(start.0, start.1, in_lanes);
-                let in_lanes = in_lanes & !odd;
-                let sweeps = in_lanes & !G::bits(parallel);
-                let (next, gap) = axis.find_next_lanes(gap, sense, p0, d, sweeps);
-                // Starts off their sweep (`Fan::start_is_off_sweep`): one by one.
-                let off_sweep = {
-                    let ccw = zero.lt(sense);
-                    let behind = G::select(ccw, gap, axis.next_gap_lanes(gap));
-                    let ahead = G::select(ccw, axis.next_gap_lanes(gap), gap);
-                    let (bx, by) = axis.entry_lanes(behind);
-                    let (ax_, ay) = axis.entry_lanes(ahead);
-                    let past_end = (sense * (bx * d.1 - by * d.0)).lt(zero);
-                    let against = (ax_ * d.0 + ay * d.1).lt(zero);
-                    G::bits(next.eq(G::splat(f64::INFINITY)) & past_end & against) & sweeps
-                };
-                let in_lanes = in_lanes & !off_sweep;
-                let sweeps = sweeps & !off_sweep;
-                let bin = axis
-                    .gap_bin_f
-                    .at_lanes(gap + G::splat(axis.ring.len() as f64));
-                // The scalar walker's `start`: crossings within the tolerance of the start.
-                let fields = [p0.0, p0.1, d.0, d.1, next, sense, gap, bin, zero];
-                let mut lanes = FanLanes::<G>::from_fields(axis, fields);
-                lanes.settle(s0 + at(&fr.walk.tol), G::mask(sweeps));
-                let m = G::mask(in_lanes);
-                for (field, x) in self.v.iter_mut().zip(lanes.fields()) {
-                    x.store_where(m, &mut field[o..]);
-                }
-                one_by_one &= !in_lanes;
-            }
-            for j in lanes_of(one_by_one) {
-                let (i, s_start) = (o + j, fr.walk.s_start[o + j]);
-                let mut fan = Fan::new(axis, &fr.local(i), s_start);
-                fan.settle(s_start + fr.walk.tol[i], &mut 0);
-                self.set(i, &fan);
-            }
-        }
-    }
-}
-
-/// Packets of at most this many lanes step fans without extra ring entries with the lazy
-/// look-ahead ([`FanLanes::step_ahead`]). Measured on the seed benchmark (256^2 x 64^3,
-/// one thread, against stepping without it): f64x4 0.92, f32x8 0.955, f64x8 0.91 of the
-/// time, but f32x16 1.06: with sixteen lanes some stale lane crosses again in nearly every
-/// step, so the look-ahead saves no work and costs registers.
-const LAZY_LANES: usize = 8;
-
-/// The fan family for the lanes of a packet, with the scalar family's arithmetic (so
-/// double-precision lanes reproduce it bit for bit). Gaps, senses and bins are whole
-/// numbers in lanes; ring entries are gathered per lane. Rings with extra entries skip
-/// them in lanes too, one masked pass per entry.
-///
-/// A lane's gap is not taken modulo the ring length as it sweeps: a line crosses each
-/// ring entry at most once, so from a start in `0..len` it stays in `-len..2 * len`,
-/// where the three-turn tables of [`FanAxis`] hold it. Only the bin is wrapped.
-pub(crate) struct FanLanes<'g, L> {
-    axis: &'g FanAxis,
-    len: L,
-    p0x: L,
-    p0y: L,
-    dx: L,
-    dy: L,
-    /// +1, -1 or 0 per lane.
-    sense: L,
-    /// Offset from a lane's gap to the table entry of the next edge it sweeps to: `len`
-    /// plus 1 counter-clockwise (the gap's upper edge), `len` clockwise (its lower one).
-    edge_base: L,
-    gap: L,
-    bin: L,
-    jump_gap: L,
-    next: L,
-    /// Rings without extra entries in packets of at most `LAZY_LANES` lanes only (unused,
-    /// and so dropped by the compiler, in wider ones): the crossing after `next` (the next
-    /// edge's neighbour in the sweep), computed lazily: valid except in the lanes of `stale`
-    /// (bits), which crossed since it was last computed. A step brings `after` up to date
-    /// only when a stale lane crosses again, for all stale lanes at once, so lanes that
-    /// cross the fan in different steps share that work.
-    after: L,
-    stale: u32,
-}
-
-impl<'g, L: Lanes> FanLanes<'g, L> {
-    /// Lanes from the per-lane scalar states collected in `b`.
-    pub fn new(b: &FanLanesBuilder<'g>) -> Self {
-        Self::from_fields(b.axis, std::array::from_fn(|k| L::load(&b.v[k])))
-    }
-
-    /// Lanes from the fields of [`FanLanesBuilder`] (`p0x, p0y, dx, dy, next, sense, gap,
-    /// bin, jump_gap`).
-    #[inline(always)]
-    fn from_fields(axis: &'g FanAxis, v: [L; 9]) -> Self {
-        let [p0x, p0y, dx, dy, next, sense, gap, bin, jump_gap] = v;
-        let len = L::splat(axis.ring.len() as f64);
-        let ccw = L::splat(0.0).lt(sense);
-        let mut lanes = FanLanes {
-            axis,
-            len,
-            p0x,
-            p0y,
-            dx,
-            dy,
-            next,
-            sense,
-            edge_base: L::select(ccw, len + L::splat(1.0), len),
-            gap,
-            bin,
-            jump_gap,
-            after: L::splat(f64::INFINITY),
-            stale: 0,
-        };
-        if axis.simple && L::WIDTH <= LAZY_LANES {
-            let every = L::all_lanes();
-            lanes.after = lanes.crossing(lanes.gap + lanes.sense, every, lanes.after);
-        }
-        lanes
-    }
-
-    /// The time at which each lane of `mask` crosses the edge it meets on leaving gap `g`
-    /// (`+inf` if it never does); `old` in the other lanes.
-    #[inline(always)]
-    fn crossing(&self, g: L, mask: L, old: L) -> L {
-        let zero = L::splat(0.0);
-        let e_idx = g + self.edge_base;
-        let ex = self.axis.ring_x.at_lanes(e_idx);
-        let ey = self.axis.ring_y.at_lanes(e_idx);
-        let ed = ex * self.dy - ey * self.dx;
-        let crossed = (zero.lt(self.sense) & zero.lt(ed)) | (self.sense.lt(zero) & ed.lt(zero));
-        let t = -(ex * self.p0y - ey * self.p0x) / ed;
-        L::select(mask, L::select(crossed, t, L::splat(f64::INFINITY)), old)
-    }
-
-    /// The bins of the lanes of `mask`, whose gaps have moved.
-    #[inline(always)]
-    fn moved(&mut self, mask: L) {
-        self.check_gaps(mask);
-        self.bin = if self.axis.bin_is_gap {
-            self.wrap(self.gap)
-        } else {
-            L::select(
-                mask,
-                self.axis.gap_bin_f.at_lanes(self.gap + self.len),
-                self.bin,
-            )
-        };
-    }
-
-    /// Checks (in debug builds) that the gaps of the lanes of `mask` lie where the
-    /// three-turn tables hold them.
-    #[inline(always)]
-    fn check_gaps(&self, mask: L) {
-        debug_assert_eq!(
-            L::bits(mask & (self.gap.lt(-self.len) | !self.gap.lt(self.len + self.len))),
-            0,
-            "a lane's gap left the three-turn tables"
-        );
-    }
-
-    /// [`FanLanes::step`] for rings without extra entries, with the lazy look-ahead
-    /// (`after`): the same states.
-    #[inline(always)]
-    fn step_ahead(&mut self, mask: L, bits: u32) {
-        if bits & self.stale != 0 {
-            let stale = L::mask(self.stale);
-            self.after = self.crossing(self.gap + self.sense, stale, self.after);
-            self.stale = 0;
-        }
-        let sweeping = !self.sense.eq(L::splat(0.0));
-        let stepped = L::select(sweeping, self.gap + self.sense, self.jump_gap);
-        self.gap = L::select(mask, stepped, self.gap);
-        let next = L::select(sweeping, self.after, L::splat(f64::INFINITY));
-        self.next = L::select(mask, next, self.next);
-        self.stale |= bits & L::bits(sweeping);
-        self.moved(mask);
-    }
-
-    /// The fields of [`FanLanesBuilder`], as [`FanLanes::from_fields`] takes them.
-    #[inline(always)]
-    fn fields(&self) -> [L; 9] {
-        [
-            self.p0x,
-            self.p0y,
-            self.dx,
-            self.dy,
-            self.next,
-            self.sense,
-            self.gap,
-            self.bin,
-            self.jump_gap,
-        ]
-    }
-
-    /// `g` taken modulo the ring length, for `g` in `-len..2 * len`.
-    #[inline(always)]
-    fn wrap(&self, g: L) -> L {
-        let g = L::select(g.lt(L::splat(0.0)), g + self.len, g);
-        L::select(g.lt(self.len), g, g - self.len)
-    }
-
-    /// The scalar family's step in every lane of `mask`: lanes that sweep move one gap and
-    /// find their next bin-changing edge, skipping the ring's extra entries (all lanes
-    /// together, one pass per entry skipped); lanes through the axis take their jump.
-    #[inline(always)]
-    fn step(&mut self, mask: L) {
-        let zero = L::splat(0.0);
-        let inf = L::splat(f64::INFINITY);
-        let sweeping = !self.sense.eq(zero);
-        let ccw = zero.lt(self.sense);
-        let cw = self.sense.lt(zero);
-        let stepped = L::select(sweeping, self.gap + self.sense, self.jump_gap);
-        self.gap = L::select(mask, stepped, self.gap);
-        self.next = L::select(mask & !sweeping, inf, self.next);
-        let mut todo = mask & sweeping;
-        loop {
-            let e_idx = self.gap + self.edge_base;
-            let ex = self.axis.ring_x.at_lanes(e_idx);
-            let ey = self.axis.ring_y.at_lanes(e_idx);
-            let ed = ex * self.dy - ey * self.dx;
-            let crossed = (ccw & zero.lt(ed)) | (cw & ed.lt(zero));
-            let skip = if self.axis.simple {
-                zero.lt(zero)
-            } else {
-                todo & crossed & self.axis.changes_f.at_lanes(e_idx).eq(zero)
-            };
-            let t = -(ex * self.p0y - ey * self.p0x) / ed;
-            let crossing = L::select(crossed, t, inf);
-            self.next = L::select(todo & !skip, crossing, self.next);
-            if self.axis.simple || L::bits(skip) == 0 {
-                break;
-            }
-            self.gap = L::select(skip, self.gap + self.sense, self.gap);
-            todo = skip;
-        }
-        self.moved(mask);
-    }
-}
-
-impl<'g, L: Lanes> LaneFamily<L> for FanLanes<'g, L> {
-    type Scalar = Fan<'g>;
-
-    fn lane(&self, i: usize) -> Fan<'g> {
-        Fan {
-            axis: self.axis,
-            n: self.axis.n,
-            p0: DVec2::new(self.p0x.lane(i), self.p0y.lane(i)),
-            d: DVec2::new(self.dx.lane(i), self.dy.lane(i)),
-            sense: self.sense.lane(i) as i32,
-            gap: (self.gap.lane(i) as i64).rem_euclid(self.axis.ring.len() as i64) as usize,
-            bin: self.bin.lane(i) as i32,
-            next: self.next.lane(i),
-            jump_gap: self.jump_gap.lane(i) as usize,
-        }
+    fn lane(&self, i: usize) -> Fan<'g, f64> {
+        let int = |k: &L::Int| k.to_real().lane(i) as i32;
+        self.map(|x| x.lane(i), int, |_| false)
     }
 
     #[inline(always)]
@@ -700,17 +502,13 @@ impl<'g, L: Lanes> LaneFamily<L> for FanLanes<'g, L> {
     }
 
     #[inline(always)]
-    fn advance(&mut self, mask: L, bits: u32) {
-        if self.axis.simple && L::WIDTH <= LAZY_LANES {
-            self.step_ahead(mask, bits);
-        } else {
-            self.step(mask);
-        }
+    fn advance(&mut self, mask: L, _bits: u32) {
+        self.advance_where(mask);
     }
 
     #[inline(always)]
     fn bins(&self) -> L {
-        self.bin
+        self.bin.to_real()
     }
 
     #[inline(always)]
@@ -729,7 +527,7 @@ mod tests {
     use crate::grid::Axis;
 
     /// A deterministic sequence of points spread over the plane (a simple LCG).
-    fn points(n: usize) -> Vec<DVec2> {
+    fn points(n: usize) -> Vec<(f64, f64)> {
         let mut state = 0x2545_f491_4f6c_dd1du64;
         let mut next = || {
             state = state
@@ -737,31 +535,42 @@ mod tests {
                 .wrapping_add(1_442_695_040_888_963_407);
             (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
         };
-        (0..n).map(|_| DVec2::new(next(), next())).collect()
+        (0..n).map(|_| (next(), next())).collect()
     }
 
     #[test]
-    fn fast_and_exact_classification_agree() {
+    fn fast_exact_and_lane_classification_agree() {
         let uniform: Vec<f64> = (0..=64).map(|k| TAU * k as f64 / 64.0).collect();
         let sector = [0.3, 0.5, 1.0, 2.5, 2.6];
-        for edges in [&uniform[..], &sector[..]] {
+        let far = [1000.0, 1000.5, 1001.0, 1003.0];
+        let uneven = [0.0, 0.001, 0.002, 3.0, TAU];
+        for edges in [&uniform[..], &sector[..], &far[..], &uneven[..]] {
             let axis = FanAxis::new(FanPlane::Xy, edges, Axis::Azimuthal).expect("valid");
-            assert!(axis.fast_angle);
             let mut probes = points(20_000);
+            probes.push((0.0, 0.0));
             // Points on every ring entry and a hair to either side.
-            for e in &axis.ring {
-                let normal = DVec2::new(-e.y, e.x);
+            for g in 0..axis.len {
+                let (ex, ey) = axis.entry(g);
                 for off in [0.0, 1e-12, -1e-12, 1e-9, -1e-9] {
-                    probes.push(*e + normal * off);
-                    probes.push((*e + normal * off) * 1e-3);
+                    let (x, y) = (ex - ey * off, ey + ex * off);
+                    probes.push((x, y));
+                    probes.push((x * 1e-3, y * 1e-3));
                 }
             }
-            for p in probes {
-                assert_eq!(
-                    axis.classify_with(p, true),
-                    axis.classify_with(p, false),
-                    "p {p:?}"
-                );
+            for &(x, y) in &probes {
+                let exact = axis.classify_with(x, y, true, false);
+                assert!((0..axis.len).contains(&exact), "{edges:?}: ({x}, {y})");
+                if axis.fast_angle {
+                    assert_eq!(axis.classify_with(x, y, true, true), exact, "({x}, {y})");
+                }
+            }
+            for chunk in probes.chunks_exact(4) {
+                let x = wide::f64x4::new(std::array::from_fn(|k| chunk[k].0));
+                let y = wide::f64x4::new(std::array::from_fn(|k| chunk[k].1));
+                let got = axis.classify(x, y, wide::f64x4::all_lanes()).to_array();
+                for (k, &(xk, yk)) in chunk.iter().enumerate() {
+                    assert_eq!(got[k], axis.classify(xk, yk, true) as f64, "({xk}, {yk})");
+                }
             }
         }
     }

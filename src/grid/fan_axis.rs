@@ -7,9 +7,9 @@
 
 use super::error::{Axis, GridError};
 use super::limits::MAX_ANGLE;
-use crate::simd::Table;
 use crate::simd::angle::APPROX_ATAN2_ERROR;
-use glam::{DVec2, DVec3};
+use crate::simd::{IntTable, Table};
+use glam::DVec2;
 use std::f64::consts::{FRAC_PI_2, TAU};
 
 /// Bin label of ring gaps outside a sector's range.
@@ -22,16 +22,6 @@ pub(crate) enum FanPlane {
     Xy,
     /// Angle `atan2(z, x)`, axis y (seed azimuthal).
     Xz,
-}
-
-impl FanPlane {
-    #[inline(always)]
-    pub fn project(self, v: DVec3) -> DVec2 {
-        match self {
-            FanPlane::Xy => DVec2::new(v.x, v.y),
-            FanPlane::Xz => DVec2::new(v.x, v.z),
-        }
-    }
 }
 
 /// `u x v` in 2-D.
@@ -63,45 +53,49 @@ pub(crate) fn is_full_circle(lo: f64, hi: f64) -> bool {
 }
 
 /// Precomputed ring of one fan axis.
+///
+/// The ring's tables are three turns long: entry `g + len` is ring position `g` for any
+/// `g` in `-len..2 * len`. A line crosses each ring entry at most once, so a walk's ring
+/// position, not wrapped as it sweeps, stays within a turn of its start in `0..len`, and
+/// every table lookup along the sweep is one index away (no wrapping).
 #[derive(Clone, Debug)]
 pub(crate) struct FanAxis {
+    /// The plane the fan's angle is measured in.
     pub plane: FanPlane,
-    pub(crate) n: i32,
-    pub(crate) lo: f64,
-    /// Unit vectors, counter-clockwise from the lowest edge.
-    pub(crate) ring: Vec<DVec2>,
-    /// Angle of each ring entry relative to `lo`, in `[0, 2 pi)`.
-    pub(crate) ring_rel: Table,
-    /// Bin of the gap from ring entry `g` to entry `g + 1` (cyclically).
-    pub(crate) gap_bin: Vec<i32>,
-    /// Whether crossing ring entry `g` changes the bin.
-    pub(crate) changes: Vec<bool>,
+    /// Number of bins.
+    pub n: i32,
+    /// Lowest edge (radians).
+    pub lo: f64,
+    /// Number of ring entries, `len`.
+    pub len: i32,
+    /// Angle of each ring entry relative to `lo`, in `[0, 2 pi)` (one turn).
+    pub ring_rel: Table,
+    /// The ring's unit vectors, counter-clockwise from the lowest edge.
+    pub ring_x: Table,
+    pub ring_y: Table,
+    /// Bin of the gap from ring entry `g` to entry `g + 1`.
+    pub gap_bin: IntTable,
+    /// Whether crossing ring entry `g` changes the bin (1) or not (0).
+    pub changes: IntTable,
     /// Ring position of a sector's top edge (whose own points belong to the last bin).
-    pub(crate) top: Option<usize>,
-    /// The ring's unit vectors, gap bins and `changes` (as 1.0 and 0.0) as flat tables
-    /// for packet lanes, each three turns of the ring long: entry `g + len` is ring
-    /// position `g` for any `g` in `-len..2 * len` (see [`FanLanes`]).
-    pub(crate) ring_x: Table,
-    pub(crate) ring_y: Table,
-    pub(crate) gap_bin_f: Table,
-    pub(crate) changes_f: Table,
+    pub top: Option<i32>,
     /// Whether every ring entry is a bin boundary (no extra entries to skip).
-    pub(crate) simple: bool,
+    pub simple: bool,
     /// Whether every ring gap's bin is its own position (a full circle, no extra entries).
-    pub(crate) bin_is_gap: bool,
+    pub bin_is_gap: bool,
     /// Whether ring entry `g` lies within a gap of `g / len` of the turn (as for uniform
     /// edges), so that the gap of an angle can be guessed by a multiplication.
-    pub(crate) near_uniform: bool,
+    pub near_uniform: bool,
     /// `len / 2 pi`, the guess' factor.
-    pub(crate) gaps_per_radian: f64,
+    pub gaps_per_radian: f64,
     /// Whether every ring gap is wider than `1000 *` [`APPROX_ATAN2_ERROR`], so that an
-    /// angle from [`approx_atan2`] puts a direction at most one gap from its own.
-    pub(crate) fast_angle: bool,
+    /// angle from `approx_atan2` puts a direction at most one gap from its own.
+    pub fast_angle: bool,
 }
 
-/// A table of three turns of a ring's `values` (see [`FanAxis::ring_x`]).
-fn three_turns(values: impl Iterator<Item = f64> + Clone) -> Table {
-    Table::new(values.clone().chain(values.clone()).chain(values).collect())
+/// Three turns of a ring's `values` (see [`FanAxis`]).
+fn three_turns<T: Clone>(values: &[T]) -> Vec<T> {
+    values.iter().chain(values).chain(values).cloned().collect()
 }
 
 impl FanAxis {
@@ -168,19 +162,20 @@ impl FanAxis {
                 return Err(GridError::EdgesTooClose { axis, index });
             }
         }
-        let changes = (0..len)
-            .map(|g| gap_bin[(g + len - 1) % len] != gap_bin[g])
+        let changes: Vec<i32> = (0..len)
+            .map(|g| (gap_bin[(g + len - 1) % len] != gap_bin[g]) as i32)
             .collect();
-        let changes: Vec<bool> = changes;
+        let (ring_x, ring_y): (Vec<f64>, Vec<f64>) = ring.iter().map(|e| (e.x, e.y)).unzip();
         Ok(FanAxis {
             plane,
             n: n as i32,
             lo,
-            ring_x: three_turns(ring.iter().map(|e| e.x)),
-            ring_y: three_turns(ring.iter().map(|e| e.y)),
-            gap_bin_f: three_turns(gap_bin.iter().map(|&b| b as f64)),
-            changes_f: three_turns(changes.iter().map(|&c| c as u8 as f64)),
-            simple: changes.iter().all(|&c| c),
+            len: len as i32,
+            ring_x: Table::new(three_turns(&ring_x)),
+            ring_y: Table::new(three_turns(&ring_y)),
+            gap_bin: IntTable::new(three_turns(&gap_bin)),
+            changes: IntTable::new(three_turns(&changes)),
+            simple: changes.iter().all(|&c| c == 1),
             gaps_per_radian: len as f64 / TAU,
             fast_angle: (0..len).all(|g| {
                 let next = if g + 1 == len { TAU } else { ring_rel[g + 1] };
@@ -191,21 +186,8 @@ impl FanAxis {
                 .enumerate()
                 .all(|(g, &r)| (r - g as f64 * TAU / len as f64).abs() < 0.5 * TAU / len as f64),
             bin_is_gap: gap_bin.iter().enumerate().all(|(g, &b)| b == g as i32),
-            ring,
             ring_rel: Table::new(ring_rel),
-            gap_bin,
-            changes,
-            top,
+            top: top.map(|t| t as i32),
         })
-    }
-
-    #[inline(always)]
-    pub(crate) fn next_gap(&self, g: usize) -> usize {
-        if g + 1 == self.ring.len() { 0 } else { g + 1 }
-    }
-
-    #[inline(always)]
-    pub(crate) fn prev_gap(&self, g: usize) -> usize {
-        if g == 0 { self.ring.len() - 1 } else { g - 1 }
     }
 }

@@ -17,7 +17,7 @@
 
 use super::output::LaneVisits;
 use crate::families::cones::{Cone, ConeLanes, ConeLanesBuilder};
-use crate::families::fans::{FanLanes, FanLanesBuilder};
+use crate::families::fans::Fan;
 use crate::families::shells::Shells;
 use crate::families::{Family, LaneFamily};
 use crate::frame::DirectionTerms;
@@ -76,23 +76,11 @@ fn walk_packet_with<L: Lanes, G: Lanes>(
     // The families' first states at each lane's start, in lanes where the scalar cases
     // allow it.
     let sh = Shells::<L, L::Int, L>::start::<G>(&grid.shells, &frames);
-    let mut az = FanLanesBuilder::new(&grid.azimuthal);
-    az.start_lanes::<G>(&frames);
-    let az = FanLanes::<L>::new(&az);
+    let az = Fan::<L, L::Int, L>::start::<G>(&grid.azimuthal, &frames);
     match &grid.polar {
         PolarAxis::Fan(axis) => {
-            let mut po = FanLanesBuilder::new(axis);
-            po.start_lanes::<G>(&frames);
-            run(
-                grid,
-                &frames,
-                lanes,
-                sh,
-                FanLanes::<L>::new(&po),
-                az,
-                status,
-                out,
-            );
+            let po = Fan::<L, L::Int, L>::start::<G>(axis, &frames);
+            run(grid, &frames, lanes, sh, po, az, status, out);
         }
         PolarAxis::Cone(axis) => {
             let mut po = ConeLanesBuilder::new(axis);

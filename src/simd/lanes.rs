@@ -6,7 +6,7 @@
 
 use super::Table;
 use super::gather::{gather_f32x8, gather_f32x16, gather_f64x4, gather_f64x8, lane_by_lane};
-use super::real::{Int, Real, search};
+use super::real::{Int, IntTable, Real, search};
 use std::ops::{BitAnd, BitOr, Not};
 use wide::{f32x8, f32x16, f64x4, f64x8};
 
@@ -142,6 +142,15 @@ macro_rules! impl_lanes {
                 }
             }
             #[inline(always)]
+            fn per_lane(self, f: impl Fn(f64) -> f64) -> Self {
+                <$t>::new(self.to_array().map(|x| f(x as f64) as $s))
+            }
+            #[inline(always)]
+            fn per_lane2(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+                let (a, b) = (self.to_array(), other.to_array());
+                <$t>::new(std::array::from_fn(|k| f(a[k] as f64, b[k] as f64) as $s))
+            }
+            #[inline(always)]
             fn search(edges: &[f64], x: Self, live: Self) -> Self {
                 // One lane at a time (a binary search's loads depend on each other).
                 let (x, mut bins) = (x.to_array(), [0.0 as $s; $w]);
@@ -180,6 +189,10 @@ macro_rules! impl_lanes {
             #[inline(always)]
             fn to_real(self) -> Self {
                 self
+            }
+            #[inline(always)]
+            fn lookup(table: &IntTable, idx: Self) -> Self {
+                <$t as Real>::lookup(table.reals(), idx)
             }
         }
         impl Lanes for $t {

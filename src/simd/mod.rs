@@ -21,5 +21,5 @@ mod real;
 mod table;
 
 pub(crate) use lanes::{Lanes, MAX_LANES, lanes_of};
-pub(crate) use real::{Int, Real};
+pub(crate) use real::{Int, IntTable, Real};
 pub(crate) use table::Table;

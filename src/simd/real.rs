@@ -70,6 +70,11 @@ pub(crate) trait Real:
     /// `table[idx]` (an index outside the table, such as an unused lane's, reads some
     /// entry of the table, never out of bounds).
     fn lookup(table: &Table, idx: Self::Int) -> Self;
+    /// `f` of every lane (lane by lane: for the rare cases, such as `atan2` or a
+    /// remainder, that lanes have no instruction for).
+    fn per_lane(self, f: impl Fn(f64) -> f64) -> Self;
+    /// `f(self, other)` of every lane, lane by lane.
+    fn per_lane2(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self;
     /// The bin of `x` among the sorted `edges` by binary search, in the lanes of `live`
     /// (others unspecified): the largest `j` with `edges[j] <= x`, `-1` below the first
     /// edge (and for NaN), `edges.len() - 1` at or above the last.
@@ -100,6 +105,38 @@ pub(crate) trait Int:
     fn at_most(self, hi: Self) -> Self;
     /// The same whole number as a [`Real`].
     fn to_real(self) -> Self::Real;
+    /// `table[idx]` (as [`Real::lookup`]).
+    fn lookup(table: &IntTable, idx: Self) -> Self;
+}
+
+/// A table of whole numbers, for [`Int::lookup`]: as `i32` for `f64`, as numbers (a
+/// [`Table`]) for lanes.
+#[derive(Clone, Debug)]
+pub(crate) struct IntTable {
+    ints: Vec<i32>,
+    reals: Table,
+}
+
+impl IntTable {
+    /// The table of `values`.
+    pub fn new(values: Vec<i32>) -> Self {
+        IntTable {
+            reals: Table::new(values.iter().map(|&v| v as f64).collect()),
+            ints: values,
+        }
+    }
+
+    /// `self[idx]` in `i32` or in lanes.
+    #[inline(always)]
+    pub fn at<I: Int>(&self, idx: I) -> I {
+        I::lookup(self, idx)
+    }
+
+    /// The values as numbers, for lanes.
+    #[inline(always)]
+    pub fn reals(&self) -> &Table {
+        &self.reals
+    }
 }
 
 /// [`Real::search`] of one value.
@@ -143,6 +180,10 @@ impl Int for i32 {
     #[inline(always)]
     fn to_real(self) -> f64 {
         self as f64
+    }
+    #[inline(always)]
+    fn lookup(table: &IntTable, idx: Self) -> Self {
+        table.ints[clamped(idx, table.ints.len())]
     }
 }
 
@@ -231,6 +272,14 @@ impl Real for f64 {
     #[inline(always)]
     fn lookup(table: &Table, idx: i32) -> Self {
         table[clamped(idx, table.len())]
+    }
+    #[inline(always)]
+    fn per_lane(self, f: impl Fn(f64) -> f64) -> Self {
+        f(self)
+    }
+    #[inline(always)]
+    fn per_lane2(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        f(self, other)
     }
     #[inline(always)]
     fn search(edges: &[f64], x: Self, _live: bool) -> i32 {
