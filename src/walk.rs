@@ -95,19 +95,39 @@ impl SphericalGrid {
         p: &Prepared<f64>,
         visit: &mut F,
     ) -> Result<(), WalkError> {
-        let shells = Shells::new(&self.shells, &p.local, p.s_start, true);
-        let azimuthal = Fan::new(&self.azimuthal, &p.local, p.s_start, true);
-        let limit = self.step_limit();
         match &self.polar {
             PolarAxis::Fan(axis) => {
-                let polar = Fan::new(axis, &p.local, p.s_start, true);
-                run(p, shells, polar, azimuthal, limit, visit)
+                self.walk_with(p, visit, |s0| Fan::new(axis, &p.local, s0, true))
             }
-            PolarAxis::Cone(axis) => {
-                let polar = Cone::new(axis, &p.local, p.s_start);
-                run(p, shells, polar, azimuthal, limit, visit)
-            }
+            PolarAxis::Cone(axis) => self.walk_cones(axis, p, visit),
         }
+    }
+
+    /// The walk of `p` with cones, a function of its own: inlined beside the fans' walk,
+    /// it cost that walk's loop 17% more instructions (`seed_workload 128 64 scalar`:
+    /// the register allocator spilled more of the loop's state).
+    #[inline(never)]
+    fn walk_cones<F: FnMut(Visit)>(
+        &self,
+        axis: &crate::grid::cone_axis::ConeAxis,
+        p: &Prepared<f64>,
+        visit: &mut F,
+    ) -> Result<(), WalkError> {
+        self.walk_with(p, visit, |s0| Cone::new(axis, &p.local, s0, true))
+    }
+
+    /// The walk of `p` with the polar family `polar` makes.
+    #[inline(always)]
+    fn walk_with<P: Family, F: FnMut(Visit)>(
+        &self,
+        p: &Prepared<f64>,
+        visit: &mut F,
+        polar: impl FnOnce(f64) -> P,
+    ) -> Result<(), WalkError> {
+        let shells = Shells::new(&self.shells, &p.local, p.s_start, true);
+        let azimuthal = Fan::new(&self.azimuthal, &p.local, p.s_start, true);
+        let polar = polar(p.s_start);
+        run(p, shells, polar, azimuthal, self.step_limit(), visit)
     }
 
     /// Bound on boundary crossings of one walk (SPEC section 3): each family crosses each

@@ -108,7 +108,7 @@ impl FanAxis {
     #[inline(always)]
     fn entry<I: Int>(&self, g: I) -> (I::Real, I::Real) {
         let at = g + I::splat(self.len);
-        (self.ring_x.at(at), self.ring_y.at(at))
+        self.ring.pair_at(at)
     }
 
     /// `g + 1` cyclically, for `g` in `0..len`.
@@ -341,7 +341,7 @@ impl<'g, R: Real> Fan<'g, R, R::Int, R::Mask> {
     #[inline(always)]
     fn edge(&self, g: R::Int) -> (R, R) {
         let e = g + self.edge_base();
-        (self.axis.ring_x.at(e), self.axis.ring_y.at(e))
+        self.axis.ring.pair_at(e)
     }
 
     /// Sets `next`, in the lanes of `todo` (all sweeping), to the time of the next
@@ -355,7 +355,7 @@ impl<'g, R: Real> Fan<'g, R, R::Int, R::Mask> {
         let inf = R::splat(f64::INFINITY);
         loop {
             let e = self.gap + self.edge_base();
-            let (ex, ey) = (self.axis.ring_x.at(e), self.axis.ring_y.at(e));
+            let (ex, ey) = self.axis.ring.pair_at(e);
             let ed = ex * self.dy - ey * self.dx;
             let crossed = self.crossed(ed);
             let t = -(ex * self.p0y - ey * self.p0x) / ed;

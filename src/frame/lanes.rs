@@ -70,11 +70,6 @@ impl Frames {
         self.walk.map(|c| c[i], |bits| bits & (1 << i) != 0)
     }
 
-    /// Lane `i`'s local ray.
-    pub fn local(&self, i: usize) -> LocalRay<f64> {
-        self.walk.local.map(|c| c[i])
-    }
-
     /// The walks of the `G::WIDTH` lanes from lane `o` on, as lanes of `G`.
     #[inline(always)]
     pub fn group<G: Lanes>(&self, o: usize) -> Prepared<G, G> {

@@ -70,9 +70,9 @@ pub(crate) struct FanAxis {
     pub len: i32,
     /// Angle of each ring entry relative to `lo`, in `[0, 2 pi)` (one turn).
     pub ring_rel: Table,
-    /// The ring's unit vectors, counter-clockwise from the lowest edge.
-    pub ring_x: Table,
-    pub ring_y: Table,
+    /// The ring's unit vectors, counter-clockwise from the lowest edge, `x` and `y`
+    /// interleaved.
+    pub ring: Table,
     /// Bin of the gap from ring entry `g` to entry `g + 1`.
     pub gap_bin: IntTable,
     /// Whether crossing ring entry `g` changes the bin (1) or not (0).
@@ -165,14 +165,13 @@ impl FanAxis {
         let changes: Vec<i32> = (0..len)
             .map(|g| (gap_bin[(g + len - 1) % len] != gap_bin[g]) as i32)
             .collect();
-        let (ring_x, ring_y): (Vec<f64>, Vec<f64>) = ring.iter().map(|e| (e.x, e.y)).unzip();
+        let ring_xy: Vec<f64> = ring.iter().flat_map(|e| [e.x, e.y]).collect();
         Ok(FanAxis {
             plane,
             n: n as i32,
             lo,
             len: len as i32,
-            ring_x: Table::new(three_turns(&ring_x)),
-            ring_y: Table::new(three_turns(&ring_y)),
+            ring: Table::new(three_turns(&ring_xy)),
             gap_bin: IntTable::new(three_turns(&gap_bin)),
             changes: IntTable::new(three_turns(&changes)),
             simple: changes.iter().all(|&c| c == 1),

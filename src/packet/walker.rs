@@ -16,7 +16,7 @@
 //! error bound); times are converted to ray time in `f64`.
 
 use super::output::LaneVisits;
-use crate::families::cones::{Cone, ConeLanes, ConeLanesBuilder};
+use crate::families::cones::Cone;
 use crate::families::fans::Fan;
 use crate::families::shells::Shells;
 use crate::families::{Family, LaneFamily};
@@ -83,23 +83,8 @@ fn walk_packet_with<L: Lanes, G: Lanes>(
             run(grid, &frames, lanes, sh, po, az, status, out);
         }
         PolarAxis::Cone(axis) => {
-            let mut po = ConeLanesBuilder::new(axis);
-            for i in lanes_of(frames.live) {
-                let s_start = frames.walk.s_start[i];
-                let mut cone = Cone::new(axis, &frames.local(i), s_start);
-                cone.settle(s_start + frames.walk.tol[i], &mut 0);
-                po.set(i, &cone);
-            }
-            run(
-                grid,
-                &frames,
-                lanes,
-                sh,
-                ConeLanes::<L>::new(&po),
-                az,
-                status,
-                out,
-            );
+            let po = Cone::<L, L::Int, L>::start::<G>(axis, &frames);
+            run(grid, &frames, lanes, sh, po, az, status, out);
         }
     }
 }

@@ -142,6 +142,11 @@ macro_rules! impl_lanes {
                 }
             }
             #[inline(always)]
+            fn lookup_pair(table: &Table, idx: Self) -> (Self, Self) {
+                let i = idx + idx;
+                (<Self as Real>::lookup(table, i), <Self as Real>::lookup(table, i + <$t>::splat(1.0)))
+            }
+            #[inline(always)]
             fn per_lane(self, f: impl Fn(f64) -> f64) -> Self {
                 <$t>::new(self.to_array().map(|x| f(x as f64) as $s))
             }
@@ -185,6 +190,10 @@ macro_rules! impl_lanes {
             #[inline(always)]
             fn at_most(self, hi: Self) -> Self {
                 <$t>::fast_min(self, hi)
+            }
+            #[inline(always)]
+            fn midpoint(self, other: Self) -> Self {
+                ((self + other) * <$t>::splat(0.5)).floor()
             }
             #[inline(always)]
             fn to_real(self) -> Self {
@@ -312,14 +321,6 @@ impl_lanes!(
     gather_f32x16
 );
 
-impl Table {
-    /// `self[idx]` for lanes holding whole numbers.
-    #[inline(always)]
-    pub fn at_lanes<L: Lanes>(&self, idx: L) -> L {
-        L::lookup(self, idx.to_int())
-    }
-}
-
 /// Iterates over the set bits of `m`, lowest first.
 #[inline(always)]
 pub(crate) fn lanes_of(mut m: u32) -> impl Iterator<Item = usize> {
@@ -355,9 +356,10 @@ mod tests {
         }
         let table = [10.0, 11.0, 12.0];
         // From a table in both precisions (f32 lanes read its f32 copy).
-        let g = Table::new(table.to_vec()).at_lanes(L::load(&[
+        let idx = L::load(&[
             2.0, -1.0, 7.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-        ]));
+        ]);
+        let g: L = Table::new(table.to_vec()).at(idx.to_int());
         g.store(&mut out);
         assert_eq!(&out[..4], &[12.0, 10.0, 12.0, 11.0]);
         assert_eq!(L::bits(v.eq(L::splat(0.5))), 0b100);

@@ -70,6 +70,9 @@ pub(crate) trait Real:
     /// `table[idx]` (an index outside the table, such as an unused lane's, reads some
     /// entry of the table, never out of bounds).
     fn lookup(table: &Table, idx: Self::Int) -> Self;
+    /// `(table[2 idx], table[2 idx + 1])`, a pair of an interleaved table (as
+    /// [`Real::lookup`] outside it).
+    fn lookup_pair(table: &Table, idx: Self::Int) -> (Self, Self);
     /// `f` of every lane (lane by lane: for the rare cases, such as `atan2` or a
     /// remainder, that lanes have no instruction for).
     fn per_lane(self, f: impl Fn(f64) -> f64) -> Self;
@@ -103,6 +106,8 @@ pub(crate) trait Int:
     fn at_least(self, lo: Self) -> Self;
     /// `self`, or `hi` where that is smaller.
     fn at_most(self, hi: Self) -> Self;
+    /// `floor((self + other) / 2)`, for `self` and `other` not negative.
+    fn midpoint(self, other: Self) -> Self;
     /// The same whole number as a [`Real`].
     fn to_real(self) -> Self::Real;
     /// `table[idx]` (as [`Real::lookup`]).
@@ -176,6 +181,10 @@ impl Int for i32 {
     #[inline(always)]
     fn at_most(self, hi: Self) -> Self {
         Ord::min(self, hi)
+    }
+    #[inline(always)]
+    fn midpoint(self, other: Self) -> Self {
+        (self + other) / 2
     }
     #[inline(always)]
     fn to_real(self) -> f64 {
@@ -274,6 +283,11 @@ impl Real for f64 {
         table[clamped(idx, table.len())]
     }
     #[inline(always)]
+    fn lookup_pair(table: &Table, idx: i32) -> (Self, Self) {
+        let i = clamped(idx, table.len() / 2) * 2;
+        (table[i], table[i + 1])
+    }
+    #[inline(always)]
     fn per_lane(self, f: impl Fn(f64) -> f64) -> Self {
         f(self)
     }
@@ -292,5 +306,11 @@ impl Table {
     #[inline(always)]
     pub fn at<I: Int>(&self, idx: I) -> I::Real {
         I::Real::lookup(self, idx)
+    }
+
+    /// Pair `idx` of an interleaved table ([`Real::lookup_pair`]).
+    #[inline(always)]
+    pub fn pair_at<I: Int>(&self, idx: I) -> (I::Real, I::Real) {
+        I::Real::lookup_pair(self, idx)
     }
 }
