@@ -73,6 +73,7 @@
 //! [`crate::Kernel::Auto`] picks accordingly.
 
 mod output;
+mod single;
 mod walker;
 
 pub(crate) use output::LaneVisits;
