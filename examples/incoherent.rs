@@ -17,43 +17,20 @@ use std::f64::consts::TAU;
 use std::hint::black_box;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
+use test_support::Rng;
 
 const RADIUS: f64 = 100_000.0;
 
-/// splitmix64 in `[0, 1)`.
-fn uniform(state: &mut u64) -> f64 {
-    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^= z >> 31;
-    (z >> 11) as f64 / (1u64 << 53) as f64
-}
-
-/// A uniformly random point of the ball of radius `r`.
-fn in_ball(state: &mut u64, r: f64) -> DVec3 {
-    loop {
-        let p = DVec3::new(
-            2.0 * uniform(state) - 1.0,
-            2.0 * uniform(state) - 1.0,
-            2.0 * uniform(state) - 1.0,
-        );
-        if p.length_squared() <= 1.0 {
-            return p * r;
-        }
-    }
-}
-
 fn rays(n: usize) -> Vec<Ray> {
-    let mut state = 0x1234_5678;
+    let mut rng = Rng(0x1234_5678);
     (0..n)
         .map(|i| {
-            let origin = in_ball(&mut state, 1.0).normalize_or(DVec3::X) * 2.0 * RADIUS;
-            let target = in_ball(&mut state, RADIUS);
+            let origin = rng.in_ball(1.0).normalize_or(DVec3::X) * 2.0 * RADIUS;
+            let target = rng.in_ball(RADIUS);
             let direction = (target - origin) / RADIUS;
             let t_end = if i % 4 == 0 {
                 // Stop somewhere between entering and leaving.
-                1.0 + 3.0 * uniform(&mut state)
+                1.0 + 3.0 * rng.unit()
             } else {
                 f64::INFINITY
             };

@@ -2,15 +2,13 @@
 //! problem; none panics, hangs or answers silently. And a walk's visit count stays
 //! within a small multiple of the bin count on adversarial rays.
 
-mod common;
-
-use common::*;
 use glam::DVec3;
 use spherical_traversal::{
     Axis, Convention, Edges, GridError, Kernel, MAX_ANGLE, MAX_BINS, Ray, SeedError, SphericalGrid,
     WalkError, walk_spherical_volume,
 };
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
+use test_support::*;
 
 const NAN: f64 = f64::NAN;
 const INF: f64 = f64::INFINITY;

@@ -10,8 +10,7 @@ use std::f64::consts::{PI, TAU};
 use std::sync::Mutex;
 
 /// A small deterministic generator (xorshift), so the rays are the same on every run.
-mod common;
-use common::Rng;
+use test_support::Rng;
 
 /// The kernels that reproduce the scalar walker bit for bit.
 const DOUBLE_KERNELS: [Kernel; 4] = [Kernel::Scalar, Kernel::F64x4, Kernel::F64x8, Kernel::Auto];

@@ -4,19 +4,17 @@
 //! inside the outer sphere and outside the hollow core: the lengths, summed in
 //! double-double (every `t_exit - t_enter` is exact as a two-sum, so the sum telescopes),
 //! equal the analytic chord (double-double closest approach and half-chords) to within
-//! the bound of `common::assert_chord` (a few ulps of the end times and the chord, plus the
+//! the bound of `test_support::assert_chord` (a few ulps of the end times and the chord, plus the
 //! half-chord's conditioning near tangency). Touching visits share their end time bit for
 //! bit, every visit has positive length and an index in range, consecutive visits differ,
 //! each visit's midpoint lies in its voxel and each gap's midpoint outside the grid.
 //! On top of that, every walk is compared with a brute-force reference walk
-//! (`common::reference_walk`) for the voxel sequence.
+//! (`test_support::reference_walk`) for the voxel sequence.
 
-mod common;
-
-use common::*;
 use glam::DVec3;
 use spherical_traversal::{Convention, Edges, Ray, SphericalGrid, Visit};
 use std::f64::consts::{PI, TAU};
+use test_support::*;
 
 /// Tolerance for comparing crossing times with the brute-force reference: the reference
 /// solves each boundary in plain f64 from the (double-double) closest point, with an
@@ -24,7 +22,7 @@ use std::f64::consts::{PI, TAU};
 /// angle; random rays meet boundaries at incidences far above 1e-4, so `1e-11` of the
 /// grid's time scale (`r_max / |d| + |t_closest|`) is ample while still catching any
 /// misplaced crossing. Near tangency a shell crossing is only known to its conditioning
-/// in the impact distance (`common::shell_slack`), which is added.
+/// in the impact distance (`test_support::shell_slack`), which is added.
 fn ref_tol(grid: &SphericalGrid, ray: &Ray) -> f64 {
     let line = line_dd(ray, grid.center());
     1e-11 * (grid.r_max() / line.speed() + line.tc.f().abs()) + 2.0 * shell_slack(grid, &line)

@@ -40,16 +40,14 @@
 //! while a real error (a wrong root, a missed or extra crossing) shows up at the scale of a
 //! bin, `>= 1e-3` of the grid.
 
-mod reference;
-mod strategies;
-
 use glam::DVec3;
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 use proptest::test_runner::TestRunner;
 use spherical_traversal::{Convention, Edges, Ray, SphericalGrid, Visit};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
-use strategies::*;
+use test_support::oracle as reference;
+use test_support::strategies::*;
 
 /// See the module documentation.
 const TIME_AGREEMENT: f64 = 1e-9;

@@ -10,11 +10,10 @@ use spherical_traversal::{Convention, Csr, Edges, Kernel, Ray, SphericalGrid, Vi
 use std::f64::consts::{PI, TAU};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-mod common;
-mod reference;
-mod strategies;
-use common::Rng;
-use strategies::{GridSpec, RaySpec, config, grid_spec, ray_spec, ray_spec_near_axis};
+use test_support::Rng;
+use test_support::strategies::{
+    GridSpec, RaySpec, config, grid_spec, ray_spec, ray_spec_near_axis,
+};
 
 fn grids() -> Vec<(&'static str, SphericalGrid)> {
     let b = SphericalGrid::builder;

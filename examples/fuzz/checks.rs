@@ -1,10 +1,10 @@
 //! What the fuzzer checks of a walk, and how it files what it finds.
 
-use crate::common;
 use glam::DVec3;
 use spherical_traversal::{Convention, GridError, Ray, SphericalGrid, Visit, WalkError};
 use std::collections::BTreeMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use test_support as common;
 
 /// Findings by kind: how many, and the first one as code that reproduces it.
 #[derive(Default)]

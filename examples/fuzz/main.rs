@@ -24,9 +24,6 @@
 //! It prints the findings by kind, each with a count and the first case as code, then
 //! exits with status 1 if any kind is outside the expected ones (`expected`).
 
-#[path = "../../tests/common/mod.rs"]
-mod common;
-
 mod checks;
 mod random;
 
@@ -44,6 +41,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
+use test_support as common;
 
 /// The message and backtrace of the last panic.
 static PANIC_INFO: Mutex<Option<String>> = Mutex::new(None);

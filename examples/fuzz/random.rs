@@ -4,10 +4,10 @@
 //! along cone generators or through the centre, degenerate time ranges) and sometimes
 //! invalid on purpose.
 
-pub use crate::common::Rng;
 use glam::DVec3;
 use spherical_traversal::{Convention, Edges, GridError, Ray, SphericalGrid};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
+pub use test_support::Rng;
 
 /// A grid as its builder calls, so that a finding can be printed as code.
 #[derive(Clone, Debug)]

@@ -1,8 +1,6 @@
 //! Random grids and rays for the property suites (`tests/oracle.rs`, `tests/packets.rs`),
 //! as proptest strategies over specs that print reproducibly.
-#![allow(dead_code)]
-
-use crate::reference;
+use crate::{Rng, oracle as reference};
 use glam::DVec3;
 use proptest::collection::vec;
 use proptest::prelude::*;
@@ -300,16 +298,6 @@ pub fn ray_spec_with(aim: BoxedStrategy<Aim>) -> impl Strategy<Value = RaySpec> 
     })
 }
 
-/// A pseudo-random number in `[-1, 1)` (splitmix64).
-pub fn next_unit(state: &mut u64) -> f64 {
-    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^= z >> 31;
-    (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-}
-
 impl RaySpec {
     /// The concrete ray for `grid`, or `None` for a (rare) degenerate direction.
     pub fn ray(&self, grid: &SphericalGrid) -> Option<Ray> {
@@ -320,13 +308,10 @@ impl RaySpec {
             Aim::IntoGrid(seed) => {
                 // Falls back to the last point tried (not the centre: rays through the
                 // centre are degenerate) if no point lies in the grid.
-                let mut state = seed;
+                let mut rng = Rng(seed);
                 let mut target = DVec3::ZERO;
                 for _ in 0..2000 {
-                    let x = next_unit(&mut state);
-                    let y = next_unit(&mut state);
-                    let z = next_unit(&mut state);
-                    target = DVec3::new(x, y, z);
+                    target = rng.in_cube(1.0);
                     if reference::classify(grid, grid.center() + target * r).is_some() {
                         break;
                     }

@@ -1,4 +1,7 @@
-//! A reference walker ("oracle") for the property tests, written for clarity, not speed.
+//! A second, independent reference walker ("oracle") for the property tests, written for
+//! clarity and speed of many cases rather than for the last digit: plain `f64`, the ray's
+//! own time throughout (the exact reference walk, `reference.rs`, works in double-double
+//! for the fixed and stiff cases).
 //!
 //! It shares nothing with the library's walker except the public grid accessors and the
 //! event tolerance ([`SphericalGrid::time_tolerance`]), and works in the ray's own time
@@ -26,8 +29,6 @@
 //! without catastrophic cancellation (Lagrange's identity for spheres, an expanded form for
 //! cones, whose naive discriminant loses nearly flat and narrow cones), and quadratic roots
 //! are taken in the stable form.
-
-#![allow(dead_code)]
 
 use glam::{DVec2, DVec3};
 use spherical_traversal::{Convention, Ray, SphericalGrid, Visit, VoxelIndex};

@@ -1,0 +1,31 @@
+//! What the tests, the examples and the fuzzer of spherical-traversal share; not published.
+//! Nothing here calls the walker except to get the documented event tolerance
+//! (`SphericalGrid::time_tolerance`).
+//!
+//! Two independent reference walkers, so that a walker bug has to be made twice to pass:
+//! * [`reference_walk`] (`reference.rs`): every boundary crossing of the line solved on its
+//!   own in double-double arithmetic ([`DD`], [`LineDD`]), each piece classified by the
+//!   [`Classifier`] (SPEC section 1 computed by brute force): the fixed and stiff cases'
+//!   reference, exact to the last digits.
+//! * [`oracle::walk`] (`oracle.rs`): plain `f64` in the ray's own time, written for clarity
+//!   and for the many cases of the property tests.
+//!
+//! And: the checks of a walk's invariants and chord (`checks.rs`), grids the suites use
+//! often (`grids.rs`), one random generator ([`Rng`], SplitMix64) and the proptest
+//! strategies of random grids and rays (`strategies.rs`).
+
+mod checks;
+mod classify;
+mod exact;
+mod grids;
+pub mod oracle;
+mod reference;
+mod rng;
+pub mod strategies;
+
+pub use checks::*;
+pub use classify::*;
+pub use exact::*;
+pub use grids::*;
+pub use reference::*;
+pub use rng::Rng;
