@@ -104,8 +104,7 @@ impl SphericalGrid {
     }
 
     /// The walk of `p` with cones, a function of its own: inlined beside the fans' walk,
-    /// it cost that walk's loop 17% more instructions (`seed_workload 128 64 scalar`:
-    /// the register allocator spilled more of the loop's state).
+    /// the register allocator spilled more of that walk's loop state.
     #[inline(never)]
     fn walk_cones<F: FnMut(Visit)>(
         &self,

@@ -5,6 +5,30 @@ use std::fmt;
 use std::str::FromStr;
 
 /// Which walker a batch runs.
+///
+/// # Precision
+/// * The scalar walker is the reference. The `f64` packet kernels repeat its arithmetic
+///   operation for operation and report exactly its visits, bit for bit.
+/// * The `f32` packet kernels compute local times (grid units, re-based at the closest
+///   approach, so their magnitude is about the grid's crossing time `r_max / |d|`) in
+///   single precision and convert to ray time in `f64`. On the test suite's random rays
+///   their times lie within `1.8e-6 (r_max / |d| + |t_closest|)` of the scalar walker's
+///   (bound asserted: `4e-6`), and the voxel sequence is the same for every ray except:
+///   - two crossings closer than about `7.6e-6 r_max / |d|` (64 f32 ulps), which may swap
+///     or merge, or split a crossing that `f64` sees as one into two;
+///   - rays within `1e-6 r_max` of tangent to a shell, which f32 cannot tell from tangent;
+///   - rays within about `1e-6 r_max` of a fan's axis line, which takes in every ray
+///     lying in one of its planes, or within rounding of one: f32 places the line only to
+///     about `1e-7 r_max`, so it may pass the axis on the other side and sweep the bins
+///     beside it, or walk a ray along a sector's edge plane as inside the sector where
+///     `f64` has it just outside (or the reverse). Then even the time in the grid may
+///     differ, by up to the whole chord. The scalar walker and the `f64` kernels classify
+///     such rays exactly: use them where rays run along fan planes.
+///
+///   Other than on such rays, the time spent in the grid agrees to `1e-5 r_max / |d|` on
+///   the suites' fixed and stiff rays and to `1e-4` on random ones, whose crossings at a
+///   grazing angle `a` carry an error of about `eps_f32 / a`. Lanes that the hybrid switch
+///   hands to the scalar walker continue in `f64` from their `f32` state.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Kernel {
     /// The scalar reference walker, one ray at a time.
@@ -18,11 +42,10 @@ pub enum Kernel {
     /// Packets of 16 rays in `f32` lanes (one AVX-512 register, two halves elsewhere).
     F32x16,
     /// The fastest kernel of this build that reproduces the scalar walker bit for bit
-    /// ([`Kernel::resolve`]): `f64x8` where it is one AVX-512 register (about 1.8 times
-    /// the scalar walker on the seed benchmark and on the physics grid, 1.3 times on
-    /// incoherent rays in the README's measurements), the scalar walker otherwise (in
-    /// AVX2 halves the `f64` packets are no faster than it). Choose an `f32` kernel
-    /// explicitly to trade precision for speed.
+    /// ([`Kernel::resolve`]): `f64x8` where it is one AVX-512 register, the scalar walker
+    /// otherwise (in AVX2 halves the `f64` packets are about as fast as it; see
+    /// docs/PERFORMANCE.md). Choose an `f32` kernel explicitly to trade precision for
+    /// speed.
     Auto,
 }
 

@@ -288,10 +288,8 @@ impl<'g> Batch<'g> {
 }
 
 thread_local! {
-    /// Each thread's scratch space, kept from chunk to chunk and from batch to batch. A
-    /// fresh one per piece of rayon's work cost 4-5% on two threads (the seed benchmark's
-    /// 512^2 x 64^3 with `f32x16`: 59.0 against 61.5 ms, best of six interleaved runs):
-    /// its buffers were grown and paged in again each time.
+    /// Each thread's scratch space, kept from chunk to chunk and from batch to batch (a
+    /// fresh one per piece of rayon's work grows and pages in its buffers each time).
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
 }
 

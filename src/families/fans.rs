@@ -30,9 +30,9 @@ use crate::simd::{Int, Lanes, MAX_LANES, Real};
 use std::f64::consts::TAU;
 
 /// Packets of at most this many lanes step fans without extra ring entries with the lazy
-/// look-ahead ([`Fan::step_ahead`]): it measured 0.91-0.955 of the time of stepping
-/// without it for 4 and 8 lanes, but 1.06 for 16, where some stale lane crosses again in
-/// nearly every step, so that it saves no work and costs registers.
+/// look-ahead ([`Fan::step_ahead`]); with sixteen lanes some stale lane crosses again in
+/// nearly every step, so that it saves no work and costs registers
+/// (docs/performance-notes.md).
 const LAZY_LANES: usize = 8;
 
 impl FanAxis {

@@ -40,8 +40,8 @@ pub(crate) trait Family {
         !self.inside() && self.next() == f64::INFINITY
     }
     /// Crosses every boundary up to local time `lim`, counting the crossings in `steps`
-    /// (through the reference: returning a count instead measured 4% more instructions
-    /// in the scalar walker).
+    /// (through the reference: returning a count compiled the scalar walker's loop
+    /// worse).
     #[inline(always)]
     fn settle(&mut self, lim: f64, steps: &mut usize) {
         while self.next() <= lim {

@@ -127,7 +127,7 @@ impl LaneVisits {
             let t1: [[f64; 4]; MAX_LANES / 4] = bytemuck::cast(*t_exit);
             // With AVX-512, eight lanes at a time (fewer shuffles per visit). The store loop
             // is written out for each group size: a shared helper taking the records by
-            // value made f32x16 1.5 times slower.
+            // value compiled far slower (docs/performance-notes.md).
             #[cfg(target_feature = "avx512f")]
             let first_quad = {
                 let octs =

@@ -224,8 +224,8 @@ macro_rules! impl_lanes {
                 // Without AVX-512DQ `wide` converts f64 lanes to integers one by one;
                 // there, adding 1.5 * 2^52 leaves a whole number below 2^31 in magnitude,
                 // in two's complement, in the low 32 bits of the mantissa: exact, a vector
-                // addition and a shuffle (x86-64-v3, seed 256^2 x 64^3: f64x4 0.76 of the
-                // time). With AVX-512DQ the conversion instruction is a little faster.
+                // addition and a shuffle. With AVX-512DQ the conversion instruction is a
+                // little faster.
                 let by_bias = !cfg!(all(
                     target_feature = "avx512dq",
                     target_feature = "avx512vl"
