@@ -525,18 +525,7 @@ impl<'g, L: Lanes> LaneFamily<L> for Fan<'g, L, L::Int, L> {
 mod tests {
     use super::*;
     use crate::grid::Axis;
-
-    /// A deterministic sequence of points spread over the plane (a simple LCG).
-    fn points(n: usize) -> Vec<(f64, f64)> {
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
-        (0..n).map(|_| (next(), next())).collect()
-    }
+    use crate::simd::angle::test_points as points;
 
     #[test]
     fn fast_exact_and_lane_classification_agree() {

@@ -30,6 +30,16 @@ use crate::voxel::Visit;
 use crate::walk::{WalkState, make_visit, resume};
 use wide::{f64x4, f64x8, i64x4, i64x8};
 
+/// Per-lane bookkeeping that is neither a family's nor the prepared walk's ([`Frames`]).
+struct LaneState {
+    /// Ray time at which each lane entered its current voxel.
+    t_enter: [f64; MAX_LANES],
+    /// Lanes still walking.
+    active: u32,
+    /// Lanes whose current voxel is inside the grid.
+    inside: u32,
+}
+
 /// Walks `rays` (at most `L::WIDTH`) as one packet. Lane `i`'s visits are left in
 /// `out.lane(i)`, in order, and `status[i]` is set to its result (its visits count only if
 /// that is `Ok`).
@@ -63,18 +73,33 @@ fn walk_packet_with<L: Lanes, G: Lanes>(
         .all(|r| r.direction == first.direction)
         .then(|| DirectionTerms::new(&grid.frame, first.direction));
     let frames = setup::frames::<G>(&grid.frame, rays, shared.as_ref(), status);
-    // The families' first states at each lane's start.
+    let lanes = lane_state(&frames);
+    // The families' first states at each lane's start, in lanes where the scalar cases
+    // allow it.
     let sh = Shells::<L, L::Int, L>::start::<G>(&grid.shells, &frames);
     let az = Fan::<L, L::Int, L>::start::<G>(&grid.azimuthal, &frames);
     match &grid.polar {
         PolarAxis::Fan(axis) => {
             let po = Fan::<L, L::Int, L>::start::<G>(axis, &frames);
-            Walk::new(grid, &frames, sh, po, az).run(status, out);
+            run(grid, &frames, lanes, sh, po, az, status, out);
         }
         PolarAxis::Cone(axis) => {
             let po = Cone::<L, L::Int, L>::start::<G>(axis, &frames);
-            Walk::new(grid, &frames, sh, po, az).run(status, out);
+            run(grid, &frames, lanes, sh, po, az, status, out);
         }
+    }
+}
+
+/// The lane bookkeeping of the prepared walks `fr` (`inside` is left for the loop).
+fn lane_state(fr: &Frames) -> LaneState {
+    let mut t_enter = [0.0; MAX_LANES];
+    for i in lanes_of(fr.live) {
+        t_enter[i] = fr.prepared(i).t_start();
+    }
+    LaneState {
+        t_enter,
+        active: fr.live,
+        inside: 0,
     }
 }
 
@@ -91,250 +116,182 @@ fn gone<L: Lanes, F: LaneFamily<L>>(f: &F) -> u32 {
     L::bits(outside & f.next().eq(L::splat(f64::INFINITY)))
 }
 
-/// A packet's walk in progress: its families, each lane's voxel and bookkeeping.
-struct Walk<'a, L: Lanes, S, P, A> {
-    grid: &'a SphericalGrid,
-    fr: &'a Frames,
-    sh: S,
-    po: P,
-    az: A,
-    /// Each lane's current voxel, as bins of the three families.
-    cur: [L; 3],
-    /// Local time of each lane's last transition (or start).
-    s_cur: L,
-    /// Each lane's event tolerance, and the local time where its walk stops.
-    tol: L,
-    s_stop: L,
-    /// Ray time at which each lane entered its current voxel.
-    t_enter: [f64; MAX_LANES],
-    /// The lanes still walking, as bits and as a mask (rebuilt only when a lane retires).
-    active: u32,
-    active_mask: L,
-    /// The lanes whose current voxel is inside the grid.
-    inside: u32,
-    /// Crossings so far, of all lanes together, and their bound.
-    steps: usize,
-    limit: usize,
-}
-
-impl<'a, L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>> Walk<'a, L, S, P, A> {
-    /// The walk of the prepared lanes `fr` from the families' first states.
-    #[inline(always)]
-    fn new(grid: &'a SphericalGrid, fr: &'a Frames, sh: S, po: P, az: A) -> Self {
-        let s_stop: [f64; MAX_LANES] = std::array::from_fn(|i| fr.walk.s_end[i] - fr.walk.tol[i]);
-        let mut t_enter = [0.0; MAX_LANES];
-        for i in lanes_of(fr.live) {
-            t_enter[i] = fr.prepared(i).t_start();
+/// The packet loop.
+#[allow(clippy::too_many_arguments)]
+fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
+    grid: &SphericalGrid,
+    fr: &Frames,
+    mut lanes: LaneState,
+    mut sh: S,
+    mut po: P,
+    mut az: A,
+    status: &mut [Result<(), WalkError>],
+    out: &mut LaneVisits,
+) {
+    let s_stop: [f64; MAX_LANES] = std::array::from_fn(|i| fr.walk.s_end[i] - fr.walk.tol[i]);
+    let tol = L::load(&fr.walk.tol);
+    let mut s_cur = L::load(&fr.walk.s_start);
+    let s_stop = L::load(&s_stop);
+    let counts = (sh.count(), po.count(), az.count());
+    // Full circles of fans need no test of whether their bins are inside.
+    let always_inside = (po.always_inside(), az.always_inside());
+    let inside = |rb: L, pb: L, ab: L| {
+        let mut inside = inside_of(rb, counts.0);
+        if !always_inside.0 {
+            inside = inside & inside_of(pb, counts.1);
         }
-        let cur = [sh.bins(), po.bins(), az.bins()];
-        let mut walk = Walk {
-            grid,
-            fr,
-            sh,
-            po,
-            az,
-            cur,
-            s_cur: L::load(&fr.walk.s_start),
-            tol: L::load(&fr.walk.tol),
-            s_stop: L::load(&s_stop),
-            t_enter,
-            active: fr.live,
-            active_mask: L::mask(fr.live),
-            inside: 0,
-            steps: 0,
-            limit: grid.step_limit() * L::WIDTH,
-        };
-        walk.inside = walk.inside_bits(cur) & walk.active;
-        walk
-    }
-
-    /// The packet loop: each step retires the lanes that left the grid for good, ends
-    /// those that reach their end, crosses the next boundaries and records the finished
-    /// visits; the last few lanes finish with the scalar walker.
-    #[inline(always)]
-    fn run(mut self, status: &mut [Result<(), WalkError>], out: &mut LaneVisits) {
-        while self.active != 0 {
-            if self.active.count_ones() as usize <= hybrid_lanes(L::WIDTH) {
-                return self.hand_over(status, out);
-            }
-            self.retire_gone();
-            // The scalar walker's `min(min(sh, po), az)`, whose `min(a, b)` is
-            // `b < a ? b : a`: the lanes' x86 `min` takes its operands the other way
-            // round, so that a tie of `0.0` and `-0.0` (a ray through the centre at time
-            // zero) gives the scalar walker's zero.
-            let s_next = self.az.next().min(self.po.next().min(self.sh.next()));
-            if !self.end_stopped(s_next, status, out) {
-                return;
-            }
-            if !self.cross(s_next, status) {
-                return;
-            }
-            self.record(s_next, out);
-        }
-    }
-
-    /// Mask bits of the lanes whose voxel `bins` is inside the grid.
-    #[inline(always)]
-    fn inside_bits(&self, bins: [L; 3]) -> u32 {
-        let mut inside = inside_of(bins[0], self.sh.count());
-        // Full circles of fans need no test of whether their bins are inside.
-        if !self.po.always_inside() {
-            inside = inside & inside_of(bins[1], self.po.count());
-        }
-        if !self.az.always_inside() {
-            inside = inside & inside_of(bins[2], self.az.count());
+        if !always_inside.1 {
+            inside = inside & inside_of(ab, counts.2);
         }
         L::bits(inside)
-    }
-
-    /// Retires the lanes outside the grid with no crossing left in some family.
-    #[inline(always)]
-    fn retire_gone(&mut self) {
-        let outside = self.active & !self.inside;
+    };
+    // `L::mask(lanes.active)`, rebuilt only when a lane retires.
+    let mut active = L::mask(lanes.active);
+    let mut steps = 0;
+    let (mut cur_r, mut cur_p, mut cur_a) = (sh.bins(), po.bins(), az.bins());
+    lanes.inside = inside(cur_r, cur_p, cur_a) & lanes.active;
+    let limit = grid.step_limit() * L::WIDTH;
+    let mut s_e_arr = [0.0; MAX_LANES];
+    let mut cur_arr = [[0; MAX_LANES]; 3];
+    let hybrid = hybrid_lanes(L::WIDTH);
+    while lanes.active != 0 {
+        if lanes.active.count_ones() as usize <= hybrid {
+            s_cur.store(&mut s_e_arr);
+            cur_r.store_ints(&mut cur_arr[0]);
+            cur_p.store_ints(&mut cur_arr[1]);
+            cur_a.store_ints(&mut cur_arr[2]);
+            let states = (&s_e_arr, &cur_arr);
+            return hand_over(grid, fr, &lanes, (&sh, &po, &az), states, status, out);
+        }
+        let outside = lanes.active & !lanes.inside;
         if outside != 0 {
-            let left = outside & (gone(&self.sh) | gone(&self.po) | gone(&self.az));
+            let left = outside & (gone(&sh) | gone(&po) | gone(&az));
             if left != 0 {
-                self.retire(left);
+                lanes.active &= !left;
+                active = L::mask(lanes.active);
             }
         }
-    }
-
-    /// Ends the walks of `lanes`.
-    #[inline(always)]
-    fn retire(&mut self, lanes: u32) {
-        self.active &= !lanes;
-        self.active_mask = L::mask(self.active);
-    }
-
-    /// Ends the lanes whose next crossing `s_next` is at or past their end, each with
-    /// its last visit (to `t_end`); returns whether any lane walks on.
-    #[inline(always)]
-    fn end_stopped(
-        &mut self,
-        s_next: L,
-        status: &mut [Result<(), WalkError>],
-        out: &mut LaneVisits,
-    ) -> bool {
-        let stop = L::bits(self.s_stop.le(s_next)) & self.active;
-        if stop == 0 {
-            return true;
-        }
-        let bins = self.bins_of(self.cur);
-        for i in lanes_of(stop & self.inside) {
-            let t_end = self.fr.walk.t_end[i];
-            if !t_end.is_finite() {
-                status[i] = Err(WalkError::StepLimit);
-            } else if t_end > self.t_enter[i] {
-                out.push(i, visit(&bins, i, self.t_enter[i], t_end));
+        // The scalar walker's `min(min(sh, po), az)`, whose `min(a, b)` is `b < a ? b : a`:
+        // the lanes' x86 `min` takes its operands the other way round, so that a tie of
+        // `0.0` and `-0.0` (a ray through the centre at time zero) gives the scalar
+        // walker's zero.
+        let s_next = az.next().min(po.next().min(sh.next()));
+        let stop = L::bits(s_stop.le(s_next)) & lanes.active;
+        if stop != 0 {
+            cur_r.store_ints(&mut cur_arr[0]);
+            cur_p.store_ints(&mut cur_arr[1]);
+            cur_a.store_ints(&mut cur_arr[2]);
+            for i in lanes_of(stop & lanes.inside) {
+                let t_end = fr.walk.t_end[i];
+                if !t_end.is_finite() {
+                    status[i] = Err(WalkError::StepLimit);
+                } else if t_end > lanes.t_enter[i] {
+                    out.push(i, visit(&cur_arr, i, lanes.t_enter[i], t_end));
+                }
             }
+            lanes.active &= !stop;
+            if lanes.active == 0 {
+                break;
+            }
+            active = L::mask(lanes.active);
         }
-        self.retire(stop);
-        self.active != 0
-    }
-
-    /// Crosses, in every walking lane, each family's boundaries up to the step's time
-    /// `s_e` (the next crossing) and its tolerance; returns whether the walk is within
-    /// its step bound (else every walking lane's status is the error).
-    #[inline(always)]
-    fn cross(&mut self, s_e: L, status: &mut [Result<(), WalkError>]) -> bool {
         // The scalar walker's `max(s_next, s_cur)` is `s_next` here: every settle leaves
         // each family's next crossing beyond `s_e + tol`, so `s_next >= s_cur` in every
         // active lane (for f32 lanes too: their start is rounded as their crossings are,
         // monotonically), and on a tie `max` returns `s_next`. Leaving it out shortens the
-        // loop's chain of dependent operations.
-        debug_assert_eq!(L::bits(s_e.lt(self.s_cur)) & self.active, 0);
-        let lim = s_e + self.tol;
-        let active = self.active_mask;
-        self.steps += self.sh.settle(lim, active);
-        self.steps += self.po.settle(lim, active);
-        self.steps += self.az.settle(lim, active);
-        if self.steps > self.limit {
-            for i in lanes_of(self.active) {
+        // loop's chain of dependent operations (`f64x4` 1.05, `f64x8` 1.02-1.05 times
+        // faster).
+        debug_assert_eq!(L::bits(s_next.lt(s_cur)) & lanes.active, 0);
+        let s_e = s_next;
+        let lim = s_e + tol;
+        steps += sh.settle(lim, active);
+        steps += po.settle(lim, active);
+        steps += az.settle(lim, active);
+        if steps > limit {
+            for i in lanes_of(lanes.active) {
                 status[i] = Err(WalkError::StepLimit);
             }
-            return false;
-        }
-        self.s_cur = L::select(active, s_e, self.s_cur);
-        true
-    }
-
-    /// Records the visits that the step at `s_e` finished: every lane writes a slot, and
-    /// the lanes that changed voxel, were inside it and spent time in it keep theirs.
-    #[inline(always)]
-    fn record(&mut self, s_e: L, out: &mut LaneVisits) {
-        let new = [self.sh.bins(), self.po.bins(), self.az.bins()];
-        let same = new[0].eq(self.cur[0]) & new[1].eq(self.cur[1]) & new[2].eq(self.cur[2]);
-        let changed_mask = self.active_mask & !same;
-        let changed = L::bits(changed_mask);
-        if changed == 0 {
             return;
         }
-        let mut s_e_arr = [0.0; MAX_LANES];
+        s_cur = L::select(active, s_e, s_cur);
+        let (rb, pb, ab) = (sh.bins(), po.bins(), az.bins());
+        let same = rb.eq(cur_r) & pb.eq(cur_p) & ab.eq(cur_a);
+        let changed_mask = active & !same;
+        let changed = L::bits(changed_mask);
+        if changed == 0 {
+            continue;
+        }
         s_e.store(&mut s_e_arr);
-        let bins = self.bins_of(self.cur);
+        cur_r.store_ints(&mut cur_arr[0]);
+        cur_p.store_ints(&mut cur_arr[1]);
+        cur_a.store_ints(&mut cur_arr[2]);
         // Ray times of the step, and which lanes spent time in the voxel they leave.
-        let (t_e, later) = ray_times::<L>(&s_e_arr, self.fr, &self.t_enter);
+        let (t_e, later) = ray_times::<L>(&s_e_arr, fr, &lanes.t_enter);
+        // Every lane writes a slot; the lanes that changed voxel, were inside it and spent
+        // time in it keep theirs.
         out.make_room();
-        let keep = changed & self.inside & later;
-        out.put_step(L::WIDTH, keep, &bins, &self.t_enter, &t_e);
-        update_where(&mut self.t_enter, &t_e, changed, L::WIDTH);
-        let now_inside = self.inside_bits(new);
-        self.inside = (self.inside & !changed) | (now_inside & changed);
-        for (c, n) in self.cur.iter_mut().zip(new) {
-            *c = L::select(changed_mask, n, *c);
-        }
-    }
-
-    /// The bins `b` as whole numbers, lane by lane.
-    #[inline(always)]
-    fn bins_of(&self, b: [L; 3]) -> [[i32; MAX_LANES]; 3] {
-        let mut bins = [[0; MAX_LANES]; 3];
-        for (out, b) in bins.iter_mut().zip(b) {
-            b.store_ints(out);
-        }
-        bins
-    }
-
-    /// Embree's hybrid switch: the walking lanes finish with the scalar walker's loop
-    /// from their lane states.
-    #[inline(always)]
-    fn hand_over(self, status: &mut [Result<(), WalkError>], out: &mut LaneVisits) {
-        let mut s_cur = [0.0; MAX_LANES];
-        self.s_cur.store(&mut s_cur);
-        let bins = self.bins_of(self.cur);
-        for i in lanes_of(self.active) {
-            let state = WalkState {
-                s_cur: s_cur[i],
-                t_enter: self.t_enter[i],
-                cur: (bins[0][i], bins[1][i], bins[2][i]),
-                inside: self.inside & (1 << i) != 0,
-                // The packet counts crossings for all lanes together, so the lane's own
-                // count starts afresh: the limit guards against a walk that never ends,
-                // which no valid walk comes near.
-                steps: 0,
-            };
-            let mut held = Held::new(self.t_enter[i], self.fr.walk.t_end[i]);
-            let first = out.count(i);
-            let mut put = |v: Visit| {
-                if let Some(v) = held.admit::<L>(v) {
-                    out.push(i, v)
-                }
-            };
-            let (s, p, a) = handed_over(&self.sh, &self.po, &self.az, i);
-            let p_i = self.fr.prepared(i);
-            if let Err(e) = resume(&p_i, s, p, a, state, self.grid.step_limit(), &mut put) {
-                status[i] = Err(e);
-            }
-            join::<L>(out, i, first);
-        }
+        out.put_step(
+            L::WIDTH,
+            changed & lanes.inside & later,
+            &cur_arr,
+            &lanes.t_enter,
+            &t_e,
+        );
+        update_where(&mut lanes.t_enter, &t_e, changed, L::WIDTH);
+        let now_inside = inside(rb, pb, ab);
+        lanes.inside = (lanes.inside & !changed) | (now_inside & changed);
+        cur_r = L::select(changed_mask, rb, cur_r);
+        cur_p = L::select(changed_mask, pb, cur_p);
+        cur_a = L::select(changed_mask, ab, cur_a);
     }
 }
 
-/// Ray times `(tau_closest + s) * time_scale` of the first `L::WIDTH` lanes (held to
-/// `[t_enter, t_end]` for `f32` lanes, [`hold`]), and the bits of the lanes where that is
-/// later than `t_enter`; four lanes at a time (groups of eight measured slower on
-/// AVX-512). `f64` lanes, like the scalar walker, never leave that range: the crossings
-/// within the tolerance of the start are taken at the start.
+/// Embree's hybrid switch: the walking lanes of `lanes` finish with the scalar walker's
+/// loop from their lane states (`s_cur`: the local time of each lane's last transition,
+/// `cur`: its voxel), the families' states taken over lane by lane.
+fn hand_over<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
+    grid: &SphericalGrid,
+    fr: &Frames,
+    lanes: &LaneState,
+    (sh, po, az): (&S, &P, &A),
+    (s_cur, cur): (&[f64; MAX_LANES], &[[i32; MAX_LANES]; 3]),
+    status: &mut [Result<(), WalkError>],
+    out: &mut LaneVisits,
+) {
+    for i in lanes_of(lanes.active) {
+        let state = WalkState {
+            s_cur: s_cur[i],
+            t_enter: lanes.t_enter[i],
+            cur: (cur[0][i], cur[1][i], cur[2][i]),
+            inside: lanes.inside & (1 << i) != 0,
+            // The packet counts crossings for all lanes together, so the lane's own count
+            // starts afresh: the limit guards against a walk that never ends, which no
+            // valid walk comes near.
+            steps: 0,
+        };
+        let mut held = Held::new(lanes.t_enter[i], fr.walk.t_end[i]);
+        let first = out.count(i);
+        let mut put = |v: Visit| {
+            if let Some(v) = held.admit::<L>(v) {
+                out.push(i, v)
+            }
+        };
+        let (s, p, a) = handed_over(sh, po, az, i);
+        if let Err(e) = resume(&fr.prepared(i), s, p, a, state, grid.step_limit(), &mut put) {
+            status[i] = Err(e);
+        }
+        join::<L>(out, i, first);
+    }
+}
+
+/// Ray times `(tau_closest + s) * time_scale` of the first `L::WIDTH` lanes, and the bits
+/// of the lanes where that is later than `t_enter`; four lanes at a time (groups of eight,
+/// `f64x8`, measured 10% slower on AVX-512).
+///
+/// With `f32` lanes a crossing's local time may round to before the walk's start or after
+/// its end, so their ray times are held to `[t_enter, t_end]`: visits stay within
+/// `[t_begin, t_end]` and in order. (`f64` lanes, like the scalar walker, never leave it:
+/// the crossings within the tolerance of the start are taken at the start.)
 #[inline(always)]
 fn ray_times<L: Lanes>(
     s: &[f64; MAX_LANES],
@@ -389,8 +346,11 @@ fn visit(bins: &[[i32; MAX_LANES]; 3], i: usize, t_enter: f64, t_exit: f64) -> V
 }
 
 /// The hybrid switch: once at most this many lanes of a packet are still walking, they
-/// finish with the scalar walker (half the width: measured best on incoherent rays,
-/// docs/performance-notes.md; the seed benchmark's lanes finish together).
+/// finish with the scalar walker. Measured (`examples/incoherent.rs`, one thread, best of
+/// three): on incoherent rays, switching at half the width takes f64x8 from 267 to 220 ms
+/// and f32x16 from 270 to 220 ms (the scalar walker: 207 ms); f64x4 gains most at three
+/// lanes of four (316 to 224 ms), about as much at two (244 ms). On the seed benchmark, whose
+/// lanes finish together, it changes nothing measurable.
 const fn hybrid_lanes(width: usize) -> usize {
     width / 2
 }

@@ -41,27 +41,29 @@ pub(crate) fn approx_atan2<R: Real>(y: R, x: R) -> R {
     R::select(y.lt(zero), -a, a)
 }
 
+/// A deterministic sequence of `n` points spread over the square `[-1, 1)^2` (a simple
+/// LCG), for tests of angles.
+#[cfg(test)]
+pub(crate) fn test_points(n: usize) -> Vec<(f64, f64)> {
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    (0..n).map(|_| (next(), next())).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A deterministic sequence of points spread over the plane (a simple LCG).
-    fn points(n: usize) -> Vec<(f64, f64)> {
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
-        (0..n).map(|_| (next(), next())).collect()
-    }
 
     #[test]
     fn approximate_angle_is_within_its_bound() {
         let mut worst: f64 = 0.0;
         let axes = [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0), (1.0, 1.0)];
-        for (x, y) in points(200_000).into_iter().chain(axes) {
+        for (x, y) in test_points(200_000).into_iter().chain(axes) {
             let err = (approx_atan2(y, x) - y.atan2(x)).abs();
             worst = worst.max(err);
         }
@@ -72,7 +74,7 @@ mod tests {
 
     #[test]
     fn lanes_compute_what_f64_computes() {
-        let p = points(4096);
+        let p = test_points(4096);
         for chunk in p.chunks(4) {
             let x = wide::f64x4::new(std::array::from_fn(|k| chunk[k].0));
             let y = wide::f64x4::new(std::array::from_fn(|k| chunk[k].1));

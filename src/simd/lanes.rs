@@ -115,7 +115,7 @@ macro_rules! impl_lanes {
             }
             #[inline(always)]
             fn select_mask(mask: Self, if_true: Self, if_false: Self) -> Self {
-                wide::Select::select(mask, if_true, if_false)
+                <Self as Real>::select(mask, if_true, if_false)
             }
             #[inline(always)]
             fn any(mask: Self) -> bool {
@@ -165,6 +165,7 @@ macro_rules! impl_lanes {
                 <$t>::new(bins)
             }
         }
+        // Whole numbers in lanes are the lanes' own numbers.
         impl Int for $t {
             type Real = Self;
             #[inline(always)]
@@ -173,23 +174,23 @@ macro_rules! impl_lanes {
             }
             #[inline(always)]
             fn lt(self, other: Self) -> Self {
-                self.simd_lt(other)
+                <Self as Real>::lt(self, other)
             }
             #[inline(always)]
             fn eq(self, other: Self) -> Self {
-                self.simd_eq(other)
+                <Self as Real>::eq(self, other)
             }
             #[inline(always)]
             fn select(mask: Self, if_true: Self, if_false: Self) -> Self {
-                wide::Select::select(mask, if_true, if_false)
+                <Self as Real>::select(mask, if_true, if_false)
             }
             #[inline(always)]
             fn at_least(self, lo: Self) -> Self {
-                <$t>::fast_max(self, lo)
+                <Self as Real>::max(self, lo)
             }
             #[inline(always)]
             fn at_most(self, hi: Self) -> Self {
-                <$t>::fast_min(self, hi)
+                <Self as Real>::min(self, hi)
             }
             #[inline(always)]
             fn midpoint(self, other: Self) -> Self {
