@@ -8,12 +8,13 @@
 //! `t_end`; once at most half the lanes are left, they finish with the scalar walker's own
 //! loop ([`resume`]) from their lane state, the hybrid switch.
 //!
-//! Set-up (validation, local frame, first bins) computes the scalar walker's own values
-//! in `f64` lanes (`setup.rs`; the direction's terms once for an orthographic packet), and
-//! the step arithmetic mirrors the scalar families operation for operation: with `f64`
-//! lanes a packet reports exactly what the scalar walker reports for each of its rays.
-//! With `f32` lanes the local times are single precision (see [`crate::packet`] for the
-//! error bound); times are converted to ray time in `f64`.
+//! Set-up (validation, local frame, first states) computes the scalar walker's own values
+//! in `f64` lanes (`crate::frame::lanes` and each family's `start`; the direction's terms
+//! once for an orthographic packet), and the step arithmetic is the scalar families' own:
+//! with `f64` lanes a packet reports exactly what the scalar walker reports for each of
+//! its rays. With `f32` lanes the local times are single precision (`crate::Kernel`
+//! documents the error bound, `single.rs` holds what they need beyond `f64` lanes); times
+//! are converted to ray time in `f64`.
 
 use super::output::LaneVisits;
 use super::single::{Held, handed_over, hold, join};
@@ -199,8 +200,7 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
         // each family's next crossing beyond `s_e + tol`, so `s_next >= s_cur` in every
         // active lane (for f32 lanes too: their start is rounded as their crossings are,
         // monotonically), and on a tie `max` returns `s_next`. Leaving it out shortens the
-        // loop's chain of dependent operations (`f64x4` 1.05, `f64x8` 1.02-1.05 times
-        // faster).
+        // loop's chain of dependent operations.
         debug_assert_eq!(L::bits(s_next.lt(s_cur)) & lanes.active, 0);
         let s_e = s_next;
         let lim = s_e + tol;
@@ -284,14 +284,11 @@ fn hand_over<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
     }
 }
 
-/// Ray times `(tau_closest + s) * time_scale` of the first `L::WIDTH` lanes, and the bits
-/// of the lanes where that is later than `t_enter`; four lanes at a time (groups of eight,
-/// `f64x8`, measured 10% slower on AVX-512).
-///
-/// With `f32` lanes a crossing's local time may round to before the walk's start or after
-/// its end, so their ray times are held to `[t_enter, t_end]`: visits stay within
-/// `[t_begin, t_end]` and in order. (`f64` lanes, like the scalar walker, never leave it:
-/// the crossings within the tolerance of the start are taken at the start.)
+/// Ray times `(tau_closest + s) * time_scale` of the first `L::WIDTH` lanes (held to
+/// `[t_enter, t_end]` for `f32` lanes, [`hold`]), and the bits of the lanes where that is
+/// later than `t_enter`; four lanes at a time (groups of eight measured slower on
+/// AVX-512). `f64` lanes, like the scalar walker, never leave that range: the crossings
+/// within the tolerance of the start are taken at the start.
 #[inline(always)]
 fn ray_times<L: Lanes>(
     s: &[f64; MAX_LANES],
@@ -346,11 +343,8 @@ fn visit(bins: &[[i32; MAX_LANES]; 3], i: usize, t_enter: f64, t_exit: f64) -> V
 }
 
 /// The hybrid switch: once at most this many lanes of a packet are still walking, they
-/// finish with the scalar walker. Measured (`examples/incoherent.rs`, one thread, best of
-/// three): on incoherent rays, switching at half the width takes f64x8 from 267 to 220 ms
-/// and f32x16 from 270 to 220 ms (the scalar walker: 207 ms); f64x4 gains most at three
-/// lanes of four (316 to 224 ms), about as much at two (244 ms). On the seed benchmark, whose
-/// lanes finish together, it changes nothing measurable.
+/// finish with the scalar walker (half the width: measured best on incoherent rays,
+/// docs/performance-notes.md; the seed benchmark's lanes finish together).
 const fn hybrid_lanes(width: usize) -> usize {
     width / 2
 }
