@@ -74,7 +74,7 @@ fn walk_packet_with<L: Lanes, G: Lanes>(
         .all(|r| r.direction == first.direction)
         .then(|| DirectionTerms::new(&grid.frame, first.direction));
     let frames = setup::frames::<G>(&grid.frame, rays, shared.as_ref(), status);
-    let lanes = lane_state(&frames);
+    let lanes = LaneState::new(&frames);
     // The families' first states at each lane's start, in lanes where the scalar cases
     // allow it.
     let sh = Shells::<L, L::Int, L>::start::<G>(&grid.shells, &frames);
@@ -91,16 +91,48 @@ fn walk_packet_with<L: Lanes, G: Lanes>(
     }
 }
 
-/// The lane bookkeeping of the prepared walks `fr` (`inside` is left for the loop).
-fn lane_state(fr: &Frames) -> LaneState {
-    let mut t_enter = [0.0; MAX_LANES];
-    for i in lanes_of(fr.live) {
-        t_enter[i] = fr.prepared(i).t_start();
+impl LaneState {
+    /// The lane bookkeeping of the prepared walks `fr` (`inside` is left for the loop).
+    fn new(fr: &Frames) -> Self {
+        let mut t_enter = [0.0; MAX_LANES];
+        for i in lanes_of(fr.live) {
+            t_enter[i] = fr.prepared(i).t_start();
+        }
+        LaneState {
+            t_enter,
+            active: fr.live,
+            inside: 0,
+        }
     }
-    LaneState {
-        t_enter,
-        active: fr.live,
-        inside: 0,
+
+    /// Ends the walks of the lanes of `stop`, whose next crossing lies at or past their
+    /// end, in the voxels `bins`: each with its last visit, to `t_end`.
+    #[inline(always)]
+    fn end(
+        &mut self,
+        fr: &Frames,
+        stop: u32,
+        bins: &[[i32; MAX_LANES]; 3],
+        status: &mut [Result<(), WalkError>],
+        out: &mut LaneVisits,
+    ) {
+        for i in lanes_of(stop & self.inside) {
+            let t_end = fr.walk.t_end[i];
+            if !t_end.is_finite() {
+                status[i] = Err(WalkError::StepLimit);
+            } else if t_end > self.t_enter[i] {
+                out.push(i, visit(bins, i, self.t_enter[i], t_end));
+            }
+        }
+        self.active &= !stop;
+    }
+
+    /// Ends every walking lane with the step limit's error (SPEC section 3).
+    #[inline(always)]
+    fn fail(&self, status: &mut [Result<(), WalkError>]) {
+        for i in lanes_of(self.active) {
+            status[i] = Err(WalkError::StepLimit);
+        }
     }
 }
 
@@ -182,15 +214,7 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
             cur_r.store_ints(&mut cur_arr[0]);
             cur_p.store_ints(&mut cur_arr[1]);
             cur_a.store_ints(&mut cur_arr[2]);
-            for i in lanes_of(stop & lanes.inside) {
-                let t_end = fr.walk.t_end[i];
-                if !t_end.is_finite() {
-                    status[i] = Err(WalkError::StepLimit);
-                } else if t_end > lanes.t_enter[i] {
-                    out.push(i, visit(&cur_arr, i, lanes.t_enter[i], t_end));
-                }
-            }
-            lanes.active &= !stop;
+            lanes.end(fr, stop, &cur_arr, status, out);
             if lanes.active == 0 {
                 break;
             }
@@ -208,10 +232,7 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
         steps += po.settle(lim, active);
         steps += az.settle(lim, active);
         if steps > limit {
-            for i in lanes_of(lanes.active) {
-                status[i] = Err(WalkError::StepLimit);
-            }
-            return;
+            return lanes.fail(status);
         }
         s_cur = L::select(active, s_e, s_cur);
         let (rb, pb, ab) = (sh.bins(), po.bins(), az.bins());
