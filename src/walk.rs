@@ -22,9 +22,11 @@
 
 use crate::families::Family;
 use crate::families::cones::Cone;
-use crate::families::fans::Fan;
-use crate::families::shells::Shells;
+use crate::families::fans::{Fan, FanLine};
+use crate::families::shells::{ShellLine, Shells};
 use crate::frame::{self, Prepared, prepare};
+use crate::grid::cone_axis::ConeAxis;
+use crate::grid::fan_axis::FanAxis;
 use crate::grid::{PolarAxis, SphericalGrid};
 use crate::ray::{Ray, WalkError};
 use crate::simd::exact::{max, min};
@@ -96,11 +98,21 @@ impl SphericalGrid {
         visit: &mut F,
     ) -> Result<(), WalkError> {
         match &self.polar {
-            PolarAxis::Fan(axis) => {
-                self.walk_with(p, visit, |s0| Fan::new(axis, &p.local, s0, true))
-            }
+            PolarAxis::Fan(axis) => self.walk_fans(axis, p, visit),
             PolarAxis::Cone(axis) => self.walk_cones(axis, p, visit),
         }
+    }
+
+    /// The walk of `p` with polar fans.
+    #[inline(always)]
+    fn walk_fans<F: FnMut(Visit)>(
+        &self,
+        axis: &FanAxis,
+        p: &Prepared<f64>,
+        visit: &mut F,
+    ) -> Result<(), WalkError> {
+        let line = FanLine::of(axis, &p.local);
+        self.walk_with(p, visit, |s0| Fan::new(axis, in_memory(&line), s0, true))
     }
 
     /// The walk of `p` with cones, a function of its own: inlined beside the fans' walk,
@@ -108,7 +120,7 @@ impl SphericalGrid {
     #[inline(never)]
     fn walk_cones<F: FnMut(Visit)>(
         &self,
-        axis: &crate::grid::cone_axis::ConeAxis,
+        axis: &ConeAxis,
         p: &Prepared<f64>,
         visit: &mut F,
     ) -> Result<(), WalkError> {
@@ -123,8 +135,16 @@ impl SphericalGrid {
         visit: &mut F,
         polar: impl FnOnce(f64) -> P,
     ) -> Result<(), WalkError> {
-        let shells = Shells::new(&self.shells, &p.local, p.s_start, true);
-        let azimuthal = Fan::new(&self.azimuthal, &p.local, p.s_start, true);
+        let shell_line = ShellLine::of(&self.shells, &p.local, true);
+        let shells = Shells::new(
+            &self.shells,
+            &p.local,
+            in_memory(&shell_line),
+            p.s_start,
+            true,
+        );
+        let fan_line = FanLine::of(&self.azimuthal, &p.local);
+        let azimuthal = Fan::new(&self.azimuthal, in_memory(&fan_line), p.s_start, true);
         let polar = polar(p.s_start);
         run(p, shells, polar, azimuthal, self.step_limit(), visit)
     }
@@ -135,6 +155,16 @@ impl SphericalGrid {
         let [nr, np, na] = self.shape();
         2 * (nr + np + na) + 16
     }
+}
+
+/// `x`, behind a reference the optimiser cannot see through: a family's per-ray part (its
+/// line), read only in the steps where that family crosses, stays in memory instead of
+/// taking registers that the loop's per-step values then lose to the stack. Without it the
+/// register allocator kept the lines in registers and the walk ran 10-15% slower
+/// (docs/performance-notes.md).
+#[inline(always)]
+fn in_memory<T>(x: &T) -> &T {
+    std::hint::black_box(x)
 }
 
 /// Brings freshly made families to the start of the walk: crossings within the tolerance
@@ -161,7 +191,7 @@ fn start<S: Family, P: Family, A: Family>(
 #[inline(always)]
 fn run<P: Family, A: Family, F: FnMut(Visit)>(
     p: &Prepared<f64>,
-    mut sh: Shells<'_, f64>,
+    mut sh: impl Family,
     mut po: P,
     mut az: A,
     limit: usize,

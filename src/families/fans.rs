@@ -27,6 +27,7 @@ use crate::grid::fan_axis::{FanAxis, FanPlane, OUTSIDE};
 use crate::simd::angle::approx_atan2;
 use crate::simd::exact::diff_of_products;
 use crate::simd::{Int, Lanes, MAX_LANES, Real};
+use std::borrow::Borrow;
 use std::f64::consts::TAU;
 
 /// Packets of at most this many lanes step fans without extra ring entries with the lazy
@@ -138,21 +139,47 @@ impl FanAxis {
     }
 }
 
+/// The line's foot and direction projected onto a fan's plane: fixed for the ray.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct FanLine<T> {
+    p0x: T,
+    p0y: T,
+    dx: T,
+    dy: T,
+}
+
+impl<R: Real> FanLine<R> {
+    /// `ray` projected onto the plane of `axis`.
+    #[inline(always)]
+    pub fn of(axis: &FanAxis, ray: &LocalRay<R>) -> Self {
+        let (a, b) = match axis.plane {
+            FanPlane::Xy => (0, 1),
+            FanPlane::Xz => (0, 2),
+        };
+        FanLine {
+            p0x: ray.foot[a],
+            p0y: ray.foot[b],
+            dx: ray.dir[a],
+            dy: ray.dir[b],
+        }
+    }
+}
+
 /// The fan family's state along a ray (numbers `T = f64`, indices `I = i32`, masks
 /// `M = bool`), along the rays of a packet's lanes (all three the lane type), or as
 /// per-lane columns while a packet is set up ([`Column`]s, masks as `u32` bits).
+///
+/// The line `Q` is held by value, or by reference where the scalar walker keeps it in
+/// memory (`walk.rs`).
 ///
 /// The ring gap is not taken modulo the ring length as the line sweeps: from a start in
 /// `0..len` it stays in `-len..2 * len`, where the three-turn tables of [`FanAxis`] hold
 /// it. Only the bin is wrapped.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Fan<'g, T, I = i32, M = bool> {
+pub(crate) struct Fan<'g, T, I = i32, M = bool, Q = FanLine<T>> {
     axis: &'g FanAxis,
     /// The line's foot and direction projected onto the fan's plane.
-    p0x: T,
-    p0y: T,
-    dx: T,
-    dy: T,
+    line: Q,
     /// +1 counter-clockwise sweep, -1 clockwise, 0 no sweep (jump or constant).
     sense: I,
     gap: I,
@@ -178,12 +205,15 @@ impl<'g, T, I, M> Fan<'g, T, I, M> {
         g: impl Fn(&I) -> J,
         m: impl Fn(&M) -> N,
     ) -> Fan<'g, U, J, N> {
+        let l = &self.line;
         Fan {
             axis: self.axis,
-            p0x: f(&self.p0x),
-            p0y: f(&self.p0y),
-            dx: f(&self.dx),
-            dy: f(&self.dy),
+            line: FanLine {
+                p0x: f(&l.p0x),
+                p0y: f(&l.p0y),
+                dx: f(&l.dx),
+                dy: f(&l.dy),
+            },
             sense: g(&self.sense),
             gap: g(&self.gap),
             bin: g(&self.bin),
@@ -204,10 +234,10 @@ impl<'g, T, I, M> Fan<'g, T, I, M> {
         g: impl Fn(&mut I, &J),
         m: impl Fn(&mut M, &N),
     ) {
-        f(&mut self.p0x, &other.p0x);
-        f(&mut self.p0y, &other.p0y);
-        f(&mut self.dx, &other.dx);
-        f(&mut self.dy, &other.dy);
+        f(&mut self.line.p0x, &other.line.p0x);
+        f(&mut self.line.p0y, &other.line.p0y);
+        f(&mut self.line.dx, &other.line.dx);
+        f(&mut self.line.dy, &other.line.dy);
         g(&mut self.sense, &other.sense);
         g(&mut self.gap, &other.gap);
         g(&mut self.bin, &other.bin);
@@ -218,18 +248,13 @@ impl<'g, T, I, M> Fan<'g, T, I, M> {
     }
 }
 
-impl<'g, R: Real> Fan<'g, R, R::Int, R::Mask> {
+impl<'g, R: Real, Q: Borrow<FanLine<R>>> Fan<'g, R, R::Int, R::Mask, Q> {
     /// State at local time `s0` in the lanes of `live`; it may lag by one crossing within
     /// rounding of `s0`.
     #[inline(always)]
-    pub fn new(axis: &'g FanAxis, ray: &LocalRay<R>, s0: R, live: R::Mask) -> Self {
+    pub fn new(axis: &'g FanAxis, line: Q, s0: R, live: R::Mask) -> Self {
         let (zero, inf) = (R::splat(0.0), R::splat(f64::INFINITY));
-        let (a, b) = match axis.plane {
-            FanPlane::Xy => (0, 1),
-            FanPlane::Xz => (0, 2),
-        };
-        let (p0x, p0y) = (ray.foot[a], ray.foot[b]);
-        let (dx, dy) = (ray.dir[a], ray.dir[b]);
+        let FanLine { p0x, p0y, dx, dy } = *line.borrow();
         // Parallel to the axis: a constant angle, that of `p0` (0 on the axis itself).
         let parallel = dx.eq(zero) & dy.eq(zero);
         let c = diff_of_products(p0x, dy, p0y, dx);
@@ -248,10 +273,7 @@ impl<'g, R: Real> Fan<'g, R, R::Int, R::Mask> {
         let gap = axis.classify(start.0, start.1, live & !through);
         let mut fan = Fan {
             axis,
-            p0x,
-            p0y,
-            dx,
-            dy,
+            line,
             sense,
             gap,
             bin: R::Int::splat(OUTSIDE),
@@ -310,8 +332,9 @@ impl<'g, R: Real> Fan<'g, R, R::Int, R::Mask> {
     #[inline(always)]
     fn crossing(&self, g: R::Int) -> R {
         let (ex, ey) = self.edge(g);
-        let ed = ex * self.dy - ey * self.dx;
-        let t = -(ex * self.p0y - ey * self.p0x) / ed;
+        let l = self.line.borrow();
+        let ed = ex * l.dy - ey * l.dx;
+        let t = -(ex * l.p0y - ey * l.p0x) / ed;
         R::select(self.crossed(ed), t, R::splat(f64::INFINITY))
     }
 
@@ -356,9 +379,10 @@ impl<'g, R: Real> Fan<'g, R, R::Int, R::Mask> {
         loop {
             let e = self.gap + self.edge_base();
             let (ex, ey) = self.axis.ring.pair_at(e);
-            let ed = ex * self.dy - ey * self.dx;
+            let l = self.line.borrow();
+            let ed = ex * l.dy - ey * l.dx;
             let crossed = self.crossed(ed);
-            let t = -(ex * self.p0y - ey * self.p0x) / ed;
+            let t = -(ex * l.p0y - ey * l.p0x) / ed;
             if self.axis.simple {
                 self.next = R::select(todo, R::select(crossed, t, inf), self.next);
                 return;
@@ -423,10 +447,12 @@ impl<'g, L: Lanes> Fan<'g, L, L::Int, L> {
         let inf = f64::INFINITY;
         let unset: Fan<f64> = Fan {
             axis,
-            p0x: 0.0,
-            p0y: 0.0,
-            dx: 0.0,
-            dy: 0.0,
+            line: FanLine {
+                p0x: 0.0,
+                p0y: 0.0,
+                dx: 0.0,
+                dy: 0.0,
+            },
             sense: 0,
             gap: 0,
             bin: OUTSIDE,
@@ -444,7 +470,8 @@ impl<'g, L: Lanes> Fan<'g, L, L::Int, L> {
             }
             let m = G::mask(live);
             let walk = fr.group::<G>(o);
-            let mut fan = Fan::<G, G::Int, G>::new(axis, &walk.local, walk.s_start, m);
+            let line = FanLine::of(axis, &walk.local);
+            let mut fan = Fan::<G, G::Int, G>::new(axis, line, walk.s_start, m);
             fan.settle(walk.s_start + walk.tol, m);
             columns.zip_with(
                 &fan,
@@ -461,7 +488,7 @@ impl<'g, L: Lanes> Fan<'g, L, L::Int, L> {
     }
 }
 
-impl Family for Fan<'_, f64> {
+impl<Q: Borrow<FanLine<f64>>> Family for Fan<'_, f64, i32, bool, Q> {
     #[inline(always)]
     fn next(&self) -> f64 {
         self.next

@@ -16,13 +16,11 @@ use crate::frame::{LocalRay, dot};
 use crate::grid::edges::search_from;
 use crate::grid::shell_axis::ShellAxis;
 use crate::simd::{Int, Lanes, MAX_LANES, Real};
+use std::borrow::Borrow;
 
-/// The shell family's state along a ray (numbers `T = f64`, indices `I = i32`, masks
-/// `M = bool`), along the rays of a packet's lanes (all three the lane type), or as
-/// per-lane columns while a packet is set up ([`Column`]s, masks as `u32` bits).
+/// The part of the shell family's state that the ray's line fixes: the same at every step.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Shells<'g, T, I = i32, M = bool> {
-    axis: &'g ShellAxis,
+pub(crate) struct ShellLine<T, I = i32> {
     /// Number of shells `N`.
     n: I,
     /// Impact distance.
@@ -33,6 +31,33 @@ pub(crate) struct Shells<'g, T, I = i32, M = bool> {
     s_closest: T,
     /// Innermost shell the ray reaches (the bin of `h`; `-1` for the core).
     innermost: I,
+}
+
+impl<R: Real> ShellLine<R, R::Int> {
+    /// The line of `ray` against the shells of `axis`, in the lanes of `live`.
+    #[inline(always)]
+    pub fn of(axis: &ShellAxis, ray: &LocalRay<R>, live: R::Mask) -> Self {
+        ShellLine {
+            n: R::Int::splat(axis.bins()),
+            h: ray.h,
+            inv_len: ray.inv_len,
+            s_closest: ray.s_closest,
+            innermost: bin(axis, ray.h, live),
+        }
+    }
+}
+
+/// The shell family's state along a ray (numbers `T = f64`, indices `I = i32`, masks
+/// `M = bool`), along the rays of a packet's lanes (all three the lane type), or as
+/// per-lane columns while a packet is set up ([`Column`]s, masks as `u32` bits).
+///
+/// The line part `Q` is held by value, or by reference where the scalar walker keeps it in
+/// memory (`walk.rs`).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Shells<'g, T, I = i32, M = bool, Q = ShellLine<T, I>> {
+    axis: &'g ShellAxis,
+    /// What the ray's line fixes.
+    line: Q,
     /// The current shell (`N` outside the outer sphere).
     idx: I,
     /// Past the closest approach (or turned at the innermost shell): moving out.
@@ -56,11 +81,13 @@ impl<'g, T, I, M> Shells<'g, T, I, M> {
     ) -> Shells<'g, U, J, N> {
         Shells {
             axis: self.axis,
-            n: g(&self.n),
-            h: f(&self.h),
-            inv_len: f(&self.inv_len),
-            s_closest: f(&self.s_closest),
-            innermost: g(&self.innermost),
+            line: ShellLine {
+                n: g(&self.line.n),
+                h: f(&self.line.h),
+                inv_len: f(&self.line.inv_len),
+                s_closest: f(&self.line.s_closest),
+                innermost: g(&self.line.innermost),
+            },
             idx: g(&self.idx),
             outbound: m(&self.outbound),
             next: f(&self.next),
@@ -78,11 +105,11 @@ impl<'g, T, I, M> Shells<'g, T, I, M> {
         g: impl Fn(&mut I, &J),
         m: impl Fn(&mut M, &N),
     ) {
-        g(&mut self.n, &other.n);
-        f(&mut self.h, &other.h);
-        f(&mut self.inv_len, &other.inv_len);
-        f(&mut self.s_closest, &other.s_closest);
-        g(&mut self.innermost, &other.innermost);
+        g(&mut self.line.n, &other.line.n);
+        f(&mut self.line.h, &other.line.h);
+        f(&mut self.line.inv_len, &other.line.inv_len);
+        f(&mut self.line.s_closest, &other.line.s_closest);
+        g(&mut self.line.innermost, &other.line.innermost);
         g(&mut self.idx, &other.idx);
         m(&mut self.outbound, &other.outbound);
         f(&mut self.next, &other.next);
@@ -90,14 +117,13 @@ impl<'g, T, I, M> Shells<'g, T, I, M> {
     }
 }
 
-impl<'g, R: Real> Shells<'g, R, R::Int, R::Mask> {
+impl<'g, R: Real, Q: Borrow<ShellLine<R, R::Int>>> Shells<'g, R, R::Int, R::Mask, Q> {
     /// State at local time `s0` (a point inside or on the outer sphere), in the lanes of
     /// `live`. The state may lag by one crossing within rounding of `s0`; the walker
     /// advances it.
     #[inline(always)]
-    pub fn new(axis: &'g ShellAxis, ray: &LocalRay<R>, s0: R, live: R::Mask) -> Self {
-        let n = R::Int::splat(axis.bins());
-        let innermost = bin(axis, ray.h, live);
+    pub fn new(axis: &'g ShellAxis, ray: &LocalRay<R>, line: Q, s0: R, live: R::Mask) -> Self {
+        let ShellLine { n, innermost, .. } = *line.borrow();
         let p = ray.at(s0);
         let idx = bin(axis, dot(p, p).sqrt(), live).at_least(innermost);
         let outbound = ray.s_closest.le(s0) | idx.eq(innermost);
@@ -106,11 +132,7 @@ impl<'g, R: Real> Shells<'g, R, R::Int, R::Mask> {
         let idx = R::Int::select(outbound & idx.eq(n), lag, idx);
         let mut shells = Shells {
             axis,
-            n,
-            h: ray.h,
-            inv_len: ray.inv_len,
-            s_closest: ray.s_closest,
-            innermost,
+            line,
             idx,
             outbound,
             next: R::splat(f64::INFINITY),
@@ -129,10 +151,10 @@ impl<'g, R: Real> Shells<'g, R, R::Int, R::Mask> {
         }
         if R::all(!outbound) {
             let idx = idx - one;
-            return (idx, idx.eq(self.innermost));
+            return (idx, idx.eq(self.line.borrow().innermost));
         }
         let idx = idx + R::Int::select(outbound, one, -one);
-        (idx, outbound | idx.eq(self.innermost))
+        (idx, outbound | idx.eq(self.line.borrow().innermost))
     }
 
     /// The next crossing from the state `(idx, outbound)`: outward, the shell above `idx`
@@ -143,18 +165,26 @@ impl<'g, R: Real> Shells<'g, R, R::Int, R::Mask> {
         let one = R::Int::splat(1);
         let inf = R::splat(f64::INFINITY);
         if R::all(outbound) {
-            let gone = !idx.lt(self.n);
+            let gone = !idx.lt(self.line.borrow().n);
             if R::all(gone) {
                 return inf;
             }
-            return R::select(gone, inf, self.s_closest + self.half_chord(idx + one));
+            return R::select(
+                gone,
+                inf,
+                self.line.borrow().s_closest + self.half_chord(idx + one),
+            );
         }
         if R::all(!outbound) {
-            return self.s_closest - self.half_chord(idx);
+            return self.line.borrow().s_closest - self.half_chord(idx);
         }
-        let gone = outbound & !idx.lt(self.n);
+        let gone = outbound & !idx.lt(self.line.borrow().n);
         let half = self.half_chord(R::Int::select(outbound, idx + one, idx));
-        let crossing = R::select(outbound, self.s_closest + half, self.s_closest - half);
+        let crossing = R::select(
+            outbound,
+            self.line.borrow().s_closest + half,
+            self.line.borrow().s_closest - half,
+        );
         R::select(gone, inf, crossing)
     }
 
@@ -164,7 +194,10 @@ impl<'g, R: Real> Shells<'g, R, R::Int, R::Mask> {
     #[inline(always)]
     fn half_chord(&self, k: R::Int) -> R {
         let r = self.radius(k);
-        ((r - self.h) * (r + self.h)).max(R::splat(0.0)).sqrt() * self.inv_len
+        ((r - self.line.borrow().h) * (r + self.line.borrow().h))
+            .max(R::splat(0.0))
+            .sqrt()
+            * self.line.borrow().inv_len
     }
 
     /// `radii[k]`.
@@ -181,11 +214,11 @@ impl<'g, R: Real> Shells<'g, R, R::Int, R::Mask> {
                     None => wk / R::splat(u.n),
                 };
                 let r = (R::splat(u.lo) + q) * R::splat(u.scale);
-                R::select(k.eq(self.n), R::splat(u.outer), r)
+                R::select(k.eq(self.line.borrow().n), R::splat(u.outer), r)
             }
             Some(u) if R::WIDTH > 1 => {
                 let r = k.to_real() * R::splat(u.step) + R::splat(u.lo_scaled);
-                R::select(k.eq(self.n), R::splat(u.outer), r)
+                R::select(k.eq(self.line.borrow().n), R::splat(u.outer), r)
             }
             _ => self.axis.radii.at(k),
         }
@@ -243,11 +276,13 @@ impl<'g, L: Lanes> Shells<'g, L, L::Int, L> {
     pub fn start<G: Lanes>(axis: &'g ShellAxis, fr: &Frames) -> Self {
         let unset: Shells<f64> = Shells {
             axis,
-            n: axis.bins(),
-            h: 0.0,
-            inv_len: 1.0,
-            s_closest: 0.0,
-            innermost: 0,
+            line: ShellLine {
+                n: axis.bins(),
+                h: 0.0,
+                inv_len: 1.0,
+                s_closest: 0.0,
+                innermost: 0,
+            },
             idx: axis.bins(),
             outbound: false,
             next: f64::INFINITY,
@@ -262,7 +297,8 @@ impl<'g, L: Lanes> Shells<'g, L, L::Int, L> {
             }
             let m = G::mask(live);
             let walk = fr.group::<G>(o);
-            let mut shells = Shells::<G, G::Int, G>::new(axis, &walk.local, walk.s_start, m);
+            let line = ShellLine::of(axis, &walk.local, m);
+            let mut shells = Shells::<G, G::Int, G>::new(axis, &walk.local, line, walk.s_start, m);
             shells.settle(walk.s_start + walk.tol, m);
             columns.zip_with(
                 &shells,
@@ -279,7 +315,7 @@ impl<'g, L: Lanes> Shells<'g, L, L::Int, L> {
     }
 }
 
-impl Family for Shells<'_, f64> {
+impl<Q: Borrow<ShellLine<f64>>> Family for Shells<'_, f64, i32, bool, Q> {
     #[inline(always)]
     fn next(&self) -> f64 {
         self.next
@@ -301,7 +337,7 @@ impl Family for Shells<'_, f64> {
 
     #[inline(always)]
     fn bins(&self) -> i32 {
-        self.n
+        self.line.borrow().n
     }
 }
 
