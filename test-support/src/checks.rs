@@ -45,13 +45,16 @@ pub fn sphere_span(grid: &SphericalGrid, ray: &Ray, line: &LineDD) -> Option<(f6
 /// SPEC section 2 invariants of a walk's visits:
 /// positive lengths within `[t_begin, t_end]`, indices in range, ordered, touching visits
 /// bit for bit equal at the join and different in voxel, each visit's midpoint in its
-/// voxel (by [`Classifier`]) and every gap's midpoint outside the grid.
+/// voxel (by [`Classifier::voxel_on`], its radius in double-double) and every gap's
+/// midpoint outside the grid.
 #[track_caller]
 pub fn check_invariants(grid: &SphericalGrid, ray: &Ray, visits: &[Visit], ctx: &str) {
     let [nr, np, na] = grid.shape();
     let cl = Classifier::new(grid);
     let line = line_dd(ray, grid.center());
     let tol = grid.time_tolerance(ray).expect("valid ray");
+    // Ends of visits and gaps are shell crossings, known to their conditioning in h.
+    let slack = shell_slack(grid, &line);
     for (k, v) in visits.iter().enumerate() {
         assert!(
             v.t_exit > v.t_enter && v.t_enter.is_finite() && v.t_exit.is_finite(),
@@ -66,7 +69,7 @@ pub fn check_invariants(grid: &SphericalGrid, ray: &Ray, visits: &[Visit], ctx: 
             (i.radial as usize) < nr && (i.polar as usize) < np && (i.azimuthal as usize) < na,
             "{ctx}: visit {k} index out of range: {v:?}"
         );
-        if v.t_exit - v.t_enter > 16.0 * tol {
+        if v.t_exit - v.t_enter > 16.0 * tol + 2.0 * slack {
             let mid = 0.5 * (v.t_enter + v.t_exit);
             let p = line.at_rel(mid);
             // A ray lying (to rounding) on an angular boundary that f64 cannot represent
@@ -83,11 +86,12 @@ pub fn check_invariants(grid: &SphericalGrid, ray: &Ray, visits: &[Visit], ctx: 
                         == 1
             };
             // Outside a sector's edge counts as a side of it too.
-            if cl.angular_margin(p) < 1e-12 && cl.voxel(p).is_none_or(adjacent) {
+            let at = cl.voxel_on(&line, mid);
+            if cl.angular_margin(p) < 1e-12 && at.is_none_or(adjacent) {
                 continue;
             }
             assert_eq!(
-                cl.voxel(p),
+                at,
                 Some(v.index),
                 "{ctx}: midpoint {p:?} of visit {k} {v:?} is not in its voxel"
             );
@@ -124,8 +128,6 @@ pub fn check_invariants(grid: &SphericalGrid, ray: &Ray, visits: &[Visit], ctx: 
         bounds.push(v.t_exit);
     }
     bounds.push(t_hi);
-    // Ends of gaps are sphere crossings, known to their conditioning in h.
-    let slack = shell_slack(grid, &line);
     for g in bounds.chunks(2) {
         let (a, b) = (g[0], g[1]);
         if b - a > 1024.0 * tol + 4.0 * slack {
@@ -137,7 +139,7 @@ pub fn check_invariants(grid: &SphericalGrid, ray: &Ray, visits: &[Visit], ctx: 
                 continue;
             }
             assert_eq!(
-                cl.voxel(p),
+                cl.voxel_on(&line, 0.5 * (a + b)),
                 None,
                 "{ctx}: gap [{a:?}, {b:?}] has midpoint {p:?} inside the grid; visits {visits:?}"
             );

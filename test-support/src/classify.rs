@@ -279,6 +279,34 @@ impl Classifier {
         pm.min(self.azimuthal.outer_margin(self.azimuthal_angle(p)))
     }
 
+    /// Radial shell of the point at time `t` on `line`, from its squared radius in
+    /// double-double: exact where rounding the point to f64 would move it across a shell
+    /// (a point 1e-17 inside the outer sphere rounds onto it). Falls back to the f64
+    /// radius where the square underflows.
+    pub fn radial_bin_on(&self, line: &LineDD, t: f64) -> Option<u32> {
+        let r2 = line.r2_at(t);
+        if !(r2.hi > 1e-280 && r2.hi.is_finite()) {
+            return self.radial_bin(line.at_rel(t).length());
+        }
+        let sq = |r: f64| DD::new(r) * DD::new(r);
+        let n = self.radial.len() - 1;
+        if r2 < sq(self.radial[0]) || r2 >= sq(self.radial[n]) {
+            return None;
+        }
+        Some((self.radial.partition_point(|&e| sq(e) <= r2) - 1) as u32)
+    }
+
+    /// The voxel of the point at time `t` on `line`: its shell from
+    /// [`Classifier::radial_bin_on`], its angles from the point rounded to f64.
+    pub fn voxel_on(&self, line: &LineDD, t: f64) -> Option<VoxelIndex> {
+        let p = line.at_rel(t);
+        Some(VoxelIndex::new(
+            self.radial_bin_on(line, t)?,
+            self.polar_bin(p)?,
+            self.azimuthal_bin(p)?,
+        ))
+    }
+
     /// The voxel of the point `rel` (relative to the centre), `None` outside the grid.
     pub fn voxel(&self, rel: DVec3) -> Option<VoxelIndex> {
         Some(VoxelIndex::new(

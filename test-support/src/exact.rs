@@ -234,6 +234,12 @@ impl LineDD {
         self.len.f()
     }
 
+    /// Squared distance from the centre at ray time `t` (may underflow where `hd` does).
+    pub fn r2_at(&self, t: f64) -> DD {
+        let s = (DD::new(t) - self.tc) * self.len;
+        self.h2 + s * s
+    }
+
     /// Position relative to the centre at ray time `t`.
     pub fn at_rel(&self, t: f64) -> DVec3 {
         let s = (DD::new(t) - self.tc).f();

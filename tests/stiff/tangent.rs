@@ -179,3 +179,112 @@ fn tangent_touch_at_a_plane_crossing() {
     let got = grid.walk_vec(&ray).unwrap();
     assert_eq!(got[0].t_enter, 0.0);
 }
+
+/// Rays grazing the outer sphere from inside that start 1e-13 to 1e-11 (of the time the ray
+/// takes to cross the radius) before their exit: the start point rounds onto the sphere,
+/// or past it, yet the ray is inside for longer than the event tolerance, so the walk is
+/// one visit from `t_begin` to the exit. Where the exit time itself is uncertain by more
+/// than that stay (a grazing line whose impact distance rounds: the half-chord amplifies
+/// its error, [`LineDD::crossing_bound`]), the walk is that visit or nothing. The f64
+/// kernels report the scalar walker's walk bit for bit; the f32 kernels, which cannot
+/// resolve so short a visit (`Kernel`'s bound), report nothing outside `[t_begin, exit]`.
+/// (Without the rounding guard in `Shells::new` the start was taken as outside and the
+/// visit lost, in the scalar walker and the packets alike.)
+#[test]
+fn starts_just_before_a_grazing_exit_keep_their_last_visit() {
+    use spherical_traversal::Kernel;
+    let grid = seed_grid(Edges::uniform(0.0, 1.0, 4), 4, 4);
+    let cl = Classifier::new(&grid);
+    // (closest-approach direction, direction of travel, speeds): along the axes with
+    // speeds that are powers of two the walker's impact distance is exact; tilted, it is
+    // rounded and the exit time carries its conditioning.
+    let s = std::f64::consts::FRAC_1_SQRT_2;
+    let frames = [
+        (DVec3::Y, DVec3::X, [1.0, 0.5, 4.0]),
+        (DVec3::Z, -DVec3::Y, [1.0, 0.5, 4.0]),
+        (-DVec3::X, DVec3::Z, [1.0, 0.5, 4.0]),
+        (-DVec3::Y, -DVec3::X, [1.0, 0.5, 4.0]),
+        (
+            DVec3::new(s, s, 0.0),
+            DVec3::new(-s, s, 0.0),
+            [1.0, 0.37, 2.9],
+        ),
+        (
+            DVec3::new(0.48, 0.6, 0.64),
+            DVec3::new(0.8, -0.6, 0.0),
+            [1.0, 0.37, 2.9],
+        ),
+    ];
+    let mut cases = Vec::new();
+    for (u, d, speeds) in frames {
+        for gap in [1e-10, 1e-8, 1e-6, 1e-4] {
+            for before in [1e-13, 3e-13, 1e-12, 3e-12, 1e-11] {
+                for speed in speeds {
+                    let h = 1.0 - gap;
+                    let probe = Ray::new(u * h, d * speed);
+                    let exit = line_dd(&probe, grid.center()).crossings(1.0).unwrap().1;
+                    let t_begin = exit - before / speed;
+                    let ray = Ray::with_range(u * h, d * speed, t_begin, f64::INFINITY);
+                    let h_exact = u.abs().max_element() == 1.0 && speed != 0.37 && speed != 2.9;
+                    cases.push((ray, exit, h_exact));
+                }
+            }
+        }
+    }
+    // The fixed case is the first: origin (0, 1 - 1e-10, 0), direction +x.
+    assert_eq!(cases[0].0.origin, DVec3::new(0.0, 1.0 - 1e-10, 0.0));
+    let rays: Vec<Ray> = cases.iter().map(|c| c.0).collect();
+    let (mut scalar, mut resolved) = (Vec::new(), 0);
+    for (ray, exit, h_exact) in &cases {
+        let ctx = format!("{ray:?}");
+        let visits = grid.walk_vec(ray).unwrap();
+        let line = line_dd(ray, grid.center());
+        let bound = line.crossing_bound(*exit, 1.0, *h_exact);
+        check_invariants(&grid, ray, &visits, &ctx);
+        scalar.push(visits.clone());
+        if exit - ray.t_begin <= 2.0 * bound && visits.is_empty() {
+            continue;
+        }
+        resolved += (exit - ray.t_begin > 2.0 * bound) as usize;
+        assert!(
+            !*h_exact || exit - ray.t_begin > 2.0 * bound,
+            "{ctx}: bound {bound:e}"
+        );
+        assert_eq!(visits.len(), 1, "{ctx}: bound {bound:e}: {visits:?}");
+        let v = visits[0];
+        // The visit's midpoint rounds onto the sphere; moved in towards the centre (the
+        // same angles), it lies in the same voxel of the outermost shell, [0.75, 1).
+        let mid = ray.origin + ray.direction * (0.5 * (ray.t_begin + exit)) - grid.center();
+        assert_eq!(Some(v.index), cl.voxel(mid * 0.9), "{ctx}: {v:?}");
+        assert_eq!(v.t_enter.to_bits(), ray.t_begin.to_bits(), "{ctx}: {v:?}");
+        assert_close(v.t_exit, *exit, bound, &ctx);
+    }
+    // Every stay of an exact line, and some of the others, are longer than the exit
+    // time's uncertainty.
+    let exact = cases.iter().filter(|c| c.2).count();
+    assert!(
+        exact == 240 && resolved > exact,
+        "{resolved} of {} resolved",
+        cases.len()
+    );
+    for &kernel in Kernel::ALL {
+        let csr = grid.batch().kernel(kernel).threads(1).walk_csr(&rays[..]);
+        assert!(csr.errors.is_empty(), "{kernel}: {:?}", csr.errors);
+        for (i, want) in scalar.iter().enumerate() {
+            let got = csr.visits_of(i);
+            if kernel.is_double() {
+                assert_eq!(got, &want[..], "{kernel}: {:?}", rays[i]);
+            } else {
+                let (t_begin, exit) = (rays[i].t_begin, cases[i].1);
+                let slack = 1e-5 / rays[i].direction.length();
+                for v in got {
+                    assert!(
+                        v.t_enter >= t_begin && v.t_exit <= exit + slack,
+                        "{kernel}: {:?}: {got:?}",
+                        rays[i]
+                    );
+                }
+            }
+        }
+    }
+}
