@@ -33,13 +33,21 @@ fn grids() -> Vec<SphericalGrid> {
     ]
 }
 
-/// Hits, misses, rays starting inside, clipped ranges, and a few invalid rays.
+/// Hits, misses, rays starting inside, clipped ranges, and invalid rays of every kind
+/// (`every_error_kind_is_among_the_rays`), spread over the batch.
 fn rays(n: usize, seed: u64) -> Vec<Ray> {
     let mut rng = Rng(seed);
     (0..n)
         .map(|i| match i % 17 {
+            2 => Ray::new(DVec3::new(f64::NAN, 0.0, 0.0), DVec3::X),
             5 => Ray::new(DVec3::ZERO, DVec3::ZERO),
+            7 => Ray::new(DVec3::splat(-20.0), DVec3::new(1.0, f64::INFINITY, 1.0)),
             11 => Ray::with_range(DVec3::ONE, DVec3::X, 2.0, 1.0),
+            // (Infinite rather than NaN times, so that the errors compare equal.)
+            13 => Ray::with_range(DVec3::ONE, DVec3::X, f64::INFINITY, 1.0),
+            15 => Ray::with_range(DVec3::ONE, DVec3::X, 0.0, f64::NEG_INFINITY),
+            // Crossing times that overflow f64.
+            16 => Ray::new(DVec3::new(-30.0, 0.1, 0.2), DVec3::new(5e-324, 0.0, 0.0)),
             _ => {
                 let o = rng.in_cube(20.0);
                 let target = rng.in_cube(8.0);
@@ -53,6 +61,35 @@ fn rays(n: usize, seed: u64) -> Vec<Ray> {
             }
         })
         .collect()
+}
+
+#[test]
+fn every_error_kind_is_among_the_rays() {
+    use std::mem::discriminant;
+    let want = [
+        WalkError::NonFiniteOrigin,
+        WalkError::NonFiniteDirection,
+        WalkError::ZeroDirection,
+        WalkError::NonFiniteTBegin(f64::INFINITY),
+        WalkError::InvalidTEnd(f64::NEG_INFINITY),
+        WalkError::EndBeforeBegin {
+            t_begin: 2.0,
+            t_end: 1.0,
+        },
+        WalkError::OutOfRange,
+    ];
+    for grid in grids() {
+        let walked = one_by_one(&grid, &rays(34, 1));
+        let kinds: Vec<_> = walked
+            .iter()
+            .filter_map(|w| w.as_ref().err().map(discriminant))
+            .collect();
+        // Two of each (the random rays add some reversed ranges).
+        for e in &want {
+            let n = kinds.iter().filter(|&&k| k == discriminant(e)).count();
+            assert!(n >= 2, "{e:?} in {walked:?}");
+        }
+    }
 }
 
 /// One ray's walk.
@@ -77,6 +114,59 @@ fn assert_csr_matches(csr: &Csr, expected: &[Walked], ctx: &str) {
     }
     assert_eq!(csr.errors, errors, "{ctx}");
     assert_eq!(*csr.offsets.last().unwrap(), csr.visits.len(), "{ctx}");
+}
+
+/// The f32 kernels give the same visits, bit for bit, for any thread count (the rays of a
+/// packet, and so its hand-over to the scalar walker, depend on the chunks, not on the
+/// threads), and the scalar walker's errors. (Their bound against the scalar walker is
+/// `tests/packets.rs`'s; here some ray must differ from it, which shows that the f32
+/// kernel ran.)
+#[test]
+fn single_precision_kernels_do_not_depend_on_threads() {
+    for grid in grids() {
+        let rays = rays(1500, 0xf32);
+        let expected = one_by_one(&grid, &rays);
+        for kernel in [Kernel::F32x8, Kernel::F32x16] {
+            for chunk in [7, 256] {
+                let run = |threads| {
+                    grid.batch()
+                        .kernel(kernel)
+                        .threads(threads)
+                        .chunk(chunk)
+                        .walk_csr(&rays[..])
+                };
+                let one = run(1);
+                let bits = |c: &Csr| {
+                    c.visits
+                        .iter()
+                        .map(|v| (v.index, v.t_enter.to_bits(), v.t_exit.to_bits()))
+                        .collect::<Vec<_>>()
+                };
+                for threads in [2, 3, 0] {
+                    let other = run(threads);
+                    let ctx = format!("{kernel} chunk {chunk} threads {threads}");
+                    assert_eq!(other.offsets, one.offsets, "{ctx}");
+                    assert_eq!(bits(&other), bits(&one), "{ctx}");
+                    assert_eq!(other.errors, one.errors, "{ctx}");
+                }
+                let want_errors: Vec<_> = expected
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(i, e)| e.as_ref().err().map(|e| (i, *e)))
+                    .collect();
+                assert_eq!(one.errors, want_errors, "{kernel}");
+                let differing = expected
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, e)| e.as_ref().is_ok_and(|v| one.visits_of(*i) != &v[..]))
+                    .count();
+                assert!(
+                    differing > 0,
+                    "{kernel} chunk {chunk}: no ray differs from f64"
+                );
+            }
+        }
+    }
 }
 
 #[test]

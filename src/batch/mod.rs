@@ -280,9 +280,11 @@ impl<'g> Batch<'g> {
         if parts.is_empty() {
             parts.push(fresh());
         }
-        let mut errors: Vec<(usize, WalkError)> =
+        // Already in ray order: rayon's `fold` gives each accumulator a contiguous run of
+        // chunks, walked in order, and `collect` keeps the runs in order
+        // (`tests/batch.rs` checks the order with errors spread over many chunks).
+        let errors: Vec<(usize, WalkError)> =
             parts.iter_mut().flat_map(|p| p.1.drain(..)).collect();
-        errors.sort_by_key(|e| e.0);
         (parts.into_iter().map(|p| p.0).collect(), errors)
     }
 }
