@@ -63,6 +63,20 @@ fn uniform(option: &str, value: &str) -> Result<Edges, String> {
     Ok(Edges::uniform(lo, hi, n))
 }
 
+/// The options that take a value.
+const VALUE_OPTIONS: [&str; 10] = [
+    "--center",
+    "--radial",
+    "--radial-edges",
+    "--polar",
+    "--polar-edges",
+    "--azimuthal",
+    "--azimuthal-edges",
+    "--convention",
+    "--indexing",
+    "--kernel",
+];
+
 fn parse_args(args: &[String]) -> Result<Parsed, String> {
     let mut center = DVec3::ZERO;
     let mut radial = None;
@@ -83,6 +97,9 @@ fn parse_args(args: &[String]) -> Result<Parsed, String> {
             list = true;
             i += 1;
             continue;
+        }
+        if !VALUE_OPTIONS.contains(&name) {
+            return Err(format!("unknown option '{arg}'"));
         }
         let value = match inline {
             Some(v) => v,

@@ -138,29 +138,80 @@ fn times_round_trip_and_match_the_library() {
 
 #[test]
 fn one_line_per_input_line_with_misses_and_errors() {
-    let input =
-        "0 0 50 1 0 0 0 inf\n1 2 3 0 0 0 0 1\nfoo\n\n-13 -13 -13 1 1 1 5 1\n0 0 -20 0 0 1 0 inf\n";
-    let out = run(SEED_GRID, input);
+    // (input line, expected output line); "walk" stands for a non-empty walk.
+    let cases = [
+        ("0 0 50 1 0 0 0 inf", ""),
+        ("1 2 3 0 0 0 0 1", "error: ray direction must not be zero"),
+        (
+            "foo",
+            "error: expected 8 numbers (ox oy oz dx dy dz t_begin t_end), got 1",
+        ),
+        (
+            "",
+            "error: expected 8 numbers (ox oy oz dx dy dz t_begin t_end), got 0",
+        ),
+        (
+            "0 0 -20 0 0 1 0",
+            "error: expected 8 numbers (ox oy oz dx dy dz t_begin t_end), got 7",
+        ),
+        (
+            "0 0 -20 0 0 1 0 inf 1",
+            "error: expected 8 numbers (ox oy oz dx dy dz t_begin t_end), got 9",
+        ),
+        ("0 0 -20 0 0 x 0 inf", "error: cannot parse 'x' as a number"),
+        (
+            "-13 -13 -13 1 1 1 5 1",
+            "error: t_end (1) is before t_begin (5)",
+        ),
+        ("nan 0 -20 0 0 1 0 inf", "error: ray origin must be finite"),
+        ("0 0 -inf 0 0 1 0 inf", "error: ray origin must be finite"),
+        (
+            "0 0 -20 0 inf 1 0 inf",
+            "error: ray direction must be finite",
+        ),
+        (
+            "0 0 -20 0 0 nan 0 inf",
+            "error: ray direction must be finite",
+        ),
+        (
+            "0 0 -20 0 0 1 nan inf",
+            "error: t_begin must be finite, got NaN",
+        ),
+        (
+            "0 0 -20 0 0 1 -inf inf",
+            "error: t_begin must be finite, got -inf",
+        ),
+        (
+            "0 0 -20 0 0 1 0 nan",
+            "error: t_end must be finite or +inf, got NaN",
+        ),
+        (
+            "0 0 -20 0 0 1 0 -inf",
+            "error: t_end must be finite or +inf, got -inf",
+        ),
+        ("0 0 -20 0 0 1 0 inf", "walk"),
+        ("0 0 -20 0 0 1 0 5", ""),
+    ];
+    let input: String = cases.iter().map(|c| format!("{}\n", c.0)).collect();
+    let out = run(SEED_GRID, &input);
     assert!(out.status.success());
+    assert!(
+        out.stderr.is_empty(),
+        "{:?}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let stdout = String::from_utf8(out.stdout).unwrap();
     let lines: Vec<&str> = stdout.split('\n').collect();
-    // Six input lines give six output lines (plus the empty string after the last newline).
-    assert_eq!(lines.len(), 7, "{stdout:?}");
-    assert_eq!(lines[0], "", "a miss is an empty line");
-    assert!(
-        lines[1].starts_with("error:"),
-        "zero direction: {}",
-        lines[1]
-    );
-    assert!(lines[2].starts_with("error:"), "unparsable: {}", lines[2]);
-    assert!(lines[3].starts_with("error:"), "empty line: {}", lines[3]);
-    assert!(
-        lines[4].starts_with("error:"),
-        "t_end < t_begin: {}",
-        lines[4]
-    );
-    assert!(!parse_groups(lines[5]).is_empty());
-    assert_eq!(lines[6], "");
+    // One output line per input line (plus the empty string after the last newline).
+    assert_eq!(lines.len(), cases.len() + 1, "{stdout:?}");
+    assert_eq!(lines[cases.len()], "");
+    for ((input, want), got) in cases.iter().zip(&lines) {
+        if *want == "walk" {
+            assert!(!parse_groups(got).is_empty(), "{input:?}: {got:?}");
+        } else {
+            assert_eq!(got, want, "{input:?}");
+        }
+    }
 }
 
 #[test]
@@ -202,31 +253,87 @@ fn physics_convention_and_explicit_edges() {
 }
 
 #[test]
-fn bad_grid_options_exit_with_status_2() {
-    for args in [
-        vec!["--radial", "0,10,0"],
-        vec!["--radial", "0,10"],
-        vec!["--radial-edges", "0,2,1"],
-        vec!["--radial", "-1,10,4"],
-        vec!["--radial", "0,10,4", "--polar", "0,7,4"],
-        vec![
-            "--radial",
-            "0,10,4",
-            "--convention",
-            "physics",
-            "--polar",
-            "0,4,4",
-        ],
-        vec!["--radial", "0,10,4", "--center", "0,nan,0"],
-        vec!["--radial", "0,10,4", "--convention", "cartesian"],
-        vec!["--radial", "0,10,4", "--kernel", "nonsense"],
-        vec!["--radial", "0,10,4", "--frobnicate"],
-        vec![],
-    ] {
-        let out = run(&args, "0 0 -20 0 0 1 0 inf\n");
+fn bad_options_exit_with_status_2_and_say_why() {
+    let cases: [(&[&str], &str); 17] = [
+        (
+            &["--radial", "0,10,0"],
+            "bad grid: the radial axis needs at least one bin",
+        ),
+        (
+            &["--radial", "0,10"],
+            "--radial expects MIN,MAX,N, got '0,10'",
+        ),
+        (
+            &["--radial", "0,x,4"],
+            "--radial: cannot parse 'x' as a number",
+        ),
+        (
+            &["--radial-edges", "0,2,1"],
+            "bad grid: radial edges must be strictly increasing (edge 1 >= edge 2)",
+        ),
+        (
+            &["--radial", "-1,10,4"],
+            "bad grid: radial edges must not be negative, got -1",
+        ),
+        (
+            &["--radial", "0,10,4", "--polar", "0,7,4"],
+            "bad grid: polar range [0, 7]: the range must not exceed 2 pi",
+        ),
+        (
+            &[
+                "--radial",
+                "0,10,4",
+                "--convention",
+                "physics",
+                "--polar",
+                "0,4,4",
+            ],
+            "bad grid: polar range [0, 4]: physics theta edges must lie within [0, pi]",
+        ),
+        (
+            &["--radial", "0,10,4", "--center", "0,nan,0"],
+            "bad grid: the grid centre must be finite",
+        ),
+        (
+            &["--radial", "0,10,4", "--center", "1,2"],
+            "--center expects X,Y,Z, got '1,2'",
+        ),
+        (
+            &["--radial", "0,10,4", "--convention", "cartesian"],
+            "--convention must be seed or physics, got 'cartesian'",
+        ),
+        (
+            &["--radial", "0,10,4", "--indexing", "backwards"],
+            "--indexing must be native or seed, got 'backwards'",
+        ),
+        (
+            &["--radial", "0,10,4", "--kernel", "nonsense"],
+            "unknown kernel 'nonsense' (expected one of: scalar, f64x4, f32x8, f64x8, f32x16, auto)",
+        ),
+        (
+            &["--radial", "0,10,4", "--frobnicate"],
+            "unknown option '--frobnicate'",
+        ),
+        (
+            &["--radial", "0,10,4", "--frobnicate=1"],
+            "unknown option '--frobnicate=1'",
+        ),
+        (&["--radial"], "--radial needs a value"),
+        (
+            &["--radial", "0,10,4", "--indexing"],
+            "--indexing needs a value",
+        ),
+        (
+            &[],
+            "--radial MIN,MAX,N or --radial-edges E0,...,EN is required",
+        ),
+    ];
+    for (args, reason) in cases {
+        let out = run(args, "0 0 -20 0 0 1 0 inf\n");
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         assert!(out.stdout.is_empty(), "{args:?}");
-        assert!(!out.stderr.is_empty(), "{args:?}");
+        let stderr = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(stderr, format!("walk: {reason}\n"), "{args:?}");
     }
 }
 
@@ -265,18 +372,24 @@ fn every_listed_kernel_gives_the_same_output() {
             .parse::<spherical_traversal::Kernel>()
             .expect("a listed kernel");
         if !kernel.is_double() {
-            // Single precision: the same voxels, times within its error bound.
+            // Single precision: the same voxels, times within its error bound of the ray's
+            // scale (`Kernel`: 4e-6 of r_max / |d| + |t_closest|; r_max = 10 here).
             assert_eq!(text.lines().count(), reference.lines().count(), "{k}");
-            for (a, b) in reference.lines().zip(text.lines()) {
+            for ((a, b), ray) in reference.lines().zip(text.lines()).zip(input.lines()) {
                 if a.starts_with("error:") {
                     assert_eq!(a, b, "{k}");
                     continue;
                 }
+                let v: Vec<f64> = ray.split_whitespace().map(|x| x.parse().unwrap()).collect();
+                let (o, d) = ([v[0], v[1], v[2]], [v[3], v[4], v[5]]);
+                let dot = |p: [f64; 3], q: [f64; 3]| p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
+                let scale = 10.0 / dot(d, d).sqrt() + (dot(o, d) / dot(d, d)).abs();
                 let (ga, gb) = (parse_groups(a), parse_groups(b));
                 assert_eq!(ga.len(), gb.len(), "{k}: {a} / {b}");
                 for (x, y) in ga.iter().zip(&gb) {
                     assert_eq!(x.0, y.0, "{k}");
-                    assert!((x.1 - y.1).abs() < 1e-5 && (x.2 - y.2).abs() < 1e-5, "{k}");
+                    let worst = (x.1 - y.1).abs().max((x.2 - y.2).abs());
+                    assert!(worst <= 4e-6 * scale, "{k}: {ray}: {worst:e}");
                 }
             }
         } else {
