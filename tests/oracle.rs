@@ -18,27 +18,30 @@
 //! on two cores).
 //!
 //! # What is compared
+//! * the walk's own invariants (SPEC section 2): positive lengths within `[t_begin, t_end]`,
+//!   in order, and touching visits in different voxels;
 //! * the voxel sequence, exactly, except where crossings lie within the oracle's error of
 //!   each other: such a ray passes if the sequences agree once visits shorter than
-//!   [`time_agreement`] are dropped (and its times are not compared);
+//!   [`time_agreement`] are dropped, and the walk's first `t_enter`, last `t_exit` and
+//!   time inside the grid agree to within that slack per visit (about one case in
+//!   300 000 is such a ray);
 //! * every `t_enter` / `t_exit`, to within [`time_agreement`];
 //! * watertightness: where the oracle's visits touch, the walker's `t_exit` equals the next
 //!   `t_enter` bit for bit; where the oracle has a gap, the walker has one too;
-//! * `t_exit > t_enter`, and `t_begin` / a finite `t_end` reported bit for bit when the ray
-//!   starts / ends inside the grid.
+//! * `t_begin` / a finite `t_end` reported bit for bit when the ray starts / ends inside the
+//!   grid.
 //!
 //! # Time tolerance
-//! Times must agree to `TIME_AGREEMENT * (r_max / |d| + |t|)`, `TIME_AGREEMENT = 1e-9`:
+//! Times must agree to `TIME_AGREEMENT * (r_max / |d| + |t|)`, `TIME_AGREEMENT = 3e-11`:
 //! relative to the time the ray takes to cross the grid and to the magnitude of `t` itself,
 //! since every crossing time carries an absolute error of a few ulps of both. The walker
-//! claims a few ulps (its own event tolerance is `32 eps` of the same scale), so the slack
-//! is for the oracle, which solves the surface equations in the original frame: for an
-//! origin at distance `D` from the centre its roots lose up to a factor `(D / r_max)^2` to
-//! cancellation (`D <= 31 r_max` here), more for grazing or nearly tangent crossings, whose
-//! conditioning is inherently poor. Over 800 000 cases of the two main properties the
-//! largest disagreement seen was `1.6e-12` of that scale, so `1e-9` leaves a wide margin,
-//! while a real error (a wrong root, a missed or extra crossing) shows up at the scale of a
-//! bin, `>= 1e-3` of the grid.
+//! claims a few ulps (its own event tolerance is `32 eps` of the same scale, 7e-15), so the
+//! slack is for the oracle, which solves the surface equations in the original frame: for
+//! an origin at distance `D` from the centre its roots lose up to a factor `(D / r_max)^2`
+//! to cancellation (`D <= 31 r_max` here), more for grazing or nearly tangent crossings.
+//! Over a million cases of each of the four properties the largest disagreement was
+//! `5.6e-12` of that scale; `3e-11` leaves a margin of five, while a real error (a wrong
+//! root, a missed or extra crossing) shows up at the scale of a bin, `>= 1e-3` of the grid.
 
 use glam::DVec3;
 use proptest::prelude::*;
@@ -50,7 +53,7 @@ use test_support::oracle as reference;
 use test_support::strategies::*;
 
 /// See the module documentation.
-const TIME_AGREEMENT: f64 = 1e-9;
+const TIME_AGREEMENT: f64 = 3e-11;
 
 /// The largest difference allowed between the walker's and the oracle's time `t`.
 fn time_agreement(grid: &SphericalGrid, ray: &Ray, t: f64) -> f64 {
@@ -64,18 +67,21 @@ fn compare(grid: &SphericalGrid, ray: &Ray) -> Result<(), String> {
         .walk_vec(ray)
         .map_err(|e| format!("walker error {e:?}"))?;
     let describe = || format!("\n  oracle: {}\n  walker: {}", show(&expected), show(&got));
+    walk_invariants(ray, &got).map_err(|m| format!("{m}{}", describe()))?;
     let e_idx: Vec<_> = expected.iter().map(|v| v.index.to_array()).collect();
     let g_idx: Vec<_> = got.iter().map(|v| v.index.to_array()).collect();
     if e_idx != g_idx {
         // Crossings within the oracle's own error of each other (near a fan's axis phi
         // sweeps through several bins in 1e-13 of the scale) may cluster differently in
         // the two: accept the difference only if it vanishes once visits shorter than the
-        // time agreement are dropped (a real error is the size of a bin).
+        // time agreement are dropped (a real error is the size of a bin), and if the
+        // walk's start, end and time inside the grid still agree.
+        let short = |x: &Visit| x.dt() < time_agreement(grid, ray, x.t_enter);
         let coarse = |v: &[Visit]| {
             let mut out: Vec<[u32; 3]> = Vec::new();
-            for x in v {
+            for x in v.iter().filter(|x| !short(x)) {
                 let i = x.index.to_array();
-                if x.dt() >= time_agreement(grid, ray, x.t_enter) && out.last() != Some(&i) {
+                if out.last() != Some(&i) {
                     out.push(i);
                 }
             }
@@ -84,12 +90,29 @@ fn compare(grid: &SphericalGrid, ray: &Ray) -> Result<(), String> {
         if coarse(&expected) != coarse(&got) {
             return Err(format!("voxel sequences differ{}", describe()));
         }
+        let dropped = expected.iter().chain(&got).filter(|x| short(x)).count();
+        let span = |v: &[Visit]| match (v.first(), v.last()) {
+            (Some(a), Some(b)) => [a.t_enter, b.t_exit, v.iter().map(Visit::dt).sum()],
+            _ => [0.0; 3],
+        };
+        let (e, g) = (span(&expected), span(&got));
+        for (k, name) in ["first t_enter", "last t_exit", "time inside"]
+            .iter()
+            .enumerate()
+        {
+            let allowed = time_agreement(grid, ray, e[1]) * (2 + dropped + expected.len()) as f64;
+            if (e[k] - g[k]).abs() > allowed {
+                return Err(format!(
+                    "{name} {:?} differs from the oracle's {:?} by more than {allowed:e}{}",
+                    g[k],
+                    e[k],
+                    describe()
+                ));
+            }
+        }
         return Ok(());
     }
     for (i, (e, g)) in expected.iter().zip(&got).enumerate() {
-        if g.t_exit <= g.t_enter {
-            return Err(format!("visit {i} has t_exit <= t_enter{}", describe()));
-        }
         for (name, te, tg) in [
             ("t_enter", e.t_enter, g.t_enter),
             ("t_exit", e.t_exit, g.t_exit),
@@ -136,6 +159,48 @@ fn compare(grid: &SphericalGrid, ray: &Ray) -> Result<(), String> {
         return Err(format!("the walk does not end at t_end{}", describe()));
     }
     Ok(())
+}
+
+/// SPEC section 2's invariants of a walk that need no reference: positive lengths within
+/// `[t_begin, t_end]`, in order, and touching visits in different voxels (a stay in one
+/// voxel is one visit).
+fn walk_invariants(ray: &Ray, visits: &[Visit]) -> Result<(), String> {
+    for (i, v) in visits.iter().enumerate() {
+        if v.t_exit.partial_cmp(&v.t_enter) != Some(std::cmp::Ordering::Greater) {
+            return Err(format!("visit {i} has t_exit <= t_enter"));
+        }
+        if v.t_enter < ray.t_begin || v.t_exit > ray.t_end {
+            return Err(format!("visit {i} lies outside [t_begin, t_end]"));
+        }
+    }
+    for (i, w) in visits.windows(2).enumerate() {
+        if w[1].t_enter < w[0].t_exit {
+            return Err(format!("visits {i} and {} overlap", i + 1));
+        }
+        if w[1].t_enter == w[0].t_exit && w[1].index == w[0].index {
+            return Err(format!("touching visits {i} and {} of one voxel", i + 1));
+        }
+    }
+    Ok(())
+}
+
+/// The comparison rejects a walk whose stay in one voxel is split into two touching visits
+/// (which the coarse comparison alone would accept) and one that leaves `[t_begin, t_end]`.
+#[test]
+fn the_comparison_rejects_split_visits_and_visits_out_of_range() {
+    let grid = seed_grid();
+    let ray = Ray::with_range(DVec3::splat(-13.0), DVec3::ONE, 0.0, 30.0);
+    let visits = grid.walk_vec(&ray).unwrap();
+    assert_eq!(walk_invariants(&ray, &visits), Ok(()));
+    let mut split = visits.clone();
+    let v = split[2];
+    let mid = 0.5 * (v.t_enter + v.t_exit);
+    split[2].t_exit = mid;
+    split.insert(3, Visit { t_enter: mid, ..v });
+    assert!(walk_invariants(&ray, &split).is_err());
+    let mut late = visits.clone();
+    late.last_mut().unwrap().t_exit = 30.5;
+    assert!(walk_invariants(&ray, &late).is_err());
 }
 
 fn show(visits: &[Visit]) -> String {
@@ -272,8 +337,9 @@ proptest! {
 proptest! {
     #![proptest_config(config(4000))]
 
-    /// Fails: the walker's crossing times of narrow theta cones (edges near a pole) are
-    /// off by up to ~1e-8 of the crossing time, see [`narrow_cone_crossing_is_accurate`].
+    /// Found the walker's inaccurate crossing times of narrow theta cones (edges near a
+    /// pole, off by up to ~1e-8 of the crossing time; fixed, see
+    /// [`narrow_cone_crossing_is_accurate`]).
     #[test]
     fn physics_walker_matches_oracle_near_the_poles(
         spec in grid_spec_with(Convention::Physics, near_pole_theta_edges().boxed()),
@@ -282,8 +348,8 @@ proptest! {
         check(&spec, &ray)?;
     }
 
-    /// Fails: the walker misses crossings of theta cones within about 3e-9 rad of the
-    /// equator, see [`nearly_flat_cone_is_crossed`].
+    /// Found the walker's missed crossings of theta cones within about 3e-9 rad of the
+    /// equator (fixed, see [`nearly_flat_cone_is_crossed`]).
     #[test]
     fn physics_walker_matches_oracle_on_nearly_flat_cones(
         spec in grid_spec_with(Convention::Physics, nearly_flat_theta_edges().boxed()),
@@ -293,14 +359,17 @@ proptest! {
     }
 }
 
-/// The random cases are a mix: hits and misses, rays starting inside, walks with gaps
-/// (leaving the grid and coming back), and walks through many voxels.
+/// The random cases are a mix: mostly hits (at least 80%), rays starting inside, walks with
+/// gaps (leaving the grid and coming back), rays grazing a shell (closest approach within
+/// 1e-2 of a shell's radius), and walks through many voxels. The floors are about
+/// nine tenths of what the deterministic runner draws, so that a change of the
+/// generators that thins out a kind fails here.
 #[test]
 fn random_cases_are_a_useful_mix() {
     for convention in [Convention::Seed, Convention::Physics] {
         let mut runner = TestRunner::deterministic();
         let strategy = (grid_spec(convention), ray_spec());
-        let (mut total, mut hits, mut inside, mut gaps, mut long) = (0, 0, 0, 0, 0);
+        let (mut total, mut hits, mut inside, mut gaps, mut grazing, mut long) = (0, 0, 0, 0, 0, 0);
         while total < 2000 {
             let (spec, ray_spec) = strategy.new_tree(&mut runner).unwrap().current();
             let grid = spec.build();
@@ -319,18 +388,30 @@ fn random_cases_are_a_useful_mix() {
             if visits.windows(2).any(|w| w[0].t_exit < w[1].t_enter) {
                 gaps += 1;
             }
+            let h = test_support::line_dd(&ray, grid.center()).h();
+            if grid
+                .radial_edges()
+                .iter()
+                .any(|&e| (h - e).abs() < 1e-2 * e)
+            {
+                grazing += 1;
+            }
             if visits.len() >= 10 {
                 long += 1;
             }
         }
         println!(
             "{convention:?}: {total} rays, {hits} hits, {inside} start inside, \
-             {gaps} with gaps, {long} with >= 10 visits"
+             {gaps} with gaps, {grazing} grazing a shell, {long} with >= 10 visits"
         );
-        assert!(hits > total / 4 && hits < total * 9 / 10, "{hits} hits");
-        assert!(inside > total / 20, "{inside} start inside");
-        assert!(gaps > total / 40, "{gaps} with gaps");
-        assert!(long > total / 20, "{long} with >= 10 visits");
+        assert!(
+            hits >= total * 80 / 100 && hits < total * 95 / 100,
+            "{hits} hits"
+        );
+        assert!(inside > total * 20 / 100, "{inside} start inside");
+        assert!(gaps > total * 5 / 100, "{gaps} with gaps");
+        assert!(grazing > total * 18 / 100, "{grazing} grazing");
+        assert!(long > total * 36 / 100, "{long} with >= 10 visits");
     }
 }
 

@@ -217,11 +217,44 @@ pub fn grid_spec_with(
 /// ray's crossing scale), turned into a concrete [`Ray`] by [`RaySpec::ray`].
 #[derive(Clone, Debug)]
 pub struct RaySpec {
-    pub origin: DVec3,
+    pub origin: Origin,
     pub aim: Aim,
     /// Direction magnitude: `10^log_speed` times the unit-scale direction.
     pub log_speed: f64,
     pub range: TimeRange,
+}
+
+#[derive(Clone, Debug)]
+pub enum Origin {
+    /// This point (in `r_max` around the centre).
+    At(DVec3),
+    /// A point of the grid: the first of a pseudo-random sequence (from this seed) of
+    /// points of the cube `[-1, 1]^3` that lies in a voxel.
+    InGrid(u64),
+}
+
+/// The first of the points of `[-1, 1]^3` drawn from `seed` that lies in a voxel of
+/// `grid` (in `r_max` around the centre), or the last one drawn if none of 2000 does.
+fn point_in_grid(grid: &SphericalGrid, seed: u64) -> DVec3 {
+    point_in_grid_where(grid, seed, |_| true)
+}
+
+/// The first of the points of `[-1, 1]^3` drawn from `seed` that lies in a voxel of
+/// `grid` and satisfies `want` (the first in a voxel if none of 2000 does; the last drawn
+/// if none is in a voxel).
+fn point_in_grid_where(grid: &SphericalGrid, seed: u64, want: impl Fn(DVec3) -> bool) -> DVec3 {
+    let mut rng = Rng(seed);
+    let (mut first, mut last) = (None, DVec3::ZERO);
+    for _ in 0..2000 {
+        last = rng.in_cube(1.0);
+        if reference::classify(grid, grid.center() + last * grid.r_max()).is_some() {
+            if want(last) {
+                return last;
+            }
+            first.get_or_insert(last);
+        }
+    }
+    first.unwrap_or(last)
 }
 
 #[derive(Clone, Debug)]
@@ -237,25 +270,54 @@ pub enum Aim {
     /// Through the point at `|z| = height` (times `r_max`) on the side of the pole
     /// nearest to a theta edge, at `spread` times that cone's radius from the z axis.
     NearAxis { height: f64, spread: f64, phi: f64 },
+    /// Along the line through two grid points on opposite sides of the centre (drawn as
+    /// [`Origin::InGrid`] draws from `from`, and the first from `to` with a negative dot
+    /// product with it), from as far before the first as the spec's origin is from the
+    /// centre: through a hollow core or across a sector's opening it leaves the grid and
+    /// comes back.
+    Across { from: u64, to: u64 },
+    /// Nearly tangent to shell edge `shell % (N + 1)`: the line whose closest approach to
+    /// the centre is the point at that radius times `1 + offset` in the direction of the
+    /// grid point [`Origin::InGrid`] would draw from `at`, and whose direction is the part
+    /// of `side` orthogonal to that point. The origin is moved onto that line, as far
+    /// before the closest approach as the spec's origin is from the centre.
+    Grazing {
+        shell: u64,
+        offset: f64,
+        at: u64,
+        side: DVec3,
+    },
 }
 
 #[derive(Clone, Debug)]
 pub enum TimeRange {
     /// `[0, inf)`.
     FromZero,
-    /// `[b T, inf)`.
+    /// `[t_f + b T, inf)`, with `t_f` the time at which the ray passes the point it is
+    /// aimed at (its closest approach to the centre if none) and `T` the time it takes to
+    /// cross the outer radius.
     From(f64),
-    /// `[b T, (b + l) T]`.
+    /// `[t_f - before T, t_f + after T]` (`before + after > 0`).
     Between(f64, f64),
 }
 
-/// Random rays: from inside, near or far, aimed at the grid or not, any speed and range.
+/// Random rays: from inside, near or far, aimed at the grid (most), grazing a shell, or
+/// anywhere, any speed and range. `tests/oracle.rs` (`random_cases_are_a_useful_mix`)
+/// bounds the mix.
 pub fn ray_spec() -> impl Strategy<Value = RaySpec> {
     let aim = prop_oneof![
         1 => vec3(-1.0, 1.0).prop_map(Aim::Along),
         1 => vec3(-1.2, 1.2).prop_map(Aim::Through),
         1 => vec3(-0.3, 0.3).prop_map(Aim::Through),
-        2 => any::<u64>().prop_map(Aim::IntoGrid),
+        9 => any::<u64>().prop_map(Aim::IntoGrid),
+        4 => (any::<u64>(), any::<u64>()).prop_map(|(from, to)| Aim::Across { from, to }),
+        3 => (any::<u64>(), -6.0..-2.0f64, any::<bool>(), any::<u64>(), vec3(-1.0, 1.0))
+            .prop_map(|(shell, log_offset, outside, at, side)| Aim::Grazing {
+                shell,
+                offset: if outside { 1.0 } else { -1.0 } * 10f64.powf(log_offset),
+                at,
+                side,
+            }),
     ];
     ray_spec_with(aim.boxed())
 }
@@ -280,15 +342,19 @@ pub fn ray_spec_with(aim: BoxedStrategy<Aim>) -> impl Strategy<Value = RaySpec> 
             .prop_map(|v| v.normalize())
     };
     let origin = prop_oneof![
-        vec3(-1.0, 1.0),
-        (unit(), 1.0..3.0f64).prop_map(|(u, s)| u * s),
-        (unit(), 3.0..30.0f64).prop_map(|(u, s)| u * s),
+        2 => vec3(-1.0, 1.0).prop_map(Origin::At),
+        1 => any::<u64>().prop_map(Origin::InGrid),
+        2 => (unit(), 1.0..3.0f64).prop_map(|(u, s)| Origin::At(u * s)),
+        2 => (unit(), 3.0..30.0f64).prop_map(|(u, s)| Origin::At(u * s)),
     ];
+    // Ranges that mostly overlap the grid's chord (`scale` is about the time to cross
+    // the grid and reach it), some of them starting or ending inside it.
     let range = prop_oneof![
-        Just(TimeRange::FromZero),
-        (-1.0..1.2f64).prop_map(TimeRange::From),
-        (-1.0..1.2f64, 0.01..2.0f64).prop_map(|(b, l)| TimeRange::Between(b, l)),
-        (0.01..2.0f64).prop_map(|l| TimeRange::Between(0.0, l)),
+        2 => Just(TimeRange::FromZero),
+        1 => (-1.5..0.5f64).prop_map(TimeRange::From),
+        2 => (-0.1..1.5f64, -0.1..1.5f64)
+            .prop_filter("a range of positive length", |(b, a)| b + a > 0.05)
+            .prop_map(|(before, after)| TimeRange::Between(before, after)),
     ];
     (origin, aim, -4.0..4.0f64, range).prop_map(|(origin, aim, log_speed, range)| RaySpec {
         origin,
@@ -302,21 +368,54 @@ impl RaySpec {
     /// The concrete ray for `grid`, or `None` for a (rare) degenerate direction.
     pub fn ray(&self, grid: &SphericalGrid) -> Option<Ray> {
         let r = grid.r_max();
+        let mut origin = match self.origin {
+            Origin::At(p) => p,
+            Origin::InGrid(seed) => point_in_grid(grid, seed),
+        };
+        // The direction in grid units, and the time (in the same units) at which the ray
+        // passes the point it is aimed at (`None`: it is aimed at none).
+        let mut focus = Some(1.0);
         let unit_dir = match self.aim {
-            Aim::Along(v) => v,
-            Aim::Through(p) => p - self.origin,
-            Aim::IntoGrid(seed) => {
-                // Falls back to the last point tried (not the centre: rays through the
-                // centre are degenerate) if no point lies in the grid.
-                let mut rng = Rng(seed);
-                let mut target = DVec3::ZERO;
-                for _ in 0..2000 {
-                    target = rng.in_cube(1.0);
-                    if reference::classify(grid, grid.center() + target * r).is_some() {
-                        break;
-                    }
+            Aim::Along(v) => {
+                focus = None;
+                v
+            }
+            Aim::Through(p) => p - origin,
+            // Falls back to the last point tried (not the centre: rays through the
+            // centre are degenerate) if no point lies in the grid.
+            Aim::IntoGrid(seed) => point_in_grid(grid, seed) - origin,
+            Aim::Across { from, to } => {
+                let a = point_in_grid(grid, from);
+                let b = point_in_grid_where(grid, to, |p| p.dot(a) < 0.0);
+                let d = (b - a).normalize_or_zero();
+                if d == DVec3::ZERO {
+                    focus = None;
+                    DVec3::X
+                } else {
+                    focus = Some(origin.length());
+                    origin = a - d * origin.length();
+                    d
                 }
-                target - self.origin
+            }
+            Aim::Grazing {
+                shell,
+                offset,
+                at,
+                side,
+            } => {
+                let edges = grid.radial_edges();
+                let rho = edges[(shell % edges.len() as u64) as usize] / r * (1.0 + offset);
+                let u = point_in_grid(grid, at).normalize_or_zero();
+                let d = side - u * side.dot(u);
+                if rho <= 0.0 || u == DVec3::ZERO || d.length() < 1e-3 {
+                    focus = None;
+                    side
+                } else {
+                    let d = d.normalize();
+                    focus = Some(origin.length());
+                    origin = u * rho - d * origin.length();
+                    d
+                }
             }
             Aim::NearAxis {
                 height,
@@ -331,20 +430,23 @@ impl RaySpec {
                     (PI - hi, -height)
                 };
                 let rho = theta.tan() * height * spread;
-                DVec3::new(rho * phi.cos(), rho * phi.sin(), z) - self.origin
+                DVec3::new(rho * phi.cos(), rho * phi.sin(), z) - origin
             }
         };
         if unit_dir.length() < 1e-3 {
             return None;
         }
         let direction = unit_dir * 10f64.powf(self.log_speed);
-        let origin = grid.center() + self.origin * r;
-        // Time to cross the grid, plus the time to reach it.
-        let scale = (self.origin.length() + 1.0) * r / direction.length();
+        let scale = r / direction.length();
+        let origin = grid.center() + origin * r;
+        let t_f = match focus {
+            Some(f) => f * r / 10f64.powf(self.log_speed),
+            None => -(origin - grid.center()).dot(direction) / direction.length_squared(),
+        };
         let (t_begin, t_end) = match self.range {
             TimeRange::FromZero => (0.0, f64::INFINITY),
-            TimeRange::From(b) => (b * scale, f64::INFINITY),
-            TimeRange::Between(b, l) => (b * scale, (b + l) * scale),
+            TimeRange::From(b) => (t_f + b * scale, f64::INFINITY),
+            TimeRange::Between(before, after) => (t_f - before * scale, t_f + after * scale),
         };
         Some(Ray::with_range(origin, direction, t_begin, t_end))
     }
