@@ -161,10 +161,143 @@ fn a_tie_of_signed_zeros_is_resolved_as_the_scalar_walker_does() {
     }
 }
 
+/// Where an f32 walk may differ from the scalar walker's in its voxels (the exceptions of
+/// `Kernel`'s documented f32 bound).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Exception {
+    /// A visit or a gap between visits, in either walk, shorter than `F32_RESOLUTION` of
+    /// the ray's scale: two crossings that f32 cannot order.
+    Tie,
+    /// The line passes within `1e-6 r_max` of tangent to a shell.
+    Tangent,
+    /// The line passes within `1e-6 r_max` of a fan's axis ([`near_fan_axis`]).
+    FanAxis,
+}
+
+/// The scale of `ray`'s times: the time it takes to cross the outer radius plus the
+/// magnitude of its time of closest approach (f32 local times carry an error of a few
+/// ulps of both).
+fn time_scale(grid: &SphericalGrid, ray: &Ray) -> f64 {
+    let tc = -(ray.origin - grid.center()).dot(ray.direction) / ray.direction.length_squared();
+    grid.r_max() / ray.direction.length() + tc.abs()
+}
+
+/// Every enter and exit time of `a` lies within `tol` of one of `b`'s, except the ends of
+/// visits and gaps of `a` shorter than `short` (which `b` may have merged away).
+fn times_covered(a: &[Visit], b: &[Visit], tol: f64, short: f64) -> Result<(), String> {
+    let times = |v: &[Visit]| {
+        v.iter()
+            .flat_map(|x| [x.t_enter, x.t_exit])
+            .collect::<Vec<_>>()
+    };
+    let tb = times(b);
+    let ta = times(a);
+    // A time whose neighbour (the next different time either side) is closer than
+    // `short` bounds a short visit or gap.
+    let kept = (0..ta.len()).filter(|&k| {
+        let differs = |j: &usize| ta[*j] != ta[k];
+        let before = (0..k).rev().find(differs);
+        let after = (k + 1..ta.len()).find(differs);
+        let near = |j: Option<usize>| j.is_some_and(|j| (ta[j] - ta[k]).abs() < short);
+        !near(before) && !near(after)
+    });
+    for t in kept.map(|k| ta[k]) {
+        let nearest = tb
+            .iter()
+            .map(|u| (u - t).abs())
+            .fold(f64::INFINITY, f64::min);
+        if nearest > tol {
+            return Err(format!(
+                "time {t} is {nearest:e} from the other walk's (> {tol:e})"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Compares an f32 kernel's walk `b` of `ray` with the scalar walker's `a`. The same
+/// voxels: every time within `same_tol` of the ray's scale, `TANGENT_TIME` near tangent
+/// (`Ok(None)`). Other voxels: only
+/// with a documented [`Exception`] whose bounds hold (`Ok(Some(_))`, the first of them):
+/// a near tie, with the time in the grid within `chord_tol` of the scale and every time of
+/// either walk within `same_tol` plus `F32_RESOLUTION` of a time of the other; near
+/// tangent, the same with `TANGENT_TIME` (f32 cannot place such crossings better); near a
+/// fan's axis, with nothing bounded.
+fn compare_f32(
+    grid: &SphericalGrid,
+    ray: &Ray,
+    a: &[Visit],
+    b: &[Visit],
+    same_tol: f64,
+    chord_tol: f64,
+) -> Result<Option<Exception>, String> {
+    let scale = time_scale(grid, ray);
+    let rel = ray.origin - grid.center();
+    let tc = -rel.dot(ray.direction) / ray.direction.length_squared();
+    let impact = (rel + ray.direction * tc).length();
+    let near_tangent = grid
+        .radial_edges()
+        .iter()
+        .any(|&r| (r - impact).abs() <= 1e-6 * grid.r_max());
+    let same = a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.index == y.index);
+    if same {
+        let tol = if near_tangent { TANGENT_TIME } else { same_tol } * scale;
+        for (x, y) in a.iter().zip(b) {
+            for (p, q) in [(x.t_enter, y.t_enter), (x.t_exit, y.t_exit)] {
+                if (p - q).abs() > tol {
+                    return Err(format!(
+                        "time {q} vs {p}: {:e} of the scale",
+                        (p - q).abs() / scale
+                    ));
+                }
+            }
+        }
+        return Ok(None);
+    }
+    let res = F32_RESOLUTION * scale;
+    let short = |v: &[Visit]| {
+        v.iter().any(|x| x.dt() < res)
+            || v.windows(2)
+                .any(|w| w[1].t_enter > w[0].t_exit && w[1].t_enter - w[0].t_exit < res)
+    };
+    let len = |v: &[Visit]| v.iter().map(|x| x.dt()).sum::<f64>();
+    let matched = |tol: f64| -> Result<(), String> {
+        if (len(a) - len(b)).abs() > chord_tol * scale {
+            return Err(format!("time in the grid {} vs {}", len(b), len(a)));
+        }
+        times_covered(a, b, tol, res)?;
+        times_covered(b, a, tol, res)
+    };
+    // The first documented exception that applies and whose bounds hold.
+    let mut why = Vec::new();
+    if short(a) || short(b) {
+        match matched(same_tol * scale + res) {
+            Ok(()) => return Ok(Some(Exception::Tie)),
+            Err(e) => why.push(format!("near tie, but {e}")),
+        }
+    }
+    if near_tangent {
+        match matched(TANGENT_TIME * scale) {
+            Ok(()) => return Ok(Some(Exception::Tangent)),
+            Err(e) => why.push(format!("near tangent, but {e}")),
+        }
+    }
+    if near_fan_axis(grid, ray) {
+        return Ok(Some(Exception::FanAxis));
+    }
+    why.push("the voxels differ".into());
+    Err(why.join("; "))
+}
+
+/// How far f32 may place a crossing of a shell it passes within `1e-6 r_max` of tangent,
+/// relative to the ray's scale: about the half-chord of such a touch, `sqrt(2e-6)`.
+const TANGENT_TIME: f64 = 2e-3;
+
 /// Single-precision kernels: local times carry a relative error of a few f32 ulps of the
 /// grid's crossing time. A voxel boundary crossed within that error of another may be
-/// crossed in the other order or merged, so voxel sequences may differ on such rays; the
-/// test bounds how many do, and every time of the rays that agree.
+/// crossed in the other order or merged, so voxel sequences may differ on such rays, each
+/// only with a documented reason and its times still matched ([`compare_f32`]); the test
+/// bounds how many rays differ, by reason.
 #[test]
 fn single_precision_kernels_agree_within_their_error_bound() {
     for (name, grid) in grids() {
@@ -173,38 +306,22 @@ fn single_precision_kernels_agree_within_their_error_bound() {
         for kernel in [Kernel::F32x8, Kernel::F32x16] {
             let packet = csr(&grid, &rays, kernel, 2);
             assert_eq!(packet.errors, scalar.errors, "{name} {kernel:?}");
-            let mut differing = 0;
-            let mut worst: f64 = 0.0;
+            let mut exceptions = std::collections::BTreeMap::new();
             for (i, ray) in rays.iter().enumerate() {
                 let (a, b) = (scalar.visits_of(i), packet.visits_of(i));
-                let same = a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.index == y.index);
-                if !same {
-                    differing += 1;
-                    continue;
-                }
-                let scale = grid.r_max() / ray.direction.length();
-                for (x, y) in a.iter().zip(b) {
-                    for (p, q) in [(x.t_enter, y.t_enter), (x.t_exit, y.t_exit)] {
-                        let tc = -(ray.origin - grid.center()).dot(ray.direction)
-                            / ray.direction.length_squared();
-                        let err = (p - q).abs() / (scale + tc.abs());
-                        worst = worst.max(err);
-                    }
+                match compare_f32(&grid, ray, a, b, 4e-6, 1e-5) {
+                    Ok(None) => {}
+                    Ok(Some(e)) => *exceptions.entry(e).or_insert(0usize) += 1,
+                    Err(why) => panic!("{name} {kernel:?} ray {i} {ray:?}: {why}\n{a:?}\n{b:?}"),
                 }
             }
             eprintln!(
-                "{name} {kernel:?}: {differing} of {} rays differ, worst relative time error {worst:e}",
+                "{name} {kernel:?}: of {} rays, differing: {exceptions:?}",
                 rays.len()
             );
-            assert!(
-                differing * 100 <= rays.len(),
-                "{name} {kernel:?}: {differing} of {} rays differ",
-                rays.len()
-            );
-            assert!(
-                worst < 4e-6,
-                "{name} {kernel:?}: worst relative time error {worst:e}"
-            );
+            // None differs in native, x86-64-v3 and portable builds; a few near ties may.
+            let differing: usize = exceptions.values().sum();
+            assert!(differing <= 3, "{name} {kernel:?}: {exceptions:?} differ");
         }
     }
 }
@@ -355,42 +472,47 @@ fn stiff_and_extreme_rays_through_every_kernel() {
         for kernel in [Kernel::F32x8, Kernel::F32x16] {
             let packet = csr(&grid, &rays, kernel, 1);
             assert_eq!(packet.errors, scalar.errors, "{name} {kernel:?}");
-            let mut unresolvable_differing = 0;
-            let mut near_tie_differing = 0;
+            let mut exceptions = std::collections::BTreeMap::new();
             for (i, &(ray, resolvable)) in tagged.iter().enumerate() {
                 let (a, b) = (scalar.visits_of(i), packet.visits_of(i));
-                let tc = -(ray.origin - grid.center()).dot(ray.direction)
-                    / ray.direction.length_squared();
-                let scale = grid.r_max() / ray.direction.length() + tc.abs();
-                // Whatever the sequence, the time spent inside the grid agrees.
+                let ctx = format!("{name} {kernel:?} ray {i} {ray:?}");
+                // Whatever the sequence (even along a fan's axis), the time spent inside
+                // the grid agrees on these rays.
                 let len = |v: &[Visit]| v.iter().map(|x| x.dt()).sum::<f64>();
+                let scale = time_scale(&grid, &ray);
                 assert!(
                     (len(a) - len(b)).abs() <= 1e-5 * scale,
-                    "{name} {kernel:?} ray {i} {ray:?}: chord {} vs {}",
-                    len(a),
-                    len(b)
+                    "{ctx}: {a:?} vs {b:?}"
                 );
-                let same = a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.index == y.index);
-                // Two crossings closer than single precision resolves may swap or merge.
-                let near_tie = a.iter().any(|v| v.dt() < F32_RESOLUTION * scale);
-                if !same {
-                    assert!(
-                        !resolvable || near_tie,
-                        "{name} {kernel:?} ray {i} {ray:?}: {} vs {} visits",
-                        a.len(),
-                        b.len()
-                    );
-                    if resolvable {
-                        near_tie_differing += 1;
-                    } else {
-                        unresolvable_differing += 1;
+                match compare_f32(&grid, &ray, a, b, 1e-5, 1e-5) {
+                    Ok(None) => {}
+                    Ok(Some(e)) => {
+                        // The rays tangent to within 1e-10 are the ones f32 cannot
+                        // resolve; the others may differ only by a near tie.
+                        assert!(!resolvable || e == Exception::Tie, "{ctx}: {e:?}");
+                        *exceptions.entry((resolvable, e)).or_insert(0usize) += 1;
                     }
+                    Err(why) => panic!("{ctx}: {why}\n{a:?}\n{b:?}"),
                 }
             }
             eprintln!(
-                "{name} {kernel:?}: {unresolvable_differing} of {} rays tangent within 1e-10 \
-                 and {near_tie_differing} rays with near-simultaneous crossings differ",
-                tagged.iter().filter(|t| !t.1).count()
+                "{name} {kernel:?}: of {} rays, differing: {exceptions:?}",
+                rays.len()
+            );
+            // Measured (native, x86-64-v3, portable builds): at most 2 resolvable rays
+            // and 42% of the unresolvable ones differ.
+            let unresolvable = tagged.iter().filter(|t| !t.1).count();
+            let count = |r: bool| {
+                exceptions
+                    .iter()
+                    .filter(|e| e.0.0 == r)
+                    .map(|e| e.1)
+                    .sum::<usize>()
+            };
+            assert!(count(true) <= 4, "{name} {kernel:?}: {exceptions:?}");
+            assert!(
+                count(false) * 2 <= unresolvable,
+                "{name} {kernel:?}: {exceptions:?} of {unresolvable} unresolvable"
             );
         }
     }
@@ -427,12 +549,10 @@ fn near_fan_axis(grid: &SphericalGrid, ray: &Ray) -> bool {
 /// Random packets: a random grid (either convention; sectors, hollow cores, any scale) and
 /// 1 to 40 random rays (so every width gets ragged last packets), every kernel against the
 /// scalar walker. The f64 kernels must agree bit for bit. An f32 kernel must report the
-/// same errors, and the same time in the grid to [`GRAZING_CHORD`] of the ray's scale
-/// except [`near_fan_axis`]; where its voxel sequence differs, one of the two walks must have a
-/// visit or a gap shorter than `F32_RESOLUTION` of that scale, or the ray must pass within
-/// `1e-6` of tangent to a shell, or near a fan's axis (the f32 bounds of the crate's
-/// packet documentation). Returns the number of such f32 walks, and of all f32 walks.
-fn check_packet(spec: &GridSpec, specs: &[RaySpec]) -> Result<(usize, usize), TestCaseError> {
+/// same errors and, ray by ray, agree by [`compare_f32`] to [`GRAZING_CHORD`] of the ray's
+/// scale. Returns the f32 walks that differ in their voxels, by exception, and the number
+/// of f32 walks.
+fn check_packet(spec: &GridSpec, specs: &[RaySpec]) -> Result<([usize; 3], usize), TestCaseError> {
     let grid = spec.build();
     let rays: Vec<Ray> = specs.iter().filter_map(|r| r.ray(&grid)).collect();
     let scalar = csr(&grid, &rays, Kernel::Scalar, 1);
@@ -440,53 +560,20 @@ fn check_packet(spec: &GridSpec, specs: &[RaySpec]) -> Result<(usize, usize), Te
         let packet = csr(&grid, &rays, kernel, 1);
         prop_assert!(same_bits(&packet, &scalar), "{:?} on {:?}", kernel, spec);
     }
-    let mut differing = 0;
+    let mut differing = [0; 3];
     for kernel in [Kernel::F32x8, Kernel::F32x16] {
         let packet = csr(&grid, &rays, kernel, 1);
         prop_assert_eq!(&packet.errors, &scalar.errors);
         for (i, ray) in rays.iter().enumerate() {
             let (a, b) = (scalar.visits_of(i), packet.visits_of(i));
-            let rel = ray.origin - grid.center();
-            let tc = -rel.dot(ray.direction) / ray.direction.length_squared();
-            let scale = grid.r_max() / ray.direction.length() + tc.abs();
-            let len = |v: &[Visit]| v.iter().map(|x| x.dt()).sum::<f64>();
-            let by_axis = near_fan_axis(&grid, ray);
-            prop_assert!(
-                by_axis || (len(a) - len(b)).abs() <= GRAZING_CHORD * scale,
-                "{:?} on {:?}, ray {:?}: time in grid {} vs {}",
-                kernel,
-                spec,
-                ray,
-                len(a),
-                len(b)
-            );
-            let same = a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.index == y.index);
-            if !same {
-                // In either walk, a visit or a gap between visits that short. (A line
-                // through a fan's axis in f64 can miss it in f32 and sweep the bins, or a
-                // sector's outside, beside it in an instant.)
-                let res = F32_RESOLUTION * scale;
-                let short = |v: &[Visit]| {
-                    v.iter().any(|x| x.dt() < res)
-                        || v.windows(2)
-                            .any(|w| w[1].t_enter - w[0].t_exit < res && w[1].t_enter > w[0].t_exit)
-                };
-                let near_tie = short(a) || short(b);
-                let impact = (rel + ray.direction * tc).length();
-                let near_tangent = grid
-                    .radial_edges()
-                    .iter()
-                    .any(|&r| (r - impact).abs() <= 1e-6 * grid.r_max());
-                prop_assert!(
-                    near_tie || near_tangent || by_axis,
-                    "{:?} on {:?}, ray {:?}: {:?} vs {:?}",
-                    kernel,
-                    spec,
-                    ray,
-                    a,
-                    b
-                );
-                differing += 1;
+            match compare_f32(&grid, ray, a, b, GRAZING_CHORD, GRAZING_CHORD) {
+                Ok(None) => {}
+                Ok(Some(e)) => differing[e as usize] += 1,
+                Err(why) => {
+                    return Err(TestCaseError::fail(format!(
+                        "{kernel:?} on {spec:?}, ray {ray:?}: {why}\n{a:?}\n{b:?}"
+                    )));
+                }
             }
         }
     }
@@ -494,17 +581,20 @@ fn check_packet(spec: &GridSpec, specs: &[RaySpec]) -> Result<(usize, usize), Te
 }
 
 /// Runs [`check_packet`] on 400 random packets (or `PROPTEST_CASES`) of `convention` with
-/// rays from `rays`; fails on the first failing case (shrunk), and if more than
-/// `max_percent` of the f32 walks differ in their voxel sequence.
-fn random_packets(convention: Convention, rays: BoxedStrategy<RaySpec>, max_percent: usize) {
-    let differing = AtomicUsize::new(0);
+/// rays from `rays`; fails on the first failing case (shrunk), and if more of the f32
+/// walks than `max_per_mille` (by exception: near tie, near tangent, near a fan's axis)
+/// differ in their voxel sequence.
+fn random_packets(convention: Convention, rays: BoxedStrategy<RaySpec>, max_per_mille: [usize; 3]) {
+    let differing: [AtomicUsize; 3] = Default::default();
     let walked = AtomicUsize::new(0);
     let mut runner = TestRunner::new(config(400));
     let result = runner.run(
         &(grid_spec(convention), vec(rays, 1..=40)),
         |(spec, rays)| {
             let (d, w) = check_packet(&spec, &rays)?;
-            differing.fetch_add(d, Ordering::Relaxed);
+            for (total, d) in differing.iter().zip(d) {
+                total.fetch_add(d, Ordering::Relaxed);
+            }
             walked.fetch_add(w, Ordering::Relaxed);
             Ok(())
         },
@@ -512,30 +602,40 @@ fn random_packets(convention: Convention, rays: BoxedStrategy<RaySpec>, max_perc
     if let Err(e) = result {
         panic!("{e}");
     }
-    let (differing, walked) = (differing.into_inner(), walked.into_inner());
-    eprintln!("{convention:?}: {differing} of {walked} f32 walks differ in their voxels");
-    assert!(
-        differing * 100 <= max_percent * walked,
-        "{differing} of {walked} f32 walks differ"
+    let differing = differing.map(AtomicUsize::into_inner);
+    let walked = walked.into_inner();
+    eprintln!(
+        "{convention:?}: of {walked} f32 walks, differing in their voxels \
+         (near tie, near tangent, near a fan's axis): {differing:?}"
     );
+    for (d, max) in differing.iter().zip(max_per_mille) {
+        assert!(
+            d * 1000 <= max * walked,
+            "{differing:?} of {walked} f32 walks differ"
+        );
+    }
 }
 
 #[test]
 fn random_packets_seed_convention() {
-    random_packets(Convention::Seed, ray_spec().boxed(), 1);
+    random_packets(Convention::Seed, ray_spec().boxed(), [2, 2, 2]);
 }
 
 #[test]
 fn random_packets_physics_convention() {
-    random_packets(Convention::Physics, ray_spec().boxed(), 1);
+    random_packets(Convention::Physics, ray_spec().boxed(), [2, 2, 2]);
 }
 
 /// Rays aimed within twice a polar cone's radius of the z axis: phi sweeps fast there, so
-/// many walks hold crossings closer than f32 resolves (about a quarter of them, measured;
-/// each difference must still be explained by such a near tie).
+/// many walks hold crossings closer than f32 resolves (29% of them, measured; each
+/// difference must still be explained by such a near tie, its times matched).
 #[test]
 fn random_packets_near_the_poles() {
-    random_packets(Convention::Physics, ray_spec_near_axis().boxed(), 40);
+    random_packets(
+        Convention::Physics,
+        ray_spec_near_axis().boxed(),
+        [350, 5, 5],
+    );
 }
 
 /// Rays whose f32 crossing times fell just before `t_begin` or after `t_end` (found by
