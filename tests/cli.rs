@@ -13,9 +13,14 @@ fn walk_binary() -> PathBuf {
         .join("examples")
         .join(format!("walk{}", std::env::consts::EXE_SUFFIX));
     if !bin.exists() {
-        // `cargo test` builds examples; `cargo test --test cli` alone does not.
+        // `cargo test` builds examples; `cargo test --test cli` alone does not. Build it
+        // with the test's own profile (its directory's name; `debug` is `dev`).
+        let profile = match profile_dir.file_name().and_then(|n| n.to_str()) {
+            Some("debug") | None => "dev",
+            Some(name) => name,
+        };
         let status = Command::new(env!("CARGO"))
-            .args(["build", "--example", "walk"])
+            .args(["build", "--example", "walk", "--profile", profile])
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .status()
             .unwrap();

@@ -546,11 +546,30 @@ fn near_fan_axis(grid: &SphericalGrid, ray: &Ray) -> bool {
     })
 }
 
+/// The smallest sine of the angle between `ray` and the planes of the grid's fan edges:
+/// f32 places a crossing of a plane met at angle `a` to about `eps_f32 / a` of the scale.
+fn fan_sine(grid: &SphericalGrid, ray: &Ray) -> f64 {
+    let d = ray.direction.normalize();
+    let xy = |e: f64| DVec3::new(-e.sin(), e.cos(), 0.0);
+    let xz = |e: f64| DVec3::new(-e.sin(), 0.0, e.cos());
+    let planes: Vec<DVec3> = match grid.convention() {
+        Convention::Physics => grid.azimuthal_edges().iter().map(|&e| xy(e)).collect(),
+        Convention::Seed => (grid.polar_edges().iter().map(|&e| xy(e)))
+            .chain(grid.azimuthal_edges().iter().map(|&e| xz(e)))
+            .collect(),
+    };
+    planes.iter().map(|n| n.dot(d).abs()).fold(1.0, f64::min)
+}
+
+/// f32 time error of a crossing at a grazing angle `a`, times `sin a`, relative to the
+/// ray's scale (32 f32 ulps).
+const GRAZING_TIME: f64 = 32.0 * f32::EPSILON as f64;
+
 /// Random packets: a random grid (either convention; sectors, hollow cores, any scale) and
 /// 1 to 40 random rays (so every width gets ragged last packets), every kernel against the
 /// scalar walker. The f64 kernels must agree bit for bit. An f32 kernel must report the
 /// same errors and, ray by ray, agree by [`compare_f32`] to [`GRAZING_CHORD`] of the ray's
-/// scale. Returns the f32 walks that differ in their voxels, by exception, and the number
+/// scale, or [`GRAZING_TIME`] over the sine of its smallest angle to a fan's plane. Returns the f32 walks that differ in their voxels, by exception, and the number
 /// of f32 walks.
 fn check_packet(spec: &GridSpec, specs: &[RaySpec]) -> Result<([usize; 3], usize), TestCaseError> {
     let grid = spec.build();
@@ -566,7 +585,8 @@ fn check_packet(spec: &GridSpec, specs: &[RaySpec]) -> Result<([usize; 3], usize
         prop_assert_eq!(&packet.errors, &scalar.errors);
         for (i, ray) in rays.iter().enumerate() {
             let (a, b) = (scalar.visits_of(i), packet.visits_of(i));
-            match compare_f32(&grid, ray, a, b, GRAZING_CHORD, GRAZING_CHORD) {
+            let tol = GRAZING_CHORD.max(GRAZING_TIME / fan_sine(&grid, ray));
+            match compare_f32(&grid, ray, a, b, tol, tol) {
                 Ok(None) => {}
                 Ok(Some(e)) => differing[e as usize] += 1,
                 Err(why) => {
