@@ -562,7 +562,10 @@ fn non_finite_centre_and_edges() {
         Edges::log_spaced(-1.0, 1.0, 4),
     ] {
         let e = build(Convention::Seed, edges.clone(), None, None);
-        assert!(e.is_err(), "{edges:?}");
+        assert!(
+            matches!(e, Err(GridError::NonFiniteEdge { axis: Axis::Radial, value }) if value.is_nan()),
+            "{edges:?}: {e:?}"
+        );
     }
 }
 
@@ -596,20 +599,25 @@ fn extreme_but_finite_inputs_do_not_panic() {
             assert_close(x.t_exit / s, want[k + 1], 1e-14, "t_exit");
         }
     }
-    // An origin at f64::MAX: the ray is far outside; either it misses or it is reported.
+    // Origins at f64::MAX. Lines that pass far from the grid miss it; a direction whose
+    // length overflows, or a line through the grid whose times near the grid cannot
+    // resolve its chord (ulp(1e308) or ulp(1) against 8 / |d|), is out of range.
     let g = grid();
-    for o in [DVec3::splat(f64::MAX), DVec3::new(-f64::MAX, 0.0, 0.0)] {
-        for d in [
-            DVec3::X,
-            DVec3::splat(-f64::MAX),
+    let (max, corner) = (DVec3::new(-f64::MAX, 0.0, 0.0), DVec3::splat(f64::MAX));
+    let cases = [
+        (corner, DVec3::X, Ok(vec![])),
+        (corner, DVec3::splat(-f64::MAX), Err(WalkError::OutOfRange)),
+        (corner, DVec3::new(1e-300, 0.0, 0.0), Ok(vec![])),
+        (max, DVec3::X, Err(WalkError::OutOfRange)),
+        (max, DVec3::splat(-f64::MAX), Err(WalkError::OutOfRange)),
+        (
+            max,
             DVec3::new(1e-300, 0.0, 0.0),
-        ] {
-            match g.walk_vec(&Ray::new(o, d)) {
-                Ok(v) => assert!(v.len() <= 2 * (4 + 4 + 4) + 2, "{o:?} {d:?}: {v:?}"),
-                Err(WalkError::OutOfRange) => {}
-                Err(e) => panic!("{o:?} {d:?}: {e:?}"),
-            }
-        }
+            Err(WalkError::OutOfRange),
+        ),
+    ];
+    for (o, d, want) in cases {
+        assert_eq!(g.walk_vec(&Ray::new(o, d)), want, "{o:?} {d:?}");
     }
 }
 
@@ -659,7 +667,7 @@ fn visit_count_is_bounded_on_adversarial_rays() {
         seed_grid(Edges::uniform(0.0, 4.0, 64), 64, 64),
     ];
     let mut rng = Rng(0xbad);
-    let mut walked = 0;
+    let (mut walked, mut out_of_range) = (0, 0);
     for g in &grids {
         let [nr, np, na] = g.shape();
         // A line crosses each shell at most twice, each fan edge once plus one jump
@@ -715,12 +723,25 @@ fn visit_count_is_bounded_on_adversarial_rays() {
                 }
                 Err(WalkError::ZeroDirection) => assert_eq!(d, DVec3::ZERO),
                 Err(WalkError::EndBeforeBegin { .. }) => assert!(b < a),
-                Err(WalkError::OutOfRange) => {}
+                // Only where some number of the ray is beyond what the grid's scale lets
+                // f64 times resolve (SPEC section 3): a magnitude outside
+                // [1e-100, 1e15] times the radius.
+                Err(WalkError::OutOfRange) => {
+                    let r = g.r_max();
+                    let extreme = |x: f64| x != 0.0 && !(1e-100 * r..=1e15 * r).contains(&x.abs());
+                    let numbers = [o.x, o.y, o.z, d.x, d.y, d.z, a, b];
+                    assert!(
+                        numbers.iter().any(|&x| x.is_finite() && extreme(x)),
+                        "{ray:?}: OutOfRange"
+                    );
+                    out_of_range += 1;
+                }
                 Err(e) => panic!("{ray:?}: unexpected {e:?}"),
             }
         }
     }
     assert!(walked > 1000, "only {walked} adversarial rays hit a grid");
+    assert!(out_of_range > 100, "only {out_of_range} rays out of range");
 }
 
 /// SPEC section 3: a ray the walker cannot resolve must get an error, not a silent
@@ -732,15 +753,19 @@ fn unresolvable_far_ray_is_an_error_not_a_miss() {
     // grid: seed, radial uniform(0, 4, 4), polar and azimuthal uniform(0, 2pi, 4);
     // ray (-1e17, 0.5, 0) + t (1, 0, 0): chord 2 sqrt(15.75) = 7.94 around t = 1e17.
     let g = grid();
+    // ulp(1e17) = 16 exceeds the chord: no crossing time can be told from another.
     let ray = Ray::new(DVec3::new(-1e17, 0.5, 0.0), DVec3::X);
-    match g.walk_vec(&ray) {
-        Err(WalkError::OutOfRange) => {}
-        Ok(v) => assert!(
-            !v.is_empty(),
-            "{ray:?} crosses the grid, walk returned Ok([])"
-        ),
-        Err(e) => panic!("{e:?}"),
-    }
+    assert_eq!(g.walk_vec(&ray), Err(WalkError::OutOfRange));
+    // At 1e14 (ulp 0.016) the walk resolves: the shells' crossings, to the ulp of t.
+    let ray = Ray::new(DVec3::new(-1e14, 0.5, 0.0), DVec3::X);
+    let v = g.walk_vec(&ray).unwrap();
+    let idx: Vec<u32> = v.iter().map(|x| x.index.radial).collect();
+    assert_eq!(idx, [3, 2, 1, 0, 0, 1, 2, 3], "{v:?}");
+    let chord: f64 = v.iter().map(|x| x.dt()).sum();
+    assert!(
+        (chord - 2.0 * 15.75f64.sqrt()).abs() <= 8.0 * 0.016,
+        "{chord}"
+    );
 }
 
 /// SPEC section 3 again: a tiny direction far from the grid crosses it at ray times beyond

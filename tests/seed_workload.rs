@@ -1,9 +1,12 @@
 //! The seed benchmark's workload (see `benches/packets.rs`): every ray's visit count equals
-//! the analytic count, and the 128x64 total equals the seed implementation's 2,584,832.
+//! the analytic count, the 128x64 total equals the seed implementation's 2,584,832, and a
+//! sample of the walks (every 61st ray) equals the double-double reference walk in voxels
+//! and times.
 
 use glam::DVec3;
 use spherical_traversal::{Convention, Edges, Ray, SphericalGrid};
 use std::f64::consts::TAU;
+use test_support::{EPS, assert_same_walk, reference_walk};
 
 const R: f64 = 100_000.0;
 
@@ -57,6 +60,13 @@ fn check(per_side: usize, sections: usize) -> usize {
                 analytic_visits(x, y, sections),
                 "ray at x = {x}, y = {y}"
             );
+            if (i * per_side + j).is_multiple_of(61) {
+                let ray = Ray::new(DVec3::new(x, y, -100_001.0), DVec3::Z);
+                let want = reference_walk(&grid, &ray);
+                // 8 ulps of the times (about 2e5) and of the grid's crossing time.
+                let tol = 8.0 * EPS * (2.0 * R + R);
+                assert_same_walk(&buf, &want, tol, &format!("ray at x = {x}, y = {y}"));
+            }
             total += buf.len();
         }
     }
