@@ -604,20 +604,23 @@ fn extreme_but_finite_inputs_do_not_panic() {
     // resolve its chord (ulp(1e308) or ulp(1) against 8 / |d|), is out of range.
     let g = grid();
     let (max, corner) = (DVec3::new(-f64::MAX, 0.0, 0.0), DVec3::splat(f64::MAX));
-    let cases = [
-        (corner, DVec3::X, Ok(vec![])),
-        (corner, DVec3::splat(-f64::MAX), Err(WalkError::OutOfRange)),
-        (corner, DVec3::new(1e-300, 0.0, 0.0), Ok(vec![])),
-        (max, DVec3::X, Err(WalkError::OutOfRange)),
-        (max, DVec3::splat(-f64::MAX), Err(WalkError::OutOfRange)),
-        (
-            max,
-            DVec3::new(1e-300, 0.0, 0.0),
-            Err(WalkError::OutOfRange),
-        ),
+    // The two lines passing 1e308 from the grid are a miss where the build fuses the
+    // cross products' multiply-adds (FMA), and out of range where it does not (the
+    // products overflow): both are the contract's (SPEC section 3), nothing else is.
+    type Walked = Result<Vec<spherical_traversal::Visit>, WalkError>;
+    let far_miss = [Ok(vec![]), Err(WalkError::OutOfRange)];
+    let out = [Err(WalkError::OutOfRange)];
+    let cases: [(DVec3, DVec3, &[Walked]); 6] = [
+        (corner, DVec3::X, &far_miss),
+        (corner, DVec3::splat(-f64::MAX), &out),
+        (corner, DVec3::new(1e-300, 0.0, 0.0), &far_miss),
+        (max, DVec3::X, &out),
+        (max, DVec3::splat(-f64::MAX), &out),
+        (max, DVec3::new(1e-300, 0.0, 0.0), &out),
     ];
     for (o, d, want) in cases {
-        assert_eq!(g.walk_vec(&Ray::new(o, d)), want, "{o:?} {d:?}");
+        let got = g.walk_vec(&Ray::new(o, d));
+        assert!(want.contains(&got), "{o:?} {d:?}: {got:?}");
     }
 }
 
