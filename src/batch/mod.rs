@@ -112,8 +112,18 @@ impl<'g> Batch<'g> {
         self
     }
 
+    /// The grid walked.
+    pub(crate) fn grid(&self) -> &'g SphericalGrid {
+        self.grid
+    }
+
+    /// The concrete kernel the batch runs ([`Kernel::resolve_for`]).
+    pub(crate) fn resolved_kernel(&self) -> Kernel {
+        self.kernel.resolve_for(self.grid)
+    }
+
     /// Runs `job` with the configured parallelism.
-    fn run<R: Send>(&self, job: impl FnOnce() -> R + Send) -> R {
+    pub(crate) fn run<R: Send>(&self, job: impl FnOnce() -> R + Send) -> R {
         match self.threads {
             0 | 1 => job(),
             n if n == rayon::current_num_threads() => job(),
@@ -124,7 +134,8 @@ impl<'g> Batch<'g> {
         }
     }
 
-    fn parallel(&self) -> bool {
+    /// Whether the batch spreads its work over threads.
+    pub(crate) fn is_parallel(&self) -> bool {
         self.threads != 1
     }
 
@@ -147,7 +158,7 @@ impl<'g> Batch<'g> {
         out: &mut Scratch,
         sink: &mut impl Sink,
     ) {
-        match self.kernel.resolve_for(self.grid) {
+        match self.resolved_kernel() {
             Kernel::F64x4 => self.walk_packets::<f64x4>(rays, range, &mut out.lanes, sink),
             Kernel::F32x8 => self.walk_packets::<f32x8>(rays, range, &mut out.lanes, sink),
             Kernel::F64x8 => self.walk_packets::<f64x8>(rays, range, &mut out.lanes, sink),
@@ -178,7 +189,7 @@ impl<'g> Batch<'g> {
             for (lane, slot) in packet[..n].iter_mut().enumerate() {
                 *slot = rays.ray(base + lane);
             }
-            walk_packet::<L>(self.grid, &packet[..n], &mut status, out);
+            walk_packet::<L, _>(self.grid, &packet[..n], &mut status, out);
             for (lane, st) in status[..n].iter().enumerate() {
                 sink.ray(base + lane, st.map(|()| out.lane(lane)));
             }
@@ -196,7 +207,7 @@ impl<'g> Batch<'g> {
             sink.0
         };
         let starts: Vec<usize> = (0..n).step_by(self.chunk).collect();
-        let parts: Vec<ChunkOutput> = if self.parallel() {
+        let parts: Vec<ChunkOutput> = if self.is_parallel() {
             self.run(|| starts.par_iter().map(|&s| chunk_out(s)).collect())
         } else {
             starts.iter().map(|&s| chunk_out(s)).collect()
@@ -231,7 +242,7 @@ impl<'g> Batch<'g> {
             self.walk_range(rays, start..(start + self.chunk).min(n), &mut sink);
         };
         let starts: Vec<usize> = (0..n).step_by(self.chunk).collect();
-        if self.parallel() {
+        if self.is_parallel() {
             self.run(|| starts.par_iter().for_each(|&s| chunk(s)));
         } else {
             starts.iter().for_each(|&s| chunk(s));
@@ -267,7 +278,7 @@ impl<'g> Batch<'g> {
         };
         let starts: Vec<usize> = (0..n).step_by(self.chunk).collect();
         let fresh = || (init(), Vec::new());
-        let mut parts: Vec<SampleState<A>> = if self.parallel() {
+        let mut parts: Vec<SampleState<A>> = if self.is_parallel() {
             self.run(|| {
                 starts
                     .par_iter()

@@ -32,7 +32,9 @@
 
 mod output;
 mod single;
+mod sink;
 mod walker;
 
 pub(crate) use output::LaneVisits;
+pub(crate) use sink::LaneSink;
 pub(crate) use walker::walk_packet;

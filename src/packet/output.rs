@@ -5,6 +5,7 @@
 //! needs no branch per lane; a single lane appends with [`LaneVisits::push`]. Each such step needs one free slot per lane: [`LaneVisits::make_room`] grows the
 //! buffer when the lanes could be full. The buffer is reused from packet to packet.
 
+use super::sink::LaneSink;
 use crate::simd::MAX_LANES;
 use crate::voxel::Visit;
 
@@ -202,6 +203,41 @@ impl LaneVisits {
         self.buf.copy_within(at + 1..end, at);
         self.next[lane] = end - 1;
         true
+    }
+}
+
+/// The packet walker stores every lane's visits here (the inherent methods, inlined).
+impl LaneSink for LaneVisits {
+    #[inline(always)]
+    fn clear(&mut self) {
+        LaneVisits::clear(self)
+    }
+    #[inline(always)]
+    fn make_room(&mut self) {
+        LaneVisits::make_room(self)
+    }
+    #[inline(always)]
+    fn push(&mut self, lane: usize, visit: Visit) {
+        LaneVisits::push(self, lane, visit)
+    }
+    #[inline(always)]
+    fn put_step(
+        &mut self,
+        width: usize,
+        keep: u32,
+        bins: &[[i32; MAX_LANES]; 3],
+        t_enter: &[f64; MAX_LANES],
+        t_exit: &[f64; MAX_LANES],
+    ) {
+        LaneVisits::put_step(self, width, keep, bins, t_enter, t_exit)
+    }
+    #[inline(always)]
+    fn count(&self, lane: usize) -> usize {
+        LaneVisits::count(self, lane)
+    }
+    #[inline(always)]
+    fn join_at(&mut self, lane: usize, k: usize) -> bool {
+        LaneVisits::join_at(self, lane, k)
     }
 }
 

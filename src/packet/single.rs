@@ -13,7 +13,7 @@
 //!   last (the lane left a voxel in the packet and comes back to it at that same time,
 //!   its pending crossing recomputed in `f64`) is joined to it ([`join`]).
 
-use super::LaneVisits;
+use super::sink::LaneSink;
 use crate::families::{Family, LaneFamily};
 use crate::simd::Lanes;
 use crate::voxel::Visit;
@@ -82,7 +82,7 @@ impl Held {
 /// Joins lane `i`'s visit `first` (its first from the scalar walker) to the one before
 /// it where it continues it.
 #[inline(always)]
-pub(super) fn join<L: Lanes>(out: &mut LaneVisits, i: usize, first: usize) {
+pub(super) fn join<L: Lanes>(out: &mut impl LaneSink, i: usize, first: usize) {
     if !L::DOUBLE {
         out.join_at(i, first);
     }

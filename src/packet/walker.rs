@@ -16,8 +16,8 @@
 //! documents the error bound, `single.rs` holds what they need beyond `f64` lanes); times
 //! are converted to ray time in `f64`.
 
-use super::output::LaneVisits;
 use super::single::{Held, handed_over, hold, join};
+use super::sink::LaneSink;
 use crate::families::LaneFamily;
 use crate::families::cones::Cone;
 use crate::families::fans::Fan;
@@ -41,28 +41,28 @@ struct LaneState {
     inside: u32,
 }
 
-/// Walks `rays` (at most `L::WIDTH`) as one packet. Lane `i`'s visits are left in
-/// `out.lane(i)`, in order, and `status[i]` is set to its result (its visits count only if
-/// that is `Ok`).
-pub(crate) fn walk_packet<L: Lanes>(
+/// Walks `rays` (at most `L::WIDTH`) as one packet. Lane `i`'s visits go to `out` as lane
+/// `i`, in order, and `status[i]` is set to its result (its visits count only if that is
+/// `Ok`).
+pub(crate) fn walk_packet<L: Lanes, O: LaneSink>(
     grid: &SphericalGrid,
     rays: &[Ray],
     status: &mut [Result<(), WalkError>],
-    out: &mut LaneVisits,
+    out: &mut O,
 ) {
     if L::WIDTH >= Wide::WIDTH {
-        walk_packet_with::<L, Wide>(grid, rays, status, out);
+        walk_packet_with::<L, Wide, O>(grid, rays, status, out);
     } else {
-        walk_packet_with::<L, f64x4>(grid, rays, status, out);
+        walk_packet_with::<L, f64x4, O>(grid, rays, status, out);
     }
 }
 
 /// [`walk_packet`], set up in lanes of `G`.
-fn walk_packet_with<L: Lanes, G: Lanes>(
+fn walk_packet_with<L: Lanes, G: Lanes, O: LaneSink>(
     grid: &SphericalGrid,
     rays: &[Ray],
     status: &mut [Result<(), WalkError>],
-    out: &mut LaneVisits,
+    out: &mut O,
 ) {
     debug_assert!(rays.len() <= L::WIDTH);
     out.clear();
@@ -108,13 +108,13 @@ impl LaneState {
     /// Ends the walks of the lanes of `stop`, whose next crossing lies at or past their
     /// end, in the voxels `bins`: each with its last visit, to `t_end`.
     #[inline(always)]
-    fn end(
+    fn end<O: LaneSink>(
         &mut self,
         fr: &Frames,
         stop: u32,
         bins: &[[i32; MAX_LANES]; 3],
         status: &mut [Result<(), WalkError>],
-        out: &mut LaneVisits,
+        out: &mut O,
     ) {
         for i in lanes_of(stop & self.inside) {
             let t_end = fr.walk.t_end[i];
@@ -151,7 +151,7 @@ fn gone<L: Lanes, F: LaneFamily<L>>(f: &F) -> u32 {
 
 /// The packet loop.
 #[allow(clippy::too_many_arguments)]
-fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
+fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>, O: LaneSink>(
     grid: &SphericalGrid,
     fr: &Frames,
     mut lanes: LaneState,
@@ -159,7 +159,7 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
     mut po: P,
     mut az: A,
     status: &mut [Result<(), WalkError>],
-    out: &mut LaneVisits,
+    out: &mut O,
 ) {
     let s_stop: [f64; MAX_LANES] = std::array::from_fn(|i| fr.walk.s_end[i] - fr.walk.tol[i]);
     let tol = L::load(&fr.walk.tol);
@@ -270,14 +270,14 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
 /// Embree's hybrid switch: the walking lanes of `lanes` finish with the scalar walker's
 /// loop from their lane states (`s_cur`: the local time of each lane's last transition,
 /// `cur`: its voxel), the families' states taken over lane by lane.
-fn hand_over<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>>(
+fn hand_over<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>, O: LaneSink>(
     grid: &SphericalGrid,
     fr: &Frames,
     lanes: &LaneState,
     (sh, po, az): (&S, &P, &A),
     (s_cur, cur): (&[f64; MAX_LANES], &[[i32; MAX_LANES]; 3]),
     status: &mut [Result<(), WalkError>],
-    out: &mut LaneVisits,
+    out: &mut O,
 ) {
     for i in lanes_of(lanes.active) {
         let state = WalkState {

@@ -1,0 +1,42 @@
+//! Where a packet's walk delivers its lanes' visits: stored per lane ([`LaneVisits`]) for
+//! walks, or taken in on the spot by a projection's integrator.
+//!
+//! [`LaneVisits`]: super::LaneVisits
+
+use crate::simd::MAX_LANES;
+use crate::voxel::Visit;
+
+/// Receives the visits of the lanes of one packet, in order per lane.
+pub(crate) trait LaneSink {
+    /// Starts a packet: every lane has no visits yet.
+    fn clear(&mut self);
+
+    /// Called before each [`LaneSink::put_step`]: makes sure every lane can take one more
+    /// visit.
+    #[inline(always)]
+    fn make_room(&mut self) {}
+
+    /// Lane `lane` alone has finished `visit`.
+    fn push(&mut self, lane: usize, visit: Visit);
+
+    /// One step of the first `width` lanes: lane `i` has finished its visit of voxel
+    /// `bins[..][i]` from `t_enter[i]` to `t_exit[i]` where bit `i` of `keep` is set;
+    /// the other lanes' entries mean nothing (their voxels may lie outside the grid).
+    fn put_step(
+        &mut self,
+        width: usize,
+        keep: u32,
+        bins: &[[i32; MAX_LANES]; 3],
+        t_enter: &[f64; MAX_LANES],
+        t_exit: &[f64; MAX_LANES],
+    );
+
+    /// Number of visits lane `lane` has taken since the last [`LaneSink::clear`], where
+    /// the sink keeps them (0 where it does not).
+    fn count(&self, lane: usize) -> usize;
+
+    /// Joins lane `lane`'s visit `k` to its visit `k - 1` where it continues it (the same
+    /// voxel, entered when that one was left); returns whether it did. Sinks that do not
+    /// keep visits take the two parts as they came.
+    fn join_at(&mut self, lane: usize, k: usize) -> bool;
+}
