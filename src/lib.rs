@@ -94,12 +94,13 @@
 #![warn(missing_docs)]
 
 // Layers, bottom to top; each imports only from those before it (docs/ARCHITECTURE.md):
-// simd; ray, voxel; frame; grid; families; walk; packet; batch; seed.
+// simd; ray, voxel; frame; grid; families; walk; packet; batch; project; seed.
 mod batch;
 mod families;
 mod frame;
 mod grid;
 mod packet;
+mod project;
 mod ray;
 mod seed;
 mod simd;
@@ -110,6 +111,10 @@ pub use batch::{Batch, Csr, Kernel, LengthMismatch, Rays, RaysSoa, UnknownKernel
 pub use frame::{EVENT_TOLERANCE, TIME_RESOLUTION};
 pub use grid::{
     Axis, Convention, Edges, GridBuilder, GridError, MAX_ANGLE, MAX_BINS, SphericalGrid,
+};
+pub use project::{
+    Camera, EmissionAbsorption, Image, Integrator, Max, Mean, Min, ProjectError, Projection,
+    Segment, Step, Sum, Value,
 };
 pub use ray::{Ray, WalkError};
 pub use seed::{SeedError, walk_spherical_volume};

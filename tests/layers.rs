@@ -16,6 +16,7 @@ const LAYERS: &[&[&str]] = &[
     &["walk"],
     &["packet"],
     &["batch"],
+    &["project"],
     &["seed"],
 ];
 

@@ -1,0 +1,456 @@
+//! Integrators: what a projection computes along each pixel's line, one visit at a time
+//! (SPEC section 6), and the built-in ones.
+//!
+//! Every built-in integrator's per-visit arithmetic is written once and run the same way
+//! for one ray and for a packet's lanes, so the `f64` packet kernels give the scalar
+//! walker's pixels bit for bit.
+
+use super::ProjectError;
+use crate::grid::SphericalGrid;
+use crate::simd::MAX_LANES;
+use crate::voxel::{Visit, VoxelIndex};
+use wide::f64x4;
+
+/// One visit as an integrator sees it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Segment {
+    /// The voxel.
+    pub index: VoxelIndex,
+    /// The voxel's position in a field array of the grid's shape in native order, C order:
+    /// `(radial * n_polar + polar) * n_azimuthal + azimuthal`.
+    pub offset: usize,
+    /// Where the line enters the voxel, in world units along it.
+    pub t_enter: f64,
+    /// Where it leaves; `t_exit - t_enter` is the world length of the visit.
+    pub t_exit: f64,
+}
+
+impl Segment {
+    /// The world length of the visit, `t_exit - t_enter`.
+    #[inline(always)]
+    pub fn length(&self) -> f64 {
+        self.t_exit - self.t_enter
+    }
+}
+
+/// The field offsets' strides: `(n_polar * n_azimuthal, n_azimuthal)`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Strides(pub usize, pub usize);
+
+impl Strides {
+    /// The strides of `grid`'s field arrays.
+    pub fn of(grid: &SphericalGrid) -> Self {
+        let [_, np, na] = grid.shape();
+        Strides(np * na, na)
+    }
+
+    /// The offset of voxel `(r, p, a)`.
+    #[inline(always)]
+    fn offset(self, r: u32, p: u32, a: u32) -> usize {
+        r as usize * self.0 + p as usize * self.1 + a as usize
+    }
+
+    /// `visit` as a segment.
+    #[inline(always)]
+    pub fn segment(self, visit: &Visit) -> Segment {
+        let [r, p, a] = visit.index.to_array();
+        Segment {
+            index: visit.index,
+            offset: self.offset(r, p, a),
+            t_enter: visit.t_enter,
+            t_exit: visit.t_exit,
+        }
+    }
+}
+
+/// One step of a packet of rays: every lane whose bit is set in the step's mask has
+/// finished a visit. An integrator that handles lanes together overrides
+/// [`Integrator::visit_step`]; the default takes the step's segments one by one.
+#[derive(Clone, Copy, Debug)]
+pub struct Step<'a> {
+    pub(crate) width: usize,
+    pub(crate) keep: u32,
+    pub(crate) bins: &'a [[i32; MAX_LANES]; 3],
+    pub(crate) t_enter: &'a [f64; MAX_LANES],
+    pub(crate) t_exit: &'a [f64; MAX_LANES],
+    pub(crate) strides: Strides,
+}
+
+impl Step<'_> {
+    /// The packet's width: lanes `0..width` may have visits in this step.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// The lanes that finished a visit in this step, in increasing order.
+    pub fn lanes(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.width).filter(|&i| self.keeps(i))
+    }
+
+    /// Whether lane `lane` finished a visit in this step.
+    #[inline(always)]
+    pub fn keeps(&self, lane: usize) -> bool {
+        (self.keep >> lane) & 1 != 0
+    }
+
+    /// Lane `lane`'s visit of this step (meaningful only where [`Step::keeps`]).
+    #[inline(always)]
+    pub fn segment(&self, lane: usize) -> Segment {
+        let b = self.bins;
+        let (r, p, a) = (b[0][lane] as u32, b[1][lane] as u32, b[2][lane] as u32);
+        Segment {
+            index: VoxelIndex::new(r, p, a),
+            offset: self.strides.offset(r, p, a),
+            t_enter: self.t_enter[lane],
+            t_exit: self.t_exit[lane],
+        }
+    }
+
+    /// Per lane: the value of `field` at the lane's voxel and the visit's length, or
+    /// zeros in lanes without a visit.
+    #[inline(always)]
+    fn values<V: Value>(&self, field: &[V]) -> ([f64; MAX_LANES], [f64; MAX_LANES]) {
+        let mut f = [0.0; MAX_LANES];
+        let mut dl = [0.0; MAX_LANES];
+        for i in 0..self.width.min(MAX_LANES) {
+            if self.keeps(i) {
+                let s = self.segment(i);
+                f[i] = field[s.offset].into();
+                dl[i] = s.length();
+            }
+        }
+        (f, dl)
+    }
+}
+
+/// What a projection computes along each pixel's line: a running state per line, taken
+/// through the line's visits in order (front to back along the view), then turned into
+/// the pixel's value.
+///
+/// The built-in integrators are [`Sum`], [`Mean`], [`Max`], [`Min`] and
+/// [`EmissionAbsorption`]. Any other is a type implementing this trait: it is called
+/// from inside the walker's loop (inlined, no call through a pointer), once per visit,
+/// from the thread that walks the line.
+///
+/// ```
+/// use spherical_traversal::{Camera, Convention, Edges, Integrator, Segment, SphericalGrid};
+/// use glam::DVec3;
+///
+/// /// The number of voxels each line passes through.
+/// struct Count;
+/// impl Integrator for Count {
+///     type State = u32;
+///     fn start(&self) -> u32 { 0 }
+///     fn visit(&self, n: &mut u32, _: &Segment) { *n += 1 }
+///     fn finish(&self, n: &u32) -> f64 { *n as f64 }
+/// }
+///
+/// let grid = SphericalGrid::builder(Convention::Physics)
+///     .radial(Edges::uniform(0.0, 1.0, 4))
+///     .build()?;
+/// let image = grid.projection(Camera::orthographic(DVec3::Z).size(8, 8)).render(&Count)?;
+/// // Near the centre: the innermost ball once, the three shells around it twice.
+/// assert_eq!(image.get(4, 4), 7.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+///
+/// With the `f32` kernels, a voxel's stay may reach `visit` as two touching segments
+/// (the second entering when the first leaves) where a packet hands a lane to the scalar
+/// walker; integrators that add up over a segment's length see no difference beyond
+/// rounding.
+pub trait Integrator: Sync {
+    /// The running state of one line.
+    type State: Copy + Send;
+
+    /// The state before the first visit.
+    fn start(&self) -> Self::State;
+
+    /// Takes in one visit.
+    fn visit(&self, state: &mut Self::State, segment: &Segment);
+
+    /// The pixel's value.
+    fn finish(&self, state: &Self::State) -> f64;
+
+    /// Checks the integrator's data against the grid (the built-ins: each field's length
+    /// and values) before a projection starts.
+    fn check(&self, grid: &SphericalGrid) -> Result<(), ProjectError> {
+        let _ = grid;
+        Ok(())
+    }
+
+    /// Takes in one packet step: lane `i`'s state is `states[i]`. The default visits the
+    /// step's segments one by one.
+    #[inline(always)]
+    fn visit_step(&self, states: &mut [Self::State], step: &Step<'_>) {
+        for lane in step.lanes() {
+            self.visit(&mut states[lane], &step.segment(lane));
+        }
+    }
+}
+
+/// The number types a field may hold: `f32` or `f64`.
+pub trait Value: Copy + Send + Sync + Into<f64> + 'static {}
+impl Value for f32 {}
+impl Value for f64 {}
+
+/// Checks that `field` (called `name`) has one finite value per voxel of `grid`, and,
+/// where `non_negative`, none below zero.
+fn check_field<V: Value>(
+    grid: &SphericalGrid,
+    name: &'static str,
+    field: &[V],
+    non_negative: bool,
+) -> Result<(), ProjectError> {
+    let shape = grid.shape();
+    let voxels: usize = shape.iter().product();
+    if field.len() != voxels {
+        return Err(ProjectError::FieldLength {
+            name,
+            shape,
+            len: field.len(),
+        });
+    }
+    for (offset, &v) in field.iter().enumerate() {
+        let v: f64 = v.into();
+        if !v.is_finite() {
+            return Err(ProjectError::NonFiniteValue { name, offset });
+        }
+        if non_negative && v < 0.0 {
+            return Err(ProjectError::NegativeValue { name, offset });
+        }
+    }
+    Ok(())
+}
+
+/// The column: `sum f * dl` over the line's visits; 0 where the line misses the grid.
+#[derive(Clone, Copy, Debug)]
+pub struct Sum<'a, V>(
+    /// The field, one value per voxel in native order, C order ([`Segment::offset`]).
+    pub &'a [V],
+);
+
+/// The visit's share of a column.
+#[inline(always)]
+fn column(acc: f64, f: f64, dl: f64) -> f64 {
+    acc + f * dl
+}
+
+impl<V: Value> Integrator for Sum<'_, V> {
+    type State = f64;
+    fn start(&self) -> f64 {
+        0.0
+    }
+    #[inline(always)]
+    fn visit(&self, acc: &mut f64, s: &Segment) {
+        *acc = column(*acc, self.0[s.offset].into(), s.length());
+    }
+    fn finish(&self, acc: &f64) -> f64 {
+        *acc
+    }
+    fn check(&self, grid: &SphericalGrid) -> Result<(), ProjectError> {
+        check_field(grid, "field", self.0, false)
+    }
+    #[inline(always)]
+    fn visit_step(&self, acc: &mut [f64], step: &Step<'_>) {
+        let (f, dl) = step.values(self.0);
+        for i in 0..step.width.min(acc.len()) {
+            let next = column(acc[i], f[i], dl[i]);
+            acc[i] = if step.keeps(i) { next } else { acc[i] };
+        }
+    }
+}
+
+/// The length-weighted mean: `sum f * dl / sum dl`; NaN where the line misses the grid.
+#[derive(Clone, Copy, Debug)]
+pub struct Mean<'a, V>(
+    /// The field, one value per voxel in native order, C order ([`Segment::offset`]).
+    pub &'a [V],
+);
+
+impl<V: Value> Integrator for Mean<'_, V> {
+    /// `(sum f * dl, sum dl)`.
+    type State = (f64, f64);
+    fn start(&self) -> (f64, f64) {
+        (0.0, 0.0)
+    }
+    #[inline(always)]
+    fn visit(&self, (acc, len): &mut (f64, f64), s: &Segment) {
+        let dl = s.length();
+        *acc = column(*acc, self.0[s.offset].into(), dl);
+        *len += dl;
+    }
+    fn finish(&self, &(acc, len): &(f64, f64)) -> f64 {
+        if len > 0.0 { acc / len } else { f64::NAN }
+    }
+    fn check(&self, grid: &SphericalGrid) -> Result<(), ProjectError> {
+        check_field(grid, "field", self.0, false)
+    }
+    #[inline(always)]
+    fn visit_step(&self, states: &mut [(f64, f64)], step: &Step<'_>) {
+        let (f, dl) = step.values(self.0);
+        for i in 0..step.width.min(states.len()) {
+            let (acc, len) = states[i];
+            let next = (column(acc, f[i], dl[i]), len + dl[i]);
+            states[i] = if step.keeps(i) { next } else { states[i] };
+        }
+    }
+}
+
+/// The largest value of the field in the voxels the line passes through; NaN where it
+/// misses the grid.
+#[derive(Clone, Copy, Debug)]
+pub struct Max<'a, V>(
+    /// The field, one value per voxel in native order, C order ([`Segment::offset`]).
+    pub &'a [V],
+);
+
+/// The smallest value of the field in the voxels the line passes through; NaN where it
+/// misses the grid.
+#[derive(Clone, Copy, Debug)]
+pub struct Min<'a, V>(
+    /// The field, one value per voxel in native order, C order ([`Segment::offset`]).
+    pub &'a [V],
+);
+
+/// `Max` and `Min`: the running extreme (starting at an infinity no finite value
+/// reaches) and the comparison that replaces it.
+macro_rules! extreme {
+    ($name:ident, $start:expr, $beats:expr) => {
+        impl<V: Value> Integrator for $name<'_, V> {
+            type State = f64;
+            fn start(&self) -> f64 {
+                $start
+            }
+            #[inline(always)]
+            fn visit(&self, best: &mut f64, s: &Segment) {
+                let f: f64 = self.0[s.offset].into();
+                if $beats(f, *best) {
+                    *best = f;
+                }
+            }
+            fn finish(&self, best: &f64) -> f64 {
+                if *best == $start { f64::NAN } else { *best }
+            }
+            fn check(&self, grid: &SphericalGrid) -> Result<(), ProjectError> {
+                check_field(grid, "field", self.0, false)
+            }
+            #[inline(always)]
+            fn visit_step(&self, best: &mut [f64], step: &Step<'_>) {
+                let (f, _) = step.values(self.0);
+                for i in 0..step.width.min(best.len()) {
+                    if step.keeps(i) && $beats(f[i], best[i]) {
+                        best[i] = f[i];
+                    }
+                }
+            }
+        }
+    };
+}
+
+extreme!(Max, f64::NEG_INFINITY, |f: f64, best: f64| f > best);
+extreme!(Min, f64::INFINITY, |f: f64, best: f64| f < best);
+
+/// Emission and absorption, front to back along the view: per visit, with `j` the
+/// emission and `k` the absorption coefficient of the voxel and `dl` the visit's length,
+/// `I += T * j * (1 - exp(-k dl)) / k` (`T * j * dl` where `k dl` is 0) and
+/// `T *= exp(-k dl)`, from `I = 0`, `T = 1`; the pixel is `I`.
+///
+/// `1 - exp(-k dl)` is computed as `-expm1(-k dl)`, accurate for optically thin voxels.
+#[derive(Clone, Copy, Debug)]
+pub struct EmissionAbsorption<'a, J, K> {
+    /// The emission coefficient `j`, one value per voxel ([`Segment::offset`]).
+    pub emission: &'a [J],
+    /// The absorption coefficient `k` (at least 0), one value per voxel.
+    pub absorption: &'a [K],
+}
+
+/// `expm1(x)` of four lanes, each computed alone (the result of a lane does not depend on
+/// the others).
+#[inline(always)]
+fn exp_m1(x: [f64; 4]) -> [f64; 4] {
+    f64x4::new(x).exp_m1().to_array()
+}
+
+/// The visit's part in emission-absorption, given `e = expm1(-k dl)`: `(I, T)` after it.
+#[inline(always)]
+fn absorb((i, t): (f64, f64), j: f64, k: f64, dl: f64, e: f64) -> (f64, f64) {
+    let x = k * dl;
+    let emitted = if x > 0.0 { -e / k } else { dl };
+    (i + t * j * emitted, t * (1.0 + e))
+}
+
+impl<J: Value, K: Value> Integrator for EmissionAbsorption<'_, J, K> {
+    /// `(I, T)`: the light gathered so far and the transmittance in front of the next
+    /// visit.
+    type State = (f64, f64);
+    fn start(&self) -> (f64, f64) {
+        (0.0, 1.0)
+    }
+    #[inline(always)]
+    fn visit(&self, state: &mut (f64, f64), s: &Segment) {
+        let (j, k): (f64, f64) = (
+            self.emission[s.offset].into(),
+            self.absorption[s.offset].into(),
+        );
+        let dl = s.length();
+        let e = exp_m1([-(k * dl); 4])[0];
+        *state = absorb(*state, j, k, dl, e);
+    }
+    fn finish(&self, state: &(f64, f64)) -> f64 {
+        state.0
+    }
+    fn check(&self, grid: &SphericalGrid) -> Result<(), ProjectError> {
+        check_field(grid, "emission", self.emission, false)?;
+        check_field(grid, "absorption", self.absorption, true)
+    }
+    #[inline(always)]
+    fn visit_step(&self, states: &mut [(f64, f64)], step: &Step<'_>) {
+        let (j, dl) = step.values(self.emission);
+        let (k, _) = step.values(self.absorption);
+        let mut e = [0.0; MAX_LANES];
+        for q in 0..step.width.div_ceil(4).min(MAX_LANES / 4) {
+            let x: [f64; 4] = std::array::from_fn(|l| -(k[4 * q + l] * dl[4 * q + l]));
+            e[4 * q..4 * q + 4].copy_from_slice(&exp_m1(x));
+        }
+        for i in 0..step.width.min(states.len()) {
+            if step.keeps(i) {
+                states[i] = absorb(states[i], j[i], k[i], dl[i], e[i]);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_lane_of_exp_m1_is_computed_alone() {
+        // The packet path computes four lanes together, the scalar path one lane in four
+        // copies: they agree only if no lane's result depends on the others (wide's
+        // `exp_m1` returns early when every lane is below -37.4).
+        let xs = [
+            -1e3, -745.0, -100.0, -37.5, -37.4, -20.0, -1.0, -0.3, -1e-3, -1e-9, -1e-300, 0.0,
+        ];
+        for &x in &xs {
+            for &other in &[0.0, -1e-3, -50.0, -800.0] {
+                let alone = exp_m1([x; 4])[0];
+                let mixed = exp_m1([x, other, other, other])[0];
+                assert_eq!(alone.to_bits(), mixed.to_bits(), "x = {x}, other = {other}");
+            }
+        }
+    }
+
+    #[test]
+    fn exp_m1_is_accurate_where_the_integrator_uses_it() {
+        // -k dl ranges over [-inf, 0]; compare with the standard library within a few ulps
+        // (relative error).
+        let mut x = -800.0f64;
+        while x < 0.0 {
+            let (got, want) = (exp_m1([x; 4])[0], x.exp_m1());
+            let err = ((got - want) / want).abs();
+            assert!(err < 4.0 * f64::EPSILON, "x = {x}: {got} vs {want}");
+            x = if x < -1e-12 { x * 0.9 } else { 0.0 };
+        }
+    }
+}

@@ -1,0 +1,439 @@
+//! Projections: an image of a field on the grid, one line per pixel, integrated inside the
+//! walkers' loops (SPEC section 6).
+//!
+//! A projection walks its pixels in square tiles (neighbouring lines pass through
+//! neighbouring voxels, so a tile's field values stay in cache), each tile in packets of
+//! adjacent pixels for the packet kernels, tiles spread over threads. The integrator
+//! takes each visit where the walker finishes it: in the scalar walker's visit callback,
+//! in a packet's step for every lane at once (`LaneSink`); no visit is stored.
+
+mod camera;
+mod integrate;
+
+pub use camera::Camera;
+pub use integrate::{EmissionAbsorption, Integrator, Max, Mean, Min, Segment, Step, Sum, Value};
+
+use crate::batch::{Batch, Kernel};
+use crate::grid::SphericalGrid;
+use crate::packet::{LaneSink, walk_packet};
+use crate::ray::{Ray, WalkError};
+use crate::simd::{Lanes, MAX_LANES};
+use crate::voxel::Visit;
+use camera::PixelLines;
+use glam::DVec3;
+use integrate::Strides;
+use rayon::prelude::*;
+use std::fmt;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use wide::{f32x8, f32x16, f64x4, f64x8};
+
+/// An image, row 0 at the top: `PY` rows of `PX` pixels.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    width: usize,
+    height: usize,
+    pixels: Vec<f64>,
+}
+
+impl Image {
+    /// Columns, `PX`.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Rows, `PY`.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// The pixel in row `row` (0 at the top), column `col`.
+    pub fn get(&self, row: usize, col: usize) -> f64 {
+        self.pixels[row * self.width + col]
+    }
+
+    /// Every pixel, row after row (`[PY][PX]`, C order).
+    pub fn pixels(&self) -> &[f64] {
+        &self.pixels
+    }
+
+    /// The pixels, row after row.
+    pub fn into_pixels(self) -> Vec<f64> {
+        self.pixels
+    }
+}
+
+/// Why a projection could not be made.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ProjectError {
+    /// The image has no pixels, or more than memory can index.
+    Size {
+        /// Columns asked for.
+        px: usize,
+        /// Rows asked for.
+        py: usize,
+    },
+    /// A camera vector or point has a NaN or infinite coordinate.
+    NonFiniteCamera,
+    /// The view direction is zero (or too small to normalise).
+    ZeroView,
+    /// The up direction is parallel to the view (or zero).
+    UpParallelToView,
+    /// An orthographic extent is not positive and finite.
+    Extent {
+        /// Width asked for.
+        width: f64,
+        /// Height asked for.
+        height: f64,
+    },
+    /// A pinhole camera's field of view is not in `(0, pi)`.
+    FieldOfView(f64),
+    /// A field does not have one value per voxel.
+    FieldLength {
+        /// Which of the integrator's fields.
+        name: &'static str,
+        /// The grid's shape `[n_radial, n_polar, n_azimuthal]`.
+        shape: [usize; 3],
+        /// The field's length.
+        len: usize,
+    },
+    /// A field holds NaN or an infinity.
+    NonFiniteValue {
+        /// Which of the integrator's fields.
+        name: &'static str,
+        /// The first such value's offset ([`Segment::offset`]).
+        offset: usize,
+    },
+    /// A field that must not be negative (absorption) is.
+    NegativeValue {
+        /// Which of the integrator's fields.
+        name: &'static str,
+        /// The first such value's offset.
+        offset: usize,
+    },
+    /// The walk of a pixel's line failed (the camera is too far from the grid to resolve
+    /// it, SPEC section 3).
+    Walk {
+        /// The first such pixel, `(row, col)`.
+        pixel: (usize, usize),
+        /// Why.
+        error: WalkError,
+    },
+}
+
+impl fmt::Display for ProjectError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ProjectError::Size { px, py } => {
+                write!(f, "image size {px}x{py} has no pixels or too many")
+            }
+            ProjectError::NonFiniteCamera => write!(f, "camera vectors and points must be finite"),
+            ProjectError::ZeroView => write!(f, "view direction must be non-zero"),
+            ProjectError::UpParallelToView => {
+                write!(f, "up direction must not be parallel to the view")
+            }
+            ProjectError::Extent { width, height } => {
+                write!(f, "extent {width},{height} must be positive and finite")
+            }
+            ProjectError::FieldOfView(fov) => {
+                write!(
+                    f,
+                    "field of view {fov} rad must lie strictly between 0 and pi"
+                )
+            }
+            ProjectError::FieldLength { name, shape, len } => write!(
+                f,
+                "{name} has {len} values, the grid {}x{}x{} = {} voxels",
+                shape[0],
+                shape[1],
+                shape[2],
+                shape.iter().product::<usize>()
+            ),
+            ProjectError::NonFiniteValue { name, offset } => {
+                write!(f, "{name} value at offset {offset} is not finite")
+            }
+            ProjectError::NegativeValue { name, offset } => {
+                write!(f, "{name} value at offset {offset} is negative")
+            }
+            ProjectError::Walk { pixel, error } => {
+                write!(f, "pixel ({}, {}): {error}", pixel.0, pixel.1)
+            }
+        }
+    }
+}
+
+impl std::error::Error for ProjectError {}
+
+/// A configured projection: a camera over a grid, a kernel and a thread count; render it
+/// with an [`Integrator`].
+///
+/// ```
+/// use spherical_traversal::{Camera, Convention, Edges, Kernel, SphericalGrid, Sum};
+/// use glam::DVec3;
+///
+/// let grid = SphericalGrid::builder(Convention::Physics)
+///     .radial(Edges::uniform(0.0, 1.0, 16))
+///     .build()?;
+/// let density = vec![1.0f32; 16]; // one value per shell
+/// let image = grid
+///     .projection(Camera::orthographic(DVec3::new(1.0, 2.0, 3.0)).size(64, 64))
+///     .kernel(Kernel::F64x4)
+///     .render(&Sum(&density))?;
+/// // The centre pixel's line passes close to the centre: a column of about 2.
+/// assert!((image.get(32, 32) - 2.0).abs() < 1e-3);
+/// assert_eq!(image.get(0, 0), 0.0); // the corner's line misses the sphere
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct Projection<'g> {
+    batch: Batch<'g>,
+    camera: Camera,
+}
+
+impl SphericalGrid {
+    /// A projection of this grid through `camera` (kernel [`Kernel::Auto`], all of
+    /// rayon's threads).
+    pub fn projection(&self, camera: Camera) -> Projection<'_> {
+        Projection {
+            batch: self.batch(),
+            camera,
+        }
+    }
+}
+
+/// Pixels per side of a tile: a tile is one piece of work for a thread.
+const TILE: usize = 16;
+
+/// One tile's pixel values (row after row within the tile) and its first failed pixel.
+type TileOutput = (Vec<f64>, Option<(usize, WalkError)>);
+
+impl Projection<'_> {
+    /// Chooses the kernel (default [`Kernel::Auto`]): `f64` kernels give the scalar
+    /// walker's image bit for bit, `f32` ones within their documented error.
+    pub fn kernel(mut self, kernel: Kernel) -> Self {
+        self.batch = self.batch.kernel(kernel);
+        self
+    }
+
+    /// Number of threads, as for [`Batch::threads`].
+    pub fn threads(mut self, threads: usize) -> Self {
+        self.batch = self.batch.threads(threads);
+        self
+    }
+
+    /// Renders the image: one pixel per line of the camera, each the `integrator`'s value
+    /// over the line's visits.
+    pub fn render<I: Integrator>(&self, integrator: &I) -> Result<Image, ProjectError> {
+        self.render_with_progress(integrator, |_, _| {})
+    }
+
+    /// [`Projection::render`], calling `progress(done, total)` from the rendering threads
+    /// each time one more of the image's `total` tiles (16 x 16 pixels) is done.
+    pub fn render_with_progress<I: Integrator>(
+        &self,
+        integrator: &I,
+        progress: impl Fn(usize, usize) + Sync,
+    ) -> Result<Image, ProjectError> {
+        let grid = self.batch.grid();
+        integrator.check(grid)?;
+        let lines = self.camera.lines(grid)?;
+        let (px, py) = lines.size();
+        let tiles: Vec<(usize, usize)> = (0..py.div_ceil(TILE))
+            .flat_map(|ty| (0..px.div_ceil(TILE)).map(move |tx| (ty * TILE, tx * TILE)))
+            .collect();
+        let done = AtomicUsize::new(0);
+        let render = |&(row, col): &(usize, usize)| {
+            let tile = self.tile(&lines, integrator, row, col);
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1, tiles.len());
+            tile
+        };
+        let parts: Vec<TileOutput> = if self.batch.is_parallel() {
+            self.batch.run(|| tiles.par_iter().map(render).collect())
+        } else {
+            tiles.iter().map(render).collect()
+        };
+        let mut pixels = vec![0.0; px * py];
+        let mut failed: Option<(usize, WalkError)> = None;
+        for (&(row, col), (values, error)) in tiles.iter().zip(parts) {
+            let w = TILE.min(px - col);
+            for (k, chunk) in values.chunks(w).enumerate() {
+                let at = (row + k) * px + col;
+                pixels[at..at + w].copy_from_slice(chunk);
+            }
+            if let Some((p, e)) = error
+                && failed.is_none_or(|(q, _)| p < q)
+            {
+                failed = Some((p, e));
+            }
+        }
+        if let Some((p, error)) = failed {
+            return Err(ProjectError::Walk {
+                pixel: (p / px, p % px),
+                error,
+            });
+        }
+        Ok(Image {
+            width: px,
+            height: py,
+            pixels,
+        })
+    }
+
+    /// The tile whose top left pixel is `(row, col)`.
+    fn tile<I: Integrator>(
+        &self,
+        lines: &PixelLines,
+        integrator: &I,
+        row: usize,
+        col: usize,
+    ) -> TileOutput {
+        let (px, py) = lines.size();
+        let tile = Tile {
+            row,
+            col,
+            w: TILE.min(px - col),
+            h: TILE.min(py - row),
+            px,
+        };
+        let grid = self.batch.grid();
+        let mut out = (vec![0.0; tile.w * tile.h], None);
+        match self.batch.resolved_kernel() {
+            Kernel::F64x4 => tile.packets::<f64x4, I>(grid, lines, integrator, &mut out),
+            Kernel::F32x8 => tile.packets::<f32x8, I>(grid, lines, integrator, &mut out),
+            Kernel::F64x8 => tile.packets::<f64x8, I>(grid, lines, integrator, &mut out),
+            Kernel::F32x16 => tile.packets::<f32x16, I>(grid, lines, integrator, &mut out),
+            Kernel::Scalar | Kernel::Auto => tile.scalar(grid, lines, integrator, &mut out),
+        }
+        out
+    }
+}
+
+/// Where a tile lies in the image.
+struct Tile {
+    row: usize,
+    col: usize,
+    w: usize,
+    h: usize,
+    /// The image's width.
+    px: usize,
+}
+
+impl Tile {
+    /// Records pixel `(r, c)` of the tile: its value, or its error if it is the tile's
+    /// first.
+    fn put(&self, out: &mut TileOutput, r: usize, c: usize, value: Result<f64, WalkError>) {
+        match value {
+            Ok(v) => out.0[r * self.w + c] = v,
+            Err(e) => {
+                if out.1.is_none() {
+                    out.1 = Some(((self.row + r) * self.px + self.col + c, e));
+                }
+            }
+        }
+    }
+
+    /// The tile's pixels one by one, with the scalar walker.
+    fn scalar<I: Integrator>(
+        &self,
+        grid: &SphericalGrid,
+        lines: &PixelLines,
+        integrator: &I,
+        out: &mut TileOutput,
+    ) {
+        let strides = Strides::of(grid);
+        for r in 0..self.h {
+            for c in 0..self.w {
+                let mut state = integrator.start();
+                let ray = lines.ray(self.row + r, self.col + c);
+                let walked =
+                    grid.walk(&ray, |v| integrator.visit(&mut state, &strides.segment(&v)));
+                self.put(out, r, c, walked.map(|()| integrator.finish(&state)));
+            }
+        }
+    }
+
+    /// The tile's pixels in packets of `L::WIDTH` neighbours: blocks 4 pixels wide (2 for
+    /// four lanes), as many rows high as fill the packet.
+    fn packets<L: Lanes, I: Integrator>(
+        &self,
+        grid: &SphericalGrid,
+        lines: &PixelLines,
+        integrator: &I,
+        out: &mut TileOutput,
+    ) {
+        let bw = if L::WIDTH == 4 { 2 } else { 4 };
+        let bh = L::WIDTH / bw;
+        let mut sink = Fused {
+            integrator,
+            states: [integrator.start(); MAX_LANES],
+            strides: Strides::of(grid),
+        };
+        let mut rays = [Ray::new(DVec3::ZERO, DVec3::X); MAX_LANES];
+        let mut at = [(0, 0); MAX_LANES];
+        let mut status = [Ok(()); MAX_LANES];
+        for r0 in (0..self.h).step_by(bh) {
+            for c0 in (0..self.w).step_by(bw) {
+                let mut n = 0;
+                for r in r0..(r0 + bh).min(self.h) {
+                    for c in c0..(c0 + bw).min(self.w) {
+                        rays[n] = lines.ray(self.row + r, self.col + c);
+                        at[n] = (r, c);
+                        n += 1;
+                    }
+                }
+                walk_packet::<L, _>(grid, &rays[..n], &mut status, &mut sink);
+                for lane in 0..n {
+                    let value = status[lane].map(|()| integrator.finish(&sink.states[lane]));
+                    self.put(out, at[lane].0, at[lane].1, value);
+                }
+            }
+        }
+    }
+}
+
+/// A packet's lanes integrated where the walker finishes each visit.
+struct Fused<'i, I: Integrator> {
+    integrator: &'i I,
+    states: [I::State; MAX_LANES],
+    strides: Strides,
+}
+
+impl<I: Integrator> LaneSink for Fused<'_, I> {
+    #[inline(always)]
+    fn clear(&mut self) {
+        self.states = [self.integrator.start(); MAX_LANES];
+    }
+
+    #[inline(always)]
+    fn push(&mut self, lane: usize, visit: Visit) {
+        let segment = self.strides.segment(&visit);
+        self.integrator.visit(&mut self.states[lane], &segment);
+    }
+
+    #[inline(always)]
+    fn put_step(
+        &mut self,
+        width: usize,
+        keep: u32,
+        bins: &[[i32; MAX_LANES]; 3],
+        t_enter: &[f64; MAX_LANES],
+        t_exit: &[f64; MAX_LANES],
+    ) {
+        let step = Step {
+            width,
+            keep,
+            bins,
+            t_enter,
+            t_exit,
+            strides: self.strides,
+        };
+        self.integrator.visit_step(&mut self.states, &step);
+    }
+
+    fn count(&self, _lane: usize) -> usize {
+        0
+    }
+
+    fn join_at(&mut self, _lane: usize, _k: usize) -> bool {
+        false
+    }
+}
