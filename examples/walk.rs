@@ -18,10 +18,12 @@
 //! (times round-trip to the same f64), an empty line for a miss, or `error: reason` for an
 //! invalid ray. A bad option prints the reason on standard error and exits with status 2.
 
+#[path = "cli/grid_options.rs"]
+mod grid_options;
+
 use glam::DVec3;
-use spherical_traversal::{
-    Convention, Edges, Indexing, Kernel, Ray, SphericalGrid, UnknownKernel, Visit,
-};
+use grid_options::GridOptions;
+use spherical_traversal::{Convention, Indexing, Kernel, Ray, SphericalGrid, UnknownKernel, Visit};
 use std::io::{self, BufRead, BufWriter, Write};
 use std::process::ExitCode;
 
@@ -36,53 +38,11 @@ enum Parsed {
     ListKernels,
 }
 
-fn numbers(option: &str, value: &str) -> Result<Vec<f64>, String> {
-    value
-        .split(',')
-        .map(|s| {
-            s.trim()
-                .parse::<f64>()
-                .map_err(|_| format!("{option}: cannot parse '{s}' as a number"))
-        })
-        .collect()
-}
-
-fn uniform(option: &str, value: &str) -> Result<Edges, String> {
-    let parts: Vec<&str> = value.split(',').collect();
-    if parts.len() != 3 {
-        return Err(format!("{option} expects MIN,MAX,N, got '{value}'"));
-    }
-    let lo = numbers(option, parts[0])?[0];
-    let hi = numbers(option, parts[1])?[0];
-    let n = parts[2].trim().parse::<usize>().map_err(|_| {
-        format!(
-            "{option}: N must be a non-negative integer, got '{}'",
-            parts[2]
-        )
-    })?;
-    Ok(Edges::uniform(lo, hi, n))
-}
-
-/// The options that take a value.
-const VALUE_OPTIONS: [&str; 10] = [
-    "--center",
-    "--radial",
-    "--radial-edges",
-    "--polar",
-    "--polar-edges",
-    "--azimuthal",
-    "--azimuthal-edges",
-    "--convention",
-    "--indexing",
-    "--kernel",
-];
+/// The options that take a value: the grid's and these.
+const VALUE_OPTIONS: [&str; 2] = ["--indexing", "--kernel"];
 
 fn parse_args(args: &[String]) -> Result<Parsed, String> {
-    let mut center = DVec3::ZERO;
-    let mut radial = None;
-    let mut polar = None;
-    let mut azimuthal = None;
-    let mut convention = Convention::Seed;
+    let mut grid = GridOptions::default();
     let mut indexing = Indexing::Native;
     let mut list = false;
     let mut kernel = Kernel::Scalar;
@@ -98,7 +58,7 @@ fn parse_args(args: &[String]) -> Result<Parsed, String> {
             i += 1;
             continue;
         }
-        if !VALUE_OPTIONS.contains(&name) {
+        if !VALUE_OPTIONS.contains(&name) && !grid_options::NAMES.contains(&name) {
             return Err(format!("unknown option '{arg}'"));
         }
         let value = match inline {
@@ -111,30 +71,6 @@ fn parse_args(args: &[String]) -> Result<Parsed, String> {
             }
         };
         match name {
-            "--center" => {
-                let v = numbers(name, &value)?;
-                if v.len() != 3 {
-                    return Err(format!("--center expects X,Y,Z, got '{value}'"));
-                }
-                center = DVec3::new(v[0], v[1], v[2]);
-            }
-            "--radial" => radial = Some(uniform(name, &value)?),
-            "--radial-edges" => radial = Some(Edges::explicit(numbers(name, &value)?)),
-            "--polar" => polar = Some(uniform(name, &value)?),
-            "--polar-edges" => polar = Some(Edges::explicit(numbers(name, &value)?)),
-            "--azimuthal" => azimuthal = Some(uniform(name, &value)?),
-            "--azimuthal-edges" => azimuthal = Some(Edges::explicit(numbers(name, &value)?)),
-            "--convention" => {
-                convention = match value.as_str() {
-                    "seed" => Convention::Seed,
-                    "physics" => Convention::Physics,
-                    _ => {
-                        return Err(format!(
-                            "--convention must be seed or physics, got '{value}'"
-                        ));
-                    }
-                }
-            }
             "--indexing" => {
                 indexing = match value.as_str() {
                     "native" => Indexing::Native,
@@ -145,24 +81,14 @@ fn parse_args(args: &[String]) -> Result<Parsed, String> {
             "--kernel" => {
                 kernel = value.parse().map_err(|e: UnknownKernel| e.to_string())?;
             }
-            _ => return Err(format!("unknown option '{arg}'")),
+            _ => grid.set(name, &value)?,
         }
         i += 1;
     }
     if list {
         return Ok(Parsed::ListKernels);
     }
-    let radial = radial.ok_or("--radial MIN,MAX,N or --radial-edges E0,...,EN is required")?;
-    let mut builder = SphericalGrid::builder(convention)
-        .center(center)
-        .radial(radial);
-    if let Some(p) = polar {
-        builder = builder.polar(p);
-    }
-    if let Some(a) = azimuthal {
-        builder = builder.azimuthal(a);
-    }
-    let grid = builder.build().map_err(|e| format!("bad grid: {e}"))?;
+    let grid = grid.build(Convention::Seed)?;
     Ok(Parsed::Run(Box::new(Options {
         grid,
         indexing,

@@ -6,31 +6,7 @@ use std::path::PathBuf;
 use std::process::{Command, Output, Stdio};
 
 fn walk_binary() -> PathBuf {
-    // tests run from target/<profile>/deps; examples live in target/<profile>/examples.
-    let exe = std::env::current_exe().unwrap();
-    let profile_dir = exe.parent().unwrap().parent().unwrap();
-    let bin = profile_dir
-        .join("examples")
-        .join(format!("walk{}", std::env::consts::EXE_SUFFIX));
-    if !bin.exists() {
-        // `cargo test` builds examples; `cargo test --test cli` alone does not. Build it
-        // with the test's own profile (its directory's name; `debug` is `dev`).
-        let profile = match profile_dir.file_name().and_then(|n| n.to_str()) {
-            Some("debug") | None => "dev",
-            Some(name) => name,
-        };
-        let status = Command::new(env!("CARGO"))
-            .args(["build", "--example", "walk", "--profile", profile])
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .status()
-            .unwrap();
-        assert!(
-            status.success() && bin.exists(),
-            "cannot build {}",
-            bin.display()
-        );
-    }
-    bin
+    test_support::example_binary("walk", env!("CARGO"), env!("CARGO_MANIFEST_DIR"))
 }
 
 fn run(args: &[&str], stdin: &str) -> Output {

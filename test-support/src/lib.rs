@@ -11,12 +11,14 @@
 //!   and for the many cases of the property tests.
 //!
 //! And: the checks of a walk's invariants and chord (`checks.rs`), grids the suites use
-//! often (`grids.rs`), one random generator ([`Rng`], SplitMix64) and the proptest
-//! strategies of random grids and rays (`strategies.rs`).
+//! often (`grids.rs`), one random generator ([`Rng`], SplitMix64), the proptest
+//! strategies of random grids and rays (`strategies.rs`) and the example binaries for the
+//! command-line tests ([`example_binary`]).
 
 mod checks;
 mod classify;
 mod exact;
+mod examples;
 mod grids;
 pub mod oracle;
 mod reference;
@@ -26,6 +28,7 @@ pub mod strategies;
 pub use checks::*;
 pub use classify::*;
 pub use exact::*;
+pub use examples::example_binary;
 pub use grids::*;
 pub use reference::*;
 pub use rng::Rng;
