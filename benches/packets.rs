@@ -5,10 +5,17 @@
 //! (-1000 + i*s, -1000 + j*s, -100001), `s = 2000 / X`, walked to the sphere's exit with
 //! every voxel index and time written to memory. Ids: `packets/{kernel}/{threads}/{X}x{Y}`
 //! (`1t` = one thread, `all` = every core), throughput in visited voxels.
+//!
+//! Projections of the same lines (an orthographic camera along +z whose pixels' lines are
+//! the seed rays) integrate a random `f32` field inside the walkers' loops, storing no
+//! visit: `project/{integrator}/{kernel}/{threads}/{X}x{Y}` for `sum` and
+//! `emission-absorption` (the absorption a second random field), X = 512.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::DVec3;
-use spherical_traversal::{Convention, Edges, Kernel, Ray, SphericalGrid};
+use spherical_traversal::{
+    Camera, Convention, Edges, EmissionAbsorption, Integrator, Kernel, Ray, SphericalGrid, Sum,
+};
 use std::f64::consts::TAU;
 use std::hint::black_box;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -100,5 +107,118 @@ fn packets(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, packets);
+/// The camera whose pixels' lines are the seed rays of [`rays`] (in another order).
+fn camera(per_side: usize) -> Camera {
+    // Pixel centres lie at (k + 1/2 - X/2) s across a 2000-wide image plane; the seed
+    // rays at -1000 + i s: shifted by half a pixel (right is -x, up is +y).
+    let s = 2000.0 / per_side as f64;
+    Camera::orthographic(DVec3::Z)
+        .look_at(DVec3::new(-s / 2.0, -s / 2.0, 0.0))
+        .extent(2000.0, 2000.0)
+        .size(per_side, per_side)
+}
+
+/// A reproducible random field in `[lo, lo + 1)`, one value per voxel.
+fn random_field(grid: &SphericalGrid, seed: u64, lo: f32) -> Vec<f32> {
+    let n: usize = grid.shape().iter().product();
+    let mut x = seed;
+    (0..n)
+        .map(|_| {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            lo + (x >> 40) as f32 / (1u64 << 24) as f32
+        })
+        .collect()
+}
+
+fn project(c: &mut Criterion) {
+    let mut group = c.benchmark_group("project");
+    group.sample_size(10);
+    group.warm_up_time(Duration::from_secs(1));
+    group.measurement_time(Duration::from_secs(5));
+    let per_side = 512;
+    for sections in [64, 128] {
+        let grid = grid(sections);
+        let voxels = walk_all(&grid, &rays(per_side), Kernel::Scalar, 1);
+        // The camera's lines are the seed rays: they visit as many voxels.
+        assert_eq!(
+            image_sum(&grid, per_side, Kernel::Scalar, 0, &Count),
+            voxels as f64
+        );
+        group.throughput(Throughput::Elements(voxels as u64));
+        let density = random_field(&grid, 1, 0.0);
+        // Absorption per world unit: about one e-fold across the sphere.
+        let kappa: Vec<f32> = random_field(&grid, 2, 0.0)
+            .iter()
+            .map(|k| k / RADIUS as f32)
+            .collect();
+        let ea = EmissionAbsorption {
+            emission: &density[..],
+            absorption: &kappa[..],
+        };
+        let mut bench = |name: &str, integrator: &dyn Fn(Kernel, usize) -> f64| {
+            for kernel in [
+                Kernel::Scalar,
+                Kernel::F64x4,
+                Kernel::F32x8,
+                Kernel::F64x8,
+                Kernel::F32x16,
+            ] {
+                for (label, threads) in [("1t", 1), ("all", 0)] {
+                    group.bench_function(
+                        BenchmarkId::new(
+                            format!("{name}/{}/{label}", kernel.name()),
+                            format!("{per_side}x{sections}"),
+                        ),
+                        |b| b.iter(|| integrator(kernel, threads)),
+                    );
+                }
+            }
+        };
+        bench("sum", &|k, t| {
+            image_sum(&grid, per_side, k, t, &Sum(&density[..]))
+        });
+        bench("emission-absorption", &|k, t| {
+            image_sum(&grid, per_side, k, t, &ea)
+        });
+    }
+    group.finish();
+}
+
+/// Counts every line's visits.
+struct Count;
+
+impl Integrator for Count {
+    type State = u32;
+    fn start(&self) -> u32 {
+        0
+    }
+    fn visit(&self, n: &mut u32, _: &spherical_traversal::Segment) {
+        *n += 1;
+    }
+    fn finish(&self, n: &u32) -> f64 {
+        *n as f64
+    }
+}
+
+/// Renders the projection and returns the sum of its pixels (kept from being optimised
+/// away).
+fn image_sum<I: Integrator>(
+    grid: &SphericalGrid,
+    per_side: usize,
+    kernel: Kernel,
+    threads: usize,
+    integrator: &I,
+) -> f64 {
+    let image = grid
+        .projection(camera(per_side))
+        .kernel(kernel)
+        .threads(threads)
+        .render(integrator)
+        .expect("benchmark camera and field are valid");
+    black_box(image.pixels()).iter().sum()
+}
+
+criterion_group!(benches, packets, project);
 criterion_main!(benches);
