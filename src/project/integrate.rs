@@ -106,21 +106,35 @@ impl Step<'_> {
         }
     }
 
-    /// Per lane: the value of `field` at the lane's voxel and the visit's length, or
-    /// zeros in lanes without a visit.
+    /// Calls `each(i, f, dl, keep)` for every lane `i < width`: `f` the value of `field`
+    /// at the lane's voxel, `dl` the visit's length, `keep` whether the lane has a visit
+    /// (where it has none, `f` is the field's first value and `dl` is 0). Branch-free, so
+    /// that the compiler keeps the lanes together.
     #[inline(always)]
-    fn values<V: Value>(&self, field: &[V]) -> ([f64; MAX_LANES], [f64; MAX_LANES]) {
-        let mut f = [0.0; MAX_LANES];
-        let mut dl = [0.0; MAX_LANES];
+    fn each_lane<V: Value>(&self, field: &[V], mut each: impl FnMut(usize, f64, f64, bool)) {
+        let last = field.len().saturating_sub(1);
+        let (s0, s1) = (self.strides.0, self.strides.1);
         for i in 0..self.width.min(MAX_LANES) {
-            if self.keeps(i) {
-                let s = self.segment(i);
-                f[i] = field[s.offset].into();
-                dl[i] = s.length();
-            }
+            let keep = self.keeps(i);
+            let [r, p, a] = [0, 1, 2].map(|k| self.bins[k][i] as u32 as usize);
+            let offset = if keep { r * s0 + p * s1 + a } else { 0 };
+            let dl = self.t_exit[i] - self.t_enter[i];
+            each(
+                i,
+                field[offset.min(last)].into(),
+                if keep { dl } else { 0.0 },
+                keep,
+            );
         }
-        (f, dl)
     }
+}
+
+/// A lane state array of the full packet width (the fused sink always passes one).
+#[inline(always)]
+fn full<S>(states: &mut [S]) -> &mut [S; MAX_LANES] {
+    states
+        .try_into()
+        .expect("a packet's states span every lane")
 }
 
 /// What a projection computes along each pixel's line: a running state per line, taken
@@ -252,11 +266,11 @@ impl<V: Value> Integrator for Sum<'_, V> {
     }
     #[inline(always)]
     fn visit_step(&self, acc: &mut [f64], step: &Step<'_>) {
-        let (f, dl) = step.values(self.0);
-        for i in 0..step.width.min(acc.len()) {
-            let next = column(acc[i], f[i], dl[i]);
-            acc[i] = if step.keeps(i) { next } else { acc[i] };
-        }
+        let acc = full(acc);
+        step.each_lane(self.0, |i, f, dl, keep| {
+            let next = column(acc[i], f, dl);
+            acc[i] = if keep { next } else { acc[i] };
+        });
     }
 }
 
@@ -287,12 +301,12 @@ impl<V: Value> Integrator for Mean<'_, V> {
     }
     #[inline(always)]
     fn visit_step(&self, states: &mut [(f64, f64)], step: &Step<'_>) {
-        let (f, dl) = step.values(self.0);
-        for i in 0..step.width.min(states.len()) {
+        let states = full(states);
+        step.each_lane(self.0, |i, f, dl, keep| {
             let (acc, len) = states[i];
-            let next = (column(acc, f[i], dl[i]), len + dl[i]);
-            states[i] = if step.keeps(i) { next } else { states[i] };
-        }
+            let next = (column(acc, f, dl), len + dl);
+            states[i] = if keep { next } else { states[i] };
+        });
     }
 }
 
@@ -336,12 +350,11 @@ macro_rules! extreme {
             }
             #[inline(always)]
             fn visit_step(&self, best: &mut [f64], step: &Step<'_>) {
-                let (f, _) = step.values(self.0);
-                for i in 0..step.width.min(best.len()) {
-                    if step.keeps(i) && $beats(f[i], best[i]) {
-                        best[i] = f[i];
-                    }
-                }
+                let best = full(best);
+                step.each_lane(self.0, |i, f, _, keep| {
+                    let beats = keep & $beats(f, best[i]);
+                    best[i] = if beats { f } else { best[i] };
+                });
             }
         }
     };
@@ -405,17 +418,26 @@ impl<J: Value, K: Value> Integrator for EmissionAbsorption<'_, J, K> {
     }
     #[inline(always)]
     fn visit_step(&self, states: &mut [(f64, f64)], step: &Step<'_>) {
-        let (j, dl) = step.values(self.emission);
-        let (k, _) = step.values(self.absorption);
+        let (mut j, mut k, mut dl, mut kept) =
+            ([0.0; MAX_LANES], [0.0; MAX_LANES], [0.0; MAX_LANES], 0u32);
+        step.each_lane(self.emission, |i, f, l, keep| {
+            (j[i], dl[i]) = (f, l);
+            kept |= (keep as u32) << i;
+        });
+        step.each_lane(self.absorption, |i, f, _, _| k[i] = f);
         let mut e = [0.0; MAX_LANES];
         for q in 0..step.width.div_ceil(4).min(MAX_LANES / 4) {
             let x: [f64; 4] = std::array::from_fn(|l| -(k[4 * q + l] * dl[4 * q + l]));
             e[4 * q..4 * q + 4].copy_from_slice(&exp_m1(x));
         }
-        for i in 0..step.width.min(states.len()) {
-            if step.keeps(i) {
-                states[i] = absorb(states[i], j[i], k[i], dl[i], e[i]);
-            }
+        let states = full(states);
+        for i in 0..step.width.min(MAX_LANES) {
+            let next = absorb(states[i], j[i], k[i], dl[i], e[i]);
+            states[i] = if (kept >> i) & 1 != 0 {
+                next
+            } else {
+                states[i]
+            };
         }
     }
 }
