@@ -2,14 +2,13 @@
 //! (SPEC section 6), and the built-in ones.
 //!
 //! Every built-in integrator's per-visit arithmetic is written once and run the same way
-//! for one ray and for a packet's lanes, so the `f64` packet kernels give the scalar
-//! walker's pixels bit for bit.
+//! for one ray and for a packet's lanes (lane by lane, branch-free), so the `f64` packet
+//! kernels give the scalar walker's pixels bit for bit.
 
 use super::ProjectError;
 use crate::grid::SphericalGrid;
 use crate::simd::MAX_LANES;
 use crate::voxel::{Visit, VoxelIndex};
-use wide::f64x4;
 
 /// One visit as an integrator sees it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -377,17 +376,12 @@ pub struct EmissionAbsorption<'a, J, K> {
     pub absorption: &'a [K],
 }
 
-/// `expm1(x)` of four lanes, each computed alone (the result of a lane does not depend on
-/// the others).
+/// The visit's part in emission-absorption: `(I, T)` after a visit of length `dl` with
+/// emission `j` and absorption `k`.
 #[inline(always)]
-fn exp_m1(x: [f64; 4]) -> [f64; 4] {
-    f64x4::new(x).exp_m1().to_array()
-}
-
-/// The visit's part in emission-absorption, given `e = expm1(-k dl)`: `(I, T)` after it.
-#[inline(always)]
-fn absorb((i, t): (f64, f64), j: f64, k: f64, dl: f64, e: f64) -> (f64, f64) {
+fn absorb((i, t): (f64, f64), j: f64, k: f64, dl: f64) -> (f64, f64) {
     let x = k * dl;
+    let e = (-x).exp_m1();
     let emitted = if x > 0.0 { -e / k } else { dl };
     (i + t * j * emitted, t * (1.0 + e))
 }
@@ -405,9 +399,7 @@ impl<J: Value, K: Value> Integrator for EmissionAbsorption<'_, J, K> {
             self.emission[s.offset].into(),
             self.absorption[s.offset].into(),
         );
-        let dl = s.length();
-        let e = exp_m1([-(k * dl); 4])[0];
-        *state = absorb(*state, j, k, dl, e);
+        *state = absorb(*state, j, k, s.length());
     }
     fn finish(&self, state: &(f64, f64)) -> f64 {
         state.0
@@ -425,54 +417,14 @@ impl<J: Value, K: Value> Integrator for EmissionAbsorption<'_, J, K> {
             kept |= (keep as u32) << i;
         });
         step.each_lane(self.absorption, |i, f, _, _| k[i] = f);
-        let mut e = [0.0; MAX_LANES];
-        for q in 0..step.width.div_ceil(4).min(MAX_LANES / 4) {
-            let x: [f64; 4] = std::array::from_fn(|l| -(k[4 * q + l] * dl[4 * q + l]));
-            e[4 * q..4 * q + 4].copy_from_slice(&exp_m1(x));
-        }
         let states = full(states);
         for i in 0..step.width.min(MAX_LANES) {
-            let next = absorb(states[i], j[i], k[i], dl[i], e[i]);
+            let next = absorb(states[i], j[i], k[i], dl[i]);
             states[i] = if (kept >> i) & 1 != 0 {
                 next
             } else {
                 states[i]
             };
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn each_lane_of_exp_m1_is_computed_alone() {
-        // The packet path computes four lanes together, the scalar path one lane in four
-        // copies: they agree only if no lane's result depends on the others (wide's
-        // `exp_m1` returns early when every lane is below -37.4).
-        let xs = [
-            -1e3, -745.0, -100.0, -37.5, -37.4, -20.0, -1.0, -0.3, -1e-3, -1e-9, -1e-300, 0.0,
-        ];
-        for &x in &xs {
-            for &other in &[0.0, -1e-3, -50.0, -800.0] {
-                let alone = exp_m1([x; 4])[0];
-                let mixed = exp_m1([x, other, other, other])[0];
-                assert_eq!(alone.to_bits(), mixed.to_bits(), "x = {x}, other = {other}");
-            }
-        }
-    }
-
-    #[test]
-    fn exp_m1_is_accurate_where_the_integrator_uses_it() {
-        // -k dl ranges over [-inf, 0]; compare with the standard library within a few ulps
-        // (relative error).
-        let mut x = -800.0f64;
-        while x < 0.0 {
-            let (got, want) = (exp_m1([x; 4])[0], x.exp_m1());
-            let err = ((got - want) / want).abs();
-            assert!(err < 4.0 * f64::EPSILON, "x = {x}: {got} vs {want}");
-            x = if x < -1e-12 { x * 0.9 } else { 0.0 };
         }
     }
 }
