@@ -7,8 +7,9 @@
 
 use super::ProjectError;
 use crate::grid::SphericalGrid;
-use crate::simd::MAX_LANES;
+use crate::simd::{Lanes, MAX_LANES, Real, exp_m1_nonpositive};
 use crate::voxel::{Visit, VoxelIndex};
+use wide::f64x8;
 
 /// One visit as an integrator sees it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -367,7 +368,8 @@ extreme!(Min, f64::INFINITY, |f: f64, best: f64| f < best);
 /// `I += T * j * (1 - exp(-k dl)) / k` (`T * j * dl` where `k dl` is 0) and
 /// `T *= exp(-k dl)`, from `I = 0`, `T = 1`; the pixel is `I`.
 ///
-/// `1 - exp(-k dl)` is computed as `-expm1(-k dl)`, accurate for optically thin voxels.
+/// `1 - exp(-k dl)` is computed as `-expm1(-k dl)` (to a few ulps, one implementation
+/// for one ray and for lanes), accurate for optically thin voxels.
 #[derive(Clone, Copy, Debug)]
 pub struct EmissionAbsorption<'a, J, K> {
     /// The emission coefficient `j`, one value per voxel ([`Segment::offset`]).
@@ -377,13 +379,13 @@ pub struct EmissionAbsorption<'a, J, K> {
 }
 
 /// The visit's part in emission-absorption: `(I, T)` after a visit of length `dl` with
-/// emission `j` and absorption `k`.
+/// emission `j` and absorption `k` (for one lane, `f64`, or eight, `f64x8`).
 #[inline(always)]
-fn absorb((i, t): (f64, f64), j: f64, k: f64, dl: f64) -> (f64, f64) {
+fn absorb<T: Real>(i: T, t: T, j: T, k: T, dl: T) -> (T, T) {
     let x = k * dl;
-    let e = (-x).exp_m1();
-    let emitted = if x > 0.0 { -e / k } else { dl };
-    (i + t * j * emitted, t * (1.0 + e))
+    let e = exp_m1_nonpositive(-x);
+    let emitted = T::select(T::splat(0.0).lt(x), -e / k, dl);
+    (i + t * j * emitted, t * (T::splat(1.0) + e))
 }
 
 impl<J: Value, K: Value> Integrator for EmissionAbsorption<'_, J, K> {
@@ -399,7 +401,7 @@ impl<J: Value, K: Value> Integrator for EmissionAbsorption<'_, J, K> {
             self.emission[s.offset].into(),
             self.absorption[s.offset].into(),
         );
-        *state = absorb(*state, j, k, s.length());
+        *state = absorb(state.0, state.1, j, k, s.length());
     }
     fn finish(&self, state: &(f64, f64)) -> f64 {
         state.0
@@ -418,13 +420,22 @@ impl<J: Value, K: Value> Integrator for EmissionAbsorption<'_, J, K> {
         });
         step.each_lane(self.absorption, |i, f, _, _| k[i] = f);
         let states = full(states);
-        for i in 0..step.width.min(MAX_LANES) {
-            let next = absorb(states[i], j[i], k[i], dl[i]);
-            states[i] = if (kept >> i) & 1 != 0 {
-                next
-            } else {
-                states[i]
-            };
+        for q in 0..step.width.div_ceil(8).min(MAX_LANES / 8) {
+            let lanes = &mut states[8 * q..8 * q + 8];
+            let octet = |a: &[f64; MAX_LANES]| f64x8::load(&a[8 * q..]);
+            let before = (
+                f64x8::new(std::array::from_fn(|l| lanes[l].0)),
+                f64x8::new(std::array::from_fn(|l| lanes[l].1)),
+            );
+            let after = absorb(before.0, before.1, octet(&j), octet(&k), octet(&dl));
+            let keep = <f64x8 as Lanes>::mask(kept >> (8 * q));
+            let (i, t) = (
+                Real::select(keep, after.0, before.0).to_array(),
+                Real::select(keep, after.1, before.1).to_array(),
+            );
+            for (l, state) in lanes.iter_mut().enumerate() {
+                *state = (i[l], t[l]);
+            }
         }
     }
 }
