@@ -129,12 +129,19 @@ impl Step<'_> {
     }
 }
 
-/// A lane state array of the full packet width (the fused sink always passes one).
+/// `states` as an array of a packet's full width, which the walkers always pass; `None`
+/// for a shorter slice (the built-ins then take the step's segments one by one).
 #[inline(always)]
-fn full<S>(states: &mut [S]) -> &mut [S; MAX_LANES] {
-    states
-        .try_into()
-        .expect("a packet's states span every lane")
+fn full<S>(states: &mut [S]) -> Option<&mut [S; MAX_LANES]> {
+    states.try_into().ok()
+}
+
+/// The default [`Integrator::visit_step`]: the step's segments one by one.
+#[inline(always)]
+fn one_by_one<I: Integrator + ?Sized>(integrator: &I, states: &mut [I::State], step: &Step<'_>) {
+    for lane in step.lanes() {
+        integrator.visit(&mut states[lane], &step.segment(lane));
+    }
 }
 
 /// What a projection computes along each pixel's line: a running state per line, taken
@@ -192,13 +199,12 @@ pub trait Integrator: Sync {
         Ok(())
     }
 
-    /// Takes in one packet step: lane `i`'s state is `states[i]`. The default visits the
-    /// step's segments one by one.
+    /// Takes in one packet step: lane `i`'s state is `states[i]` (the walkers pass one
+    /// state per lane of their widest packet, at least [`Step::width`]). The default
+    /// visits the step's segments one by one.
     #[inline(always)]
     fn visit_step(&self, states: &mut [Self::State], step: &Step<'_>) {
-        for lane in step.lanes() {
-            self.visit(&mut states[lane], &step.segment(lane));
-        }
+        one_by_one(self, states, step);
     }
 }
 
@@ -266,7 +272,9 @@ impl<V: Value> Integrator for Sum<'_, V> {
     }
     #[inline(always)]
     fn visit_step(&self, acc: &mut [f64], step: &Step<'_>) {
-        let acc = full(acc);
+        let Some(acc) = full(acc) else {
+            return one_by_one(self, acc, step);
+        };
         step.each_lane(self.0, |i, f, dl, keep| {
             let next = column(acc[i], f, dl);
             acc[i] = if keep { next } else { acc[i] };
@@ -301,7 +309,9 @@ impl<V: Value> Integrator for Mean<'_, V> {
     }
     #[inline(always)]
     fn visit_step(&self, states: &mut [(f64, f64)], step: &Step<'_>) {
-        let states = full(states);
+        let Some(states) = full(states) else {
+            return one_by_one(self, states, step);
+        };
         step.each_lane(self.0, |i, f, dl, keep| {
             let (acc, len) = states[i];
             let next = (column(acc, f, dl), len + dl);
@@ -350,7 +360,9 @@ macro_rules! extreme {
             }
             #[inline(always)]
             fn visit_step(&self, best: &mut [f64], step: &Step<'_>) {
-                let best = full(best);
+                let Some(best) = full(best) else {
+                    return one_by_one(self, best, step);
+                };
                 step.each_lane(self.0, |i, f, _, keep| {
                     let beats = keep & $beats(f, best[i]);
                     best[i] = if beats { f } else { best[i] };
@@ -419,7 +431,9 @@ impl<J: Value, K: Value> Integrator for EmissionAbsorption<'_, J, K> {
             kept |= (keep as u32) << i;
         });
         step.each_lane(self.absorption, |i, f, _, _| k[i] = f);
-        let states = full(states);
+        let Some(states) = full(states) else {
+            return one_by_one(self, states, step);
+        };
         for q in 0..step.width.div_ceil(8).min(MAX_LANES / 8) {
             let lanes = &mut states[8 * q..8 * q + 8];
             let octet = |a: &[f64; MAX_LANES]| f64x8::load(&a[8 * q..]);
@@ -437,5 +451,44 @@ impl<J: Value, K: Value> Integrator for EmissionAbsorption<'_, J, K> {
                 *state = (i[l], t[l]);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn short_state_slices_take_the_segments_one_by_one() {
+        // Four lanes of a 2 x 1 x 3 grid, lane 2 without a visit.
+        let bins = {
+            let mut b = [[0; MAX_LANES]; 3];
+            b[0][..4].copy_from_slice(&[0, 1, 7, 1]);
+            b[2][..4].copy_from_slice(&[2, 0, 9, 1]);
+            b
+        };
+        let mut t_enter = [0.0; MAX_LANES];
+        let mut t_exit = [0.0; MAX_LANES];
+        t_enter[..4].copy_from_slice(&[0.0, 1.0, 5.0, 2.0]);
+        t_exit[..4].copy_from_slice(&[0.5, 3.0, 6.0, 2.25]);
+        let step = Step {
+            width: 4,
+            keep: 0b1011,
+            bins: &bins,
+            t_enter: &t_enter,
+            t_exit: &t_exit,
+            strides: Strides(3, 3),
+        };
+        let field = [1.0, 2.0, 4.0, 8.0, 16.0, 32.0];
+        let want = [4.0 * 0.5, 8.0 * 2.0, 0.0, 16.0 * 0.25];
+        let mut full_width = [0.0; MAX_LANES];
+        Sum(&field[..]).visit_step(&mut full_width, &step);
+        let mut short = [0.0; 4];
+        Sum(&field[..]).visit_step(&mut short, &step);
+        assert_eq!(full_width[..4], want);
+        assert_eq!(short, want);
+        let mut best = [f64::NEG_INFINITY; 4];
+        Max(&field[..]).visit_step(&mut best, &step);
+        assert_eq!(best, [4.0, 8.0, f64::NEG_INFINITY, 16.0]);
     }
 }
