@@ -400,3 +400,34 @@ fn empty_input_and_kernel_names() {
         }
     }
 }
+
+#[test]
+fn a_thread_count_other_than_the_pools_gets_a_pool_of_that_size() {
+    // `threads(n)` walks on n threads: the global pool where it has n, else a pool of n
+    // built for the call; 1 walks on the calling thread alone.
+    let grid = &grids()[0];
+    let rays = rays(600, 21);
+    let global = rayon::current_num_threads();
+    let caller = std::thread::current().id();
+    for n in [1, 2, 3, global, global + 2] {
+        let seen = Mutex::new(Vec::new());
+        grid.batch().threads(n).for_each_ray(&rays[..], |_, _| {
+            let here = (rayon::current_num_threads(), std::thread::current().id());
+            seen.lock().unwrap().push(here);
+        });
+        let seen = seen.into_inner().unwrap();
+        assert_eq!(seen.len(), rays.len());
+        if n == 1 {
+            assert!(
+                seen.iter().all(|&(_, id)| id == caller),
+                "threads(1) left the caller"
+            );
+        } else {
+            assert!(
+                seen.iter().all(|&(t, _)| t == n),
+                "threads({n}): {:?}",
+                &seen[..4]
+            );
+        }
+    }
+}
