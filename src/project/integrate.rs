@@ -113,11 +113,14 @@ impl Step<'_> {
     #[inline(always)]
     fn each_lane<V: Value>(&self, field: &[V], mut each: impl FnMut(usize, f64, f64, bool)) {
         let last = field.len().saturating_sub(1);
-        let (s0, s1) = (self.strides.0, self.strides.1);
         for i in 0..self.width.min(MAX_LANES) {
             let keep = self.keeps(i);
-            let [r, p, a] = [0, 1, 2].map(|k| self.bins[k][i] as u32 as usize);
-            let offset = if keep { r * s0 + p * s1 + a } else { 0 };
+            let [r, p, a] = [0, 1, 2].map(|k| self.bins[k][i] as u32);
+            let offset = if keep {
+                self.strides.offset(r, p, a)
+            } else {
+                0
+            };
             let dl = self.t_exit[i] - self.t_enter[i];
             each(
                 i,
