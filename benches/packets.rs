@@ -23,6 +23,15 @@ use std::time::Duration;
 
 const RADIUS: f64 = 100_000.0;
 
+/// Every concrete kernel, in the tables' order.
+const KERNELS: [Kernel; 5] = [
+    Kernel::Scalar,
+    Kernel::F64x4,
+    Kernel::F32x8,
+    Kernel::F64x8,
+    Kernel::F32x16,
+];
+
 fn grid(sections: usize) -> SphericalGrid {
     SphericalGrid::builder(Convention::Seed)
         .radial(Edges::uniform(0.0, RADIUS, sections))
@@ -84,13 +93,7 @@ fn packets(c: &mut Criterion) {
             let voxels = walk_all(&grid, &rays, Kernel::Scalar, 1);
             println!("packets/*/*/{per_side}x{sections}: {voxels} voxels visited");
             group.throughput(Throughput::Elements(voxels as u64));
-            for kernel in [
-                Kernel::Scalar,
-                Kernel::F64x4,
-                Kernel::F32x8,
-                Kernel::F64x8,
-                Kernel::F32x16,
-            ] {
+            for kernel in KERNELS {
                 for (label, threads) in [("1t", 1), ("all", 0)] {
                     assert_eq!(walk_all(&grid, &rays, kernel, threads), voxels);
                     group.bench_function(
@@ -118,18 +121,11 @@ fn camera(per_side: usize) -> Camera {
         .size(per_side, per_side)
 }
 
-/// A reproducible random field in `[lo, lo + 1)`, one value per voxel.
+/// A reproducible random field in `[lo, lo + 1]` (rounded to f32), one value per voxel.
 fn random_field(grid: &SphericalGrid, seed: u64, lo: f32) -> Vec<f32> {
     let n: usize = grid.shape().iter().product();
-    let mut x = seed;
-    (0..n)
-        .map(|_| {
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            lo + (x >> 40) as f32 / (1u64 << 24) as f32
-        })
-        .collect()
+    let mut rng = test_support::Rng(seed);
+    (0..n).map(|_| lo + rng.unit() as f32).collect()
 }
 
 fn project(c: &mut Criterion) {
@@ -158,13 +154,7 @@ fn project(c: &mut Criterion) {
             absorption: &kappa[..],
         };
         let mut bench = |name: &str, integrator: &dyn Fn(Kernel, usize) -> f64| {
-            for kernel in [
-                Kernel::Scalar,
-                Kernel::F64x4,
-                Kernel::F32x8,
-                Kernel::F64x8,
-                Kernel::F32x16,
-            ] {
+            for kernel in KERNELS {
                 for (label, threads) in [("1t", 1), ("all", 0)] {
                     group.bench_function(
                         BenchmarkId::new(

@@ -372,15 +372,8 @@ fn materialised<I: Integrator>(grid: &SphericalGrid, camera: Camera, integrator:
 /// A reproducible field of values in `[lo, lo + 1)`.
 fn noise(grid: &SphericalGrid, seed: u64, lo: f64) -> Vec<f64> {
     let n: usize = grid.shape().iter().product();
-    let mut s = seed;
-    (0..n)
-        .map(|_| {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            lo + (s >> 11) as f64 / (1u64 << 53) as f64
-        })
-        .collect()
+    let mut rng = test_support::Rng(seed);
+    (0..n).map(|_| lo + rng.unit()).collect()
 }
 
 /// Asserts that two images are the same bit for bit.
