@@ -24,8 +24,8 @@ const TAYLOR: [f64; 13] = {
 
 /// `exp(x) - 1` for `x <= 0` (NaN and positive `x` are outside its domain), within a few
 /// ulps of the exact value, accurate near 0. `x = n ln 2 + r` with `|r| <= ln 2 / 2`,
-/// a Taylor polynomial of degree 13 for `expm1(r)` (Estrin's scheme), and `2^n` multiplied together from
-/// the bits of `-n`, all in the operations every lane type has.
+/// a Taylor polynomial of degree 13 for `expm1(r)` (Estrin's scheme), and `2^n` from its
+/// bits.
 #[inline(always)]
 pub(crate) fn exp_m1_nonpositive<T: Real>(x: T) -> T {
     let x = x.max(T::splat(FLOOR));
@@ -40,32 +40,15 @@ pub(crate) fn exp_m1_nonpositive<T: Real>(x: T) -> T {
     let low = quad(0) + quad(4) * r4;
     let high = quad(8) + c(12) * r4;
     let p = (low + high * (r4 * r4)) * r;
-    // 2^n, n = -m, m in 0..=58, exactly: for one ray from its bits (faster), for lanes as
-    // the product of 2^-(2^b) over the bits b of m (lanes have no such conversion here).
-    let (one, two) = (T::splat(1.0), T::splat(2.0));
-    let mut m = -n;
-    let scale = if T::WIDTH == 1 {
-        m.per_lane(|m| f64::from_bits((1023 - m as u64) << 52))
-    } else {
-        let mut scale = one;
-        let mut factor = 0.5;
-        for _ in 0..6 {
-            let half = (m * T::splat(0.5)).floor();
-            let bit = m - two * half;
-            scale = scale * T::select(bit.eq(one), T::splat(factor), one);
-            m = half;
-            factor *= factor;
-        }
-        scale
-    };
-    scale * p + (scale - one)
+    let scale = n.exp2_whole();
+    scale * p + (scale - T::splat(1.0))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::simd::Lanes;
-    use wide::{f64x4, f64x8};
+    use wide::{f32x8, f32x16, f64x4, f64x8};
 
     /// Arguments over the whole domain, dense near 0 and near the reduction's seams.
     fn arguments() -> Vec<f64> {
@@ -118,6 +101,22 @@ mod tests {
             for h in 0..2 {
                 let four = exp_m1_nonpositive(f64x4::load(&a[4 * h..])).to_array();
                 assert_eq!(four.map(f64::to_bits), want[4 * h..4 * h + 4], "{a:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn powers_of_two_from_the_bits() {
+        for n in -1022..=1023 {
+            let want = 2f64.powi(n);
+            let x = n as f64;
+            assert_eq!(x.exp2_whole(), want, "2^{n}");
+            assert_eq!(f64x4::splat(x).exp2_whole().to_array(), [want; 4], "2^{n}");
+            assert_eq!(f64x8::splat(x).exp2_whole().to_array(), [want; 8], "2^{n}");
+            if (-126..=127).contains(&n) {
+                let want = want as f32;
+                assert_eq!(f32x8::splat(x as f32).exp2_whole().to_array(), [want; 8]);
+                assert_eq!(f32x16::splat(x as f32).exp2_whole().to_array(), [want; 16]);
             }
         }
     }

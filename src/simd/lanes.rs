@@ -151,6 +151,18 @@ macro_rules! impl_lanes {
                 <$t>::new(self.to_array().map(|x| f(x as f64) as $s))
             }
             #[inline(always)]
+            fn exp2_whole(self) -> Self {
+                // Adding 2^52 + 1023 (2^23 + 127 in f32) leaves n + 1023 in the low bits
+                // of the mantissa; shifted to the exponent's place, they are 2^n.
+                let (bias, shift) = if $double {
+                    (4503599627370496.0 + 1023.0, 52)
+                } else {
+                    (8388608.0 + 127.0, 23)
+                };
+                let biased: $i = bytemuck::cast(self + <$t>::splat(bias as $s));
+                bytemuck::cast(biased << shift)
+            }
+            #[inline(always)]
             fn per_lane2(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
                 let (a, b) = (self.to_array(), other.to_array());
                 <$t>::new(std::array::from_fn(|k| f(a[k] as f64, b[k] as f64) as $s))

@@ -76,6 +76,9 @@ pub(crate) trait Real:
     /// `f` of every lane (lane by lane: for the rare cases, such as `atan2` or a
     /// remainder, that lanes have no instruction for).
     fn per_lane(self, f: impl Fn(f64) -> f64) -> Self;
+    /// `2^n` for lanes holding whole numbers `n` of the normal range (`-1022..=1023`,
+    /// `-126..=127` in `f32`), exactly, from the bits.
+    fn exp2_whole(self) -> Self;
     /// `f(self, other)` of every lane, lane by lane.
     fn per_lane2(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self;
     /// The bin of `x` among the sorted `edges` by binary search, in the lanes of `live`
@@ -286,6 +289,10 @@ impl Real for f64 {
     fn lookup_pair(table: &Table, idx: i32) -> (Self, Self) {
         let i = clamped(idx, table.len() / 2) * 2;
         (table[i], table[i + 1])
+    }
+    #[inline(always)]
+    fn exp2_whole(self) -> Self {
+        f64::from_bits(((self as i64 + 1023) as u64) << 52)
     }
     #[inline(always)]
     fn per_lane(self, f: impl Fn(f64) -> f64) -> Self {
