@@ -106,30 +106,41 @@ impl Step<'_> {
         }
     }
 
-    /// Calls `each(i, f, dl, keep)` for every lane `i < width`: `f` the value of `field`
-    /// at the lane's voxel, `dl` the visit's length, `keep` whether the lane has a visit
-    /// (where it has none, `f` is the field's first value and `dl` is 0). Branch-free, so
-    /// that the compiler keeps the lanes together.
+    /// The lanes' lengths `t_exit - t_enter`, 0 for lanes without a visit in this step.
     #[inline(always)]
-    fn each_lane<V: Value>(&self, field: &[V], mut each: impl FnMut(usize, f64, f64, bool)) {
-        let last = field.len().saturating_sub(1);
-        for i in 0..self.width.min(MAX_LANES) {
-            let keep = self.keeps(i);
-            let [r, p, a] = [0, 1, 2].map(|k| self.bins[k][i] as u32);
-            let offset = if keep {
-                self.strides.offset(r, p, a)
-            } else {
-                0
-            };
-            let dl = self.t_exit[i] - self.t_enter[i];
-            each(
-                i,
-                field[offset.min(last)].into(),
-                if keep { dl } else { 0.0 },
-                keep,
-            );
+    fn lengths(&self) -> [f64; MAX_LANES] {
+        let mut out = [0.0; MAX_LANES];
+        for (i, dl) in out.iter_mut().enumerate() {
+            let length = self.t_exit[i] - self.t_enter[i];
+            *dl = if self.keeps(i) { length } else { 0.0 };
         }
+        out
     }
+
+    /// The lanes' voxels' offsets into a field ([`Segment::offset`]), 0 for lanes without
+    /// a visit in this step.
+    #[inline(always)]
+    fn offsets(&self) -> [usize; MAX_LANES] {
+        let mut out = [0; MAX_LANES];
+        for (i, o) in out.iter_mut().enumerate() {
+            let [r, p, a] = [0, 1, 2].map(|k| self.bins[k][i] as u32);
+            let offset = self.strides.offset(r, p, a);
+            *o = if self.keeps(i) { offset } else { 0 };
+        }
+        out
+    }
+}
+
+/// `field` at each lane's offset (lanes `0..width`; a field's last value for an offset
+/// past its end, which the walkers never pass).
+#[inline(always)]
+fn values<V: Value>(field: &[V], offsets: &[usize; MAX_LANES], width: usize) -> [f64; MAX_LANES] {
+    let last = field.len().saturating_sub(1);
+    let mut out = [0.0; MAX_LANES];
+    for (v, &o) in out.iter_mut().zip(offsets).take(width) {
+        *v = field[o.min(last)].into();
+    }
+    out
 }
 
 /// `states` as an array of a packet's full width, which the walkers always pass; `None`
@@ -278,10 +289,12 @@ impl<V: Value> Integrator for Sum<'_, V> {
         let Some(acc) = full(acc) else {
             return one_by_one(self, acc, step);
         };
-        step.each_lane(self.0, |i, f, dl, keep| {
-            let next = column(acc[i], f, dl);
-            acc[i] = if keep { next } else { acc[i] };
-        });
+        let (offsets, dl) = (step.offsets(), step.lengths());
+        let f = values(self.0, &offsets, step.width);
+        for i in 0..step.width.min(MAX_LANES) {
+            let next = column(acc[i], f[i], dl[i]);
+            acc[i] = if step.keeps(i) { next } else { acc[i] };
+        }
     }
 }
 
@@ -315,11 +328,13 @@ impl<V: Value> Integrator for Mean<'_, V> {
         let Some(states) = full(states) else {
             return one_by_one(self, states, step);
         };
-        step.each_lane(self.0, |i, f, dl, keep| {
+        let (offsets, dl) = (step.offsets(), step.lengths());
+        let f = values(self.0, &offsets, step.width);
+        for i in 0..step.width.min(MAX_LANES) {
             let (acc, len) = states[i];
-            let next = (column(acc, f, dl), len + dl);
-            states[i] = if keep { next } else { states[i] };
-        });
+            let next = (column(acc, f[i], dl[i]), len + dl[i]);
+            states[i] = if step.keeps(i) { next } else { states[i] };
+        }
     }
 }
 
@@ -366,10 +381,11 @@ macro_rules! extreme {
                 let Some(best) = full(best) else {
                     return one_by_one(self, best, step);
                 };
-                step.each_lane(self.0, |i, f, _, keep| {
-                    let beats = keep & $beats(f, best[i]);
-                    best[i] = if beats { f } else { best[i] };
-                });
+                let f = values(self.0, &step.offsets(), step.width);
+                for i in 0..step.width.min(MAX_LANES) {
+                    let beats = step.keeps(i) & $beats(f[i], best[i]);
+                    best[i] = if beats { f[i] } else { best[i] };
+                }
             }
         }
     };
@@ -427,16 +443,12 @@ impl<J: Value, K: Value> Integrator for EmissionAbsorption<'_, J, K> {
     }
     #[inline(always)]
     fn visit_step(&self, states: &mut [(f64, f64)], step: &Step<'_>) {
-        let (mut j, mut k, mut dl, mut kept) =
-            ([0.0; MAX_LANES], [0.0; MAX_LANES], [0.0; MAX_LANES], 0u32);
-        step.each_lane(self.emission, |i, f, l, keep| {
-            (j[i], dl[i]) = (f, l);
-            kept |= (keep as u32) << i;
-        });
-        step.each_lane(self.absorption, |i, f, _, _| k[i] = f);
         let Some(states) = full(states) else {
             return one_by_one(self, states, step);
         };
+        let (offsets, dl) = (step.offsets(), step.lengths());
+        let j = values(self.emission, &offsets, step.width);
+        let k = values(self.absorption, &offsets, step.width);
         for q in 0..step.width.div_ceil(8).min(MAX_LANES / 8) {
             let lanes = &mut states[8 * q..8 * q + 8];
             let octet = |a: &[f64; MAX_LANES]| f64x8::load(&a[8 * q..]);
@@ -445,7 +457,7 @@ impl<J: Value, K: Value> Integrator for EmissionAbsorption<'_, J, K> {
                 f64x8::new(std::array::from_fn(|l| lanes[l].1)),
             );
             let after = absorb(before.0, before.1, octet(&j), octet(&k), octet(&dl));
-            let keep = <f64x8 as Lanes>::mask(kept >> (8 * q));
+            let keep = <f64x8 as Lanes>::mask(step.keep >> (8 * q));
             let (i, t) = (
                 Real::select(keep, after.0, before.0).to_array(),
                 Real::select(keep, after.1, before.1).to_array(),
