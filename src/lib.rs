@@ -117,7 +117,7 @@ pub use project::{
     Segment, Step, Sum, Value,
 };
 pub use ray::{Ray, WalkError};
-pub use seed::{SeedError, walk_spherical_volume};
+pub use seed::{SeedError, seed_grid, walk_spherical_volume};
 pub use voxel::{Indexing, Visit, VoxelIndex};
 
 #[doc = include_str!("../README.md")]

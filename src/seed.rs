@@ -71,24 +71,16 @@ pub fn walk_spherical_volume(
     t_begin: f64,
     t_end: f64,
 ) -> Result<Vec<[u32; 3]>, SeedError> {
-    let grid = SphericalGrid::builder(Convention::Seed)
-        .center(DVec3::from_array(sphere_center))
-        .radial(Edges::uniform(
-            min_bound[0],
-            max_bound[0],
+    let grid = seed_grid(
+        min_bound,
+        max_bound,
+        [
             num_radial_sections,
-        ))
-        .polar(Edges::uniform(
-            min_bound[1],
-            max_bound[1],
             num_polar_sections,
-        ))
-        .azimuthal(Edges::uniform(
-            min_bound[2],
-            max_bound[2],
             num_azimuthal_sections,
-        ))
-        .build()?;
+        ],
+        sphere_center,
+    )?;
     let ray = Ray::with_range(
         DVec3::from_array(ray_origin),
         DVec3::from_array(ray_direction),
@@ -99,4 +91,38 @@ pub fn walk_spherical_volume(
     let mut out = Vec::new();
     grid.walk(&ray, |v| out.push(v.index.to_seed(n)))?;
     Ok(out)
+}
+
+/// The grid [`walk_spherical_volume`] walks: the seed convention, centred at
+/// `sphere_center`, with `sections[i]` uniform bins from `min_bound[i]` to `max_bound[i]`
+/// on the axes `[radial, polar, azimuthal]`. Walk it with [`SphericalGrid::walk`] for
+/// the visits' times as well; [`VoxelIndex::to_seed`](crate::VoxelIndex::to_seed) gives
+/// the seed numbering.
+///
+/// ```
+/// use spherical_traversal::{Ray, seed_grid};
+/// use glam::DVec3;
+/// use std::f64::consts::TAU;
+///
+/// let grid = seed_grid([0.0; 3], [10.0, TAU, TAU], [4, 4, 4], [0.0; 3])?;
+/// let ray = Ray::with_range(DVec3::splat(-13.0), DVec3::ONE, 0.0, 30.0);
+/// let visits = grid.walk_vec(&ray)?;
+/// assert_eq!(visits.len(), 8);
+/// assert_eq!(visits[0].index.to_seed(4), [1, 2, 2]);
+/// assert_eq!(visits[3].t_exit, 13.0); // at the centre
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn seed_grid(
+    min_bound: [f64; 3],
+    max_bound: [f64; 3],
+    sections: [usize; 3],
+    sphere_center: [f64; 3],
+) -> Result<SphericalGrid, GridError> {
+    let axis = |i: usize| Edges::uniform(min_bound[i], max_bound[i], sections[i]);
+    SphericalGrid::builder(Convention::Seed)
+        .center(DVec3::from_array(sphere_center))
+        .radial(axis(0))
+        .polar(axis(1))
+        .azimuthal(axis(2))
+        .build()
 }
