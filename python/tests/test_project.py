@@ -1,0 +1,152 @@
+"""Projections: analytic images, every kernel against the reference, bit for bit against
+the Rust command line, and every bad camera or field an error."""
+
+import subprocess
+
+import numpy as np
+import pytest
+
+import spherical_traversal as st
+
+
+def impact(size, extent):
+    """Each pixel centre's distance from the line through the image's centre, ``(PY, PX)``."""
+    (px, py), (w, h) = size, extent
+    u = (np.arange(px) + 0.5 - px / 2) * (w / px)
+    v = (py / 2 - np.arange(py) - 0.5) * (h / py)
+    return np.hypot(u[None, :], v[:, None])
+
+
+def chord(r, b):
+    """The length of a line at distance ``b`` from the centre inside radius ``r``."""
+    return 2 * np.sqrt(np.maximum(r * r - b * b, 0.0))
+
+
+def hollow_grid():
+    return st.SphericalGrid(np.geomspace(0.1, 1.0, 10), (0.0, np.pi, 6), (0.0, 2 * np.pi, 12))
+
+
+@pytest.mark.parametrize("view", [(0, 0, 1), (1, 2, 3), (0, 0, -1), (1, 0, 0)])
+@pytest.mark.parametrize("kernel", ["scalar", "f64x8"])
+def test_a_uniform_ball_gives_its_chords(view, kernel):
+    grid = st.SphericalGrid((0.0, 1.0, 8), (0.0, np.pi, 5), (0.0, 2 * np.pi, 7))
+    image = grid.project(np.ones(grid.shape), view=view, size=(33, 31), kernel=kernel)
+    assert image.shape == (31, 33) and image.dtype == np.float64
+    # The default extent is the grid's diameter, square.
+    assert np.allclose(image, chord(1.0, impact((33, 31), (2, 2))), rtol=0, atol=1e-12)
+
+
+def test_a_shell_field_gives_the_sum_over_shells():
+    grid = hollow_grid()
+    edges = grid.radial_edges
+    values = np.arange(1.0, len(edges))
+    field = np.broadcast_to(values[:, None, None], grid.shape)
+    size, extent = (40, 40), (2.2, 2.2)
+    image = grid.project(field, view=(0.3, -1, 0.2), size=size, extent=extent)
+    b = impact(size, extent)
+    want = sum(v * (chord(edges[k + 1], b) - chord(edges[k], b)) for k, v in enumerate(values))
+    assert np.allclose(image, want, rtol=0, atol=1e-12)
+    # Max is the outermost shell's value where a line hits, min that of the deepest
+    # shell it reaches; both NaN where it misses.
+    hit = b < 1.0
+    deepest = np.clip(np.searchsorted(edges, b) - 1, 0, len(values) - 1)
+    for integrator, want in [("max", values[-1]), ("min", values[deepest])]:
+        got = grid.project(field, view=(0.3, -1, 0.2), size=size, extent=extent,
+                           integrator=integrator)
+        assert np.array_equal(got[hit], np.broadcast_to(want, b.shape)[hit]), integrator
+        assert np.all(np.isnan(got[~hit])), integrator
+
+
+def test_emission_absorption_of_a_uniform_sphere():
+    grid = st.SphericalGrid((0.0, 2.0, 6), (0.0, np.pi, 4), (0.0, 2 * np.pi, 8))
+    j, k = 3.0, 0.7
+    image = grid.project(np.full(grid.shape, j), view=(1, 1, 1), size=(25, 25),
+                         integrator="emission-absorption", absorption=np.full(grid.shape, k))
+    length = chord(2.0, impact((25, 25), (4, 4)))
+    assert np.allclose(image, j / k * -np.expm1(-k * length), rtol=1e-13, atol=1e-15)
+
+
+def random_field(grid, seed, dtype=np.float64):
+    return np.random.default_rng(seed).uniform(0.0, 1.0, grid.shape).astype(dtype)
+
+
+def test_every_kernel_against_the_reference():
+    grid = hollow_grid()
+    field = random_field(grid, 1)
+    kwargs = dict(view=(1, -2, 0.5), size=(24, 20))
+    want = grid.project(field, kernel="scalar", **kwargs)
+    for kernel in ["auto", "f64x4", "f64x8"]:
+        assert np.array_equal(grid.project(field, kernel=kernel, **kwargs), want), kernel
+    for kernel in ["f32x8", "f32x16"]:
+        got = grid.project(field, kernel=kernel, **kwargs)
+        assert np.allclose(got, want, rtol=0, atol=2e-5 * want.max()), kernel
+    assert np.array_equal(grid.project(field, threads=1, **kwargs), want)
+
+
+def test_fields_of_any_layout_and_float32():
+    grid = hollow_grid()
+    field = random_field(grid, 2)
+    want = grid.project(field, size=(16, 16))
+    fortran = np.asfortranarray(field)
+    transposed = np.ascontiguousarray(field.transpose(2, 1, 0)).transpose(2, 1, 0)
+    for f in (fortran, transposed, field.tolist()):
+        assert np.array_equal(grid.project(f, size=(16, 16)), want)
+    # A float32 field is used as float32: the same numbers as float64 give the same image.
+    f32 = field.astype(np.float32)
+    assert np.array_equal(
+        grid.project(f32, size=(16, 16)), grid.project(f32.astype(np.float64), size=(16, 16))
+    )
+
+
+@pytest.mark.parametrize("integrator", ["sum", "mean", "max", "min", "emission-absorption"])
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_images_equal_the_rust_command_line(rust_example, tmp_path, integrator, dtype):
+    grid = hollow_grid()
+    field, kappa = random_field(grid, 3, dtype), random_field(grid, 4, dtype)
+    np.save(tmp_path / "field.npy", field)
+    np.save(tmp_path / "kappa.npy", kappa)
+    args = [
+        rust_example("project"), "--convention", "physics",
+        "--radial-edges", ",".join(repr(float(e)) for e in grid.radial_edges),
+        "--polar", f"0,{np.pi!r},6", "--azimuthal", f"0,{2 * np.pi!r},12",
+        "--field", tmp_path / "field.npy", "--integrator", integrator,
+        "--view", "1,-2,0.5", "--up", "0,0,1", "--look-at", "0.1,0,0", "--extent", "2,1.5",
+        "--size", "24x18", "--kernel", "scalar", "--raw", tmp_path / "image.npy",
+    ]
+    absorption = None
+    if integrator == "emission-absorption":
+        args += ["--absorption", tmp_path / "kappa.npy"]
+        absorption = kappa
+    subprocess.run([str(a) for a in args], check=True, capture_output=True)
+    want = np.load(tmp_path / "image.npy")
+    got = grid.project(field, view=(1, -2, 0.5), up=(0, 0, 1), look_at=(0.1, 0, 0),
+                       extent=(2, 1.5), size=(24, 18), integrator=integrator,
+                       absorption=absorption)
+    assert np.array_equal(got, want, equal_nan=True)
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (dict(field=np.ones((10, 6, 11))), r"field has shape \(10, 6, 11\)"),
+        (dict(field=np.ones(720)), "field has shape"),
+        (dict(field=np.full((9, 6, 12), np.nan)), "field"),
+        (dict(integrator="emission-absorption"), "needs an absorption field"),
+        (dict(absorption=np.ones((9, 6, 12))), "only for emission-absorption"),
+        (dict(integrator="emission-absorption", absorption=-np.ones((9, 6, 12))), "absorption"),
+        (dict(integrator="median"), "unknown integrator"),
+        (dict(kernel="gpu"), "unknown kernel"),
+        (dict(view=(0, 0, 0)), "view"),
+        (dict(view=(0, 1, 0), up=(0, 2, 0)), "up"),
+        (dict(extent=0.0), "extent"),
+        (dict(extent=(1, 2, 3)), "extent"),
+        (dict(size=(0, 8)), "pixels|size"),
+        (dict(look_at=(np.inf, 0, 0)), "finite"),
+    ],
+)
+def test_bad_projections_raise_value_error(change, message):
+    grid = hollow_grid()
+    kwargs = dict(field=np.ones(grid.shape), size=(8, 8))
+    kwargs.update(change)
+    with pytest.raises(ValueError, match=message):
+        grid.project(**kwargs)
