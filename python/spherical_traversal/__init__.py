@@ -111,7 +111,9 @@ class SphericalGrid(_native.SphericalGrid):
         ``"sum"`` (the column, ``sum f dl``; 0 off the grid), ``"mean"`` (``sum f dl / sum
         dl``), ``"max"``, ``"min"`` (over the voxels the line passes; NaN off the grid), or
         ``"emission-absorption"`` (front to back: ``I += T f (1 - exp(-k dl)) / k``, ``T *=
-        exp(-k dl)``, ``k`` the ``absorption`` field, at least 0).
+        exp(-k dl)``, ``k`` the ``absorption`` field, at least 0), or ``"voxel-sum"`` (the
+        values of the voxels the line visits added up without their lengths, yt's
+        ``method="sum"``; with an ``f64`` kernel, as ``"auto"`` is).
         """
         return super().project(
             field, view, up, look_at, extent, size, integrator, absorption, kernel, threads

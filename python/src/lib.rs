@@ -353,6 +353,41 @@ impl<'py> Field<'py> {
     }
 }
 
+/// `sum f` over a line's visits, each visit's value once and without its length (yt's
+/// `method="sum"`); 0 where the line misses the grid. With the `f32` kernels a voxel's
+/// stay may count twice (it can reach an integrator as two touching visits), so the
+/// `f64` ones are the kernels for it.
+struct ValueSum<'a, V>(&'a [V]);
+
+impl<V: st::Value> st::Integrator for ValueSum<'_, V> {
+    type State = f64;
+    fn start(&self) -> f64 {
+        0.0
+    }
+    #[inline(always)]
+    fn visit(&self, acc: &mut f64, segment: &st::Segment) {
+        *acc += self.0[segment.offset].into();
+    }
+    fn finish(&self, acc: &f64) -> f64 {
+        *acc
+    }
+    fn check(&self, grid: &st::SphericalGrid) -> Result<(), st::ProjectError> {
+        // The shape is checked with the array's; the values here.
+        let _ = grid;
+        match self
+            .0
+            .iter()
+            .position(|&v| !Into::<f64>::into(v).is_finite())
+        {
+            Some(offset) => Err(st::ProjectError::NonFiniteValue {
+                name: "field",
+                offset,
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
 /// Renders `integrator` through `projection` with the interpreter released.
 fn render<I: st::Integrator>(
     py: Python<'_>,
@@ -620,6 +655,7 @@ impl Grid {
             "mean" => render(py, &projection, &st::Mean(f))?,
             "max" => render(py, &projection, &st::Max(f))?,
             "min" => render(py, &projection, &st::Min(f))?,
+            "voxel-sum" => render(py, &projection, &ValueSum(f))?,
             "emission-absorption" => {
                 let k = absorption.as_ref().expect("checked above").values();
                 with_values!(k, |k| render(
@@ -633,8 +669,8 @@ impl Grid {
             }
             _ => {
                 return Err(value_error(format!(
-                    "unknown integrator {integrator:?}: expected sum, mean, max, min or \
-                     emission-absorption"
+                    "unknown integrator {integrator:?}: expected sum, mean, max, min, \
+                     emission-absorption or voxel-sum"
                 )));
             }
         });

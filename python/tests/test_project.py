@@ -150,3 +150,17 @@ def test_bad_projections_raise_value_error(change, message):
     kwargs.update(change)
     with pytest.raises(ValueError, match=message):
         grid.project(**kwargs)
+
+
+def test_voxel_sum_counts_each_visit_once():
+    # Four shells, no angular bins: a line at distance b in shell k visits shells k+1..3
+    # twice (in and out) and shell k once.
+    grid = st.SphericalGrid((0.0, 1.0, 4))
+    size, extent = (16, 16), (2.0, 2.0)
+    image = grid.project(np.ones(grid.shape), view=(2, 1, -1), size=size, extent=extent,
+                         integrator="voxel-sum")
+    b = impact(size, extent)
+    k = np.floor(b * 4)
+    assert np.array_equal(image, np.where(b < 1, 2 * (4 - k) - 1, 0.0))
+    with pytest.raises(ValueError, match="field value at offset 2 is not finite"):
+        grid.project(np.array([1.0, 1.0, np.inf, 1.0]).reshape(4, 1, 1), integrator="voxel-sum")

@@ -1,0 +1,153 @@
+"""Off-axis projections of yt datasets with spherical geometry.
+
+yt's own plots raise ``NotImplementedError`` for spherical data, and its
+``yt.off_axis_projection`` treats ``(r, theta, phi)`` as ``(x, y, z)``: a unit ball of
+density 1 projects to about 1 at its centre, where the column is 2. This module's
+``off_axis_projection`` has yt's name and arguments and walks the spherical cells
+themselves, block by block.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import SphericalGrid
+
+__all__ = ["off_axis_projection"]
+
+_METHODS = ("integrate", "sum", "mip")
+
+
+def _code_length(ds, value, name):
+    """``value`` (numbers in code units, ``(number, unit)``, or an array with units) in code
+    length, as float64."""
+    if isinstance(value, tuple) and len(value) == 2 and isinstance(value[1], str):
+        value = ds.quan(value[0], value[1])
+    if hasattr(value, "units"):
+        return np.asarray(value.to("code_length").d, dtype=np.float64)
+    out = np.asarray(value, dtype=np.float64)
+    if not np.all(np.isfinite(out)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return out
+
+
+def _orientation(normal_vector, north_vector):
+    """The unit line of sight and the image's up, as yt's ``Orientation`` chooses them."""
+    normal = np.asarray(normal_vector, dtype=np.float64)
+    length = np.linalg.norm(normal)
+    if normal.shape != (3,) or not np.isfinite(length) or length == 0:
+        raise ValueError(f"normal_vector must be a non-zero 3-vector, got {normal_vector!r}")
+    normal = normal / length
+    if north_vector is None:
+        vecs = np.identity(3)
+        ax = np.cross(normal, vecs).sum(axis=1).argmax()
+        east = np.cross(vecs[ax], normal)
+        north = np.cross(normal, east)
+    else:
+        north = np.asarray(north_vector, dtype=np.float64)
+        if north.shape != (3,) or not np.all(np.isfinite(north)):
+            raise ValueError(f"north_vector must be a finite 3-vector, got {north_vector!r}")
+        north = north - np.dot(north, normal) * normal
+        if np.linalg.norm(north) <= 1e-12 * np.linalg.norm(north_vector):
+            raise ValueError("normal_vector and north_vector cannot be aligned")
+    return normal, north / np.linalg.norm(north)
+
+
+def _blocks(data_source):
+    """``(grid, mask)`` for every block: ``mask`` is False where a finer block covers a cell."""
+    source = data_source.all_data() if hasattr(data_source, "all_data") else data_source
+    return source.ds, list(source.blocks)
+
+
+def off_axis_projection(
+    data_source,
+    center,
+    normal_vector,
+    width,
+    resolution,
+    item,
+    weight=None,
+    north_vector=None,
+    method="integrate",
+    kernel="auto",
+    threads=None,
+):
+    """Projects ``item`` of a spherical yt dataset along ``normal_vector``: yt's
+    ``off_axis_projection``, walking the dataset's spherical cells.
+
+    ``data_source`` is a dataset (or a data object of one) with ``geometry="spherical"``
+    and yt's axis order ``(r, theta, phi)``, made of one block or many (each a sector of
+    shells, possibly with a hollow core; cells covered by finer blocks are left out).
+    ``center`` is the image's centre in Cartesian coordinates (code length, or an array
+    with units), ``width`` the image's width (a number, ``(number, unit)``, or up to three
+    values: width, height and a depth that is ignored, every line being integrated through
+    the whole dataset), ``resolution`` an int or ``(nx, ny)``, ``north_vector`` the image's
+    up (default: yt's choice).
+
+    ``method``: ``"integrate"`` (the column ``sum f dl``, in the field's units times length;
+    with ``weight``, ``sum f w dl / sum w dl``), ``"sum"`` (the values of the cells each line
+    passes, added up without lengths) or ``"mip"`` (their maximum). Returns an ``ImageArray``
+    of shape ``(nx, ny)`` indexed as yt's: ``[i, j]`` with ``i`` along yt's east vector and
+    ``j`` along north; lines that miss the dataset are 0 (NaN for ``mip`` and weighted
+    integrals). ``kernel`` and ``threads`` are as in ``SphericalGrid.project``.
+    """
+    from yt.data_objects.image_array import ImageArray
+
+    ds, blocks = _blocks(data_source)
+    if str(ds.geometry) != "spherical":
+        raise ValueError(f"the dataset's geometry is {ds.geometry!s}, not spherical")
+    if tuple(ds.coordinates.axis_order) != ("r", "theta", "phi"):
+        raise ValueError(f"axis order {ds.coordinates.axis_order} is not (r, theta, phi)")
+    if method not in _METHODS:
+        raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
+    if weight is not None and method != "integrate":
+        raise ValueError("a weight is only for method='integrate'")
+    center = _code_length(ds, center, "center")
+    if center.shape != (3,):
+        raise ValueError(f"center must be a 3-vector, got {center!r}")
+    width = np.atleast_1d(_code_length(ds, width, "width"))
+    if width.shape not in ((1,), (2,), (3,)):
+        raise ValueError(f"width must be a number or up to three numbers, got {width!r}")
+    extent = (float(width[0]), float(width[1] if len(width) > 1 else width[0]))
+    nx, ny = (resolution, resolution) if np.isscalar(resolution) else tuple(resolution)
+    normal, north = _orientation(normal_vector, north_vector)
+    camera = dict(
+        view=normal, up=north, look_at=center, extent=extent, size=(int(nx), int(ny)),
+        kernel=kernel, threads=threads,
+    )
+
+    integrator = {"integrate": "sum", "sum": "voxel-sum", "mip": "max"}[method]
+    total = weights = None
+    units = None
+    for block, mask in blocks:
+        lo, hi = block.LeftEdge.d, block.RightEdge.d
+        shape = tuple(int(n) for n in block.ActiveDimensions)
+        grid = SphericalGrid(
+            *[(float(lo[k]), float(hi[k]), shape[k]) for k in range(3)], convention="physics"
+        )
+        values = block[item]
+        units = values.units
+        field = np.asarray(values.d, dtype=np.float64)
+        if method == "mip":
+            # Covered cells never win: they take the block's smallest value.
+            field = np.where(mask, field, field.min())
+            image = grid.project(field, integrator="max", **camera)
+            total = image if total is None else np.fmax(total, image)
+            continue
+        if weight is not None:
+            w = np.asarray(block[weight].d, dtype=np.float64) * mask
+            field = field * w
+            image_w = grid.project(w, integrator="sum", **camera)
+            weights = image_w if weights is None else weights + image_w
+        image = grid.project(field * mask, integrator=integrator, **camera)
+        total = image if total is None else total + image
+
+    if weight is not None:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            total = np.where(weights > 0, total / weights, np.nan)
+    image = ds.arr(total[::-1, ::-1].T.copy(), units)
+    if method == "integrate" and weight is None:
+        image = image * ds.quan(1.0, "code_length").in_units(ds.unit_system["length"])
+    return ImageArray(
+        image, units=image.units, registry=ds.unit_registry, info={"imtype": "rendering"}
+    )

@@ -1,0 +1,148 @@
+"""yt datasets with spherical geometry: off-axis projections against analytic images, and
+split into blocks (sectors, refined patches) against one block."""
+
+import numpy as np
+import pytest
+
+yt = pytest.importorskip("yt")
+from spherical_traversal.yt import off_axis_projection  # noqa: E402
+
+yt.set_log_level(50)
+BBOX = np.array([[0.0, 1.0], [0.0, np.pi], [0.0, 2 * np.pi]])
+SHAPE = (16, 8, 16)
+DENSITY = ("gas", "density")
+
+
+def chord(r, b):
+    return 2 * np.sqrt(np.maximum(r * r - b * b, 0.0))
+
+
+def impact(n, width):
+    """Distances of an n x n image's pixel centres from its centre (width across)."""
+    u = (np.arange(n) + 0.5 - n / 2) * (width / n)
+    return np.hypot(u[:, None], u[None, :])
+
+
+def uniform_ball(length_unit="cm", bbox=BBOX, density=None):
+    data = {"density": (np.ones(SHAPE) if density is None else density, "g/cm**3")}
+    return yt.load_uniform_grid(
+        data, SHAPE, bbox=bbox, geometry="spherical", length_unit=length_unit
+    )
+
+
+def test_a_unit_ball_where_yts_own_projection_is_wrong():
+    ds = uniform_ball()
+    ours = off_axis_projection(ds, [0, 0, 0], [0.3, 0.2, 1], 2.2, 21, DENSITY)
+    assert ours.shape == (21, 21) and str(ours.units) == "g/cm**2"
+    assert np.allclose(ours.d, chord(1.0, impact(21, 2.2)), rtol=0, atol=1e-12)
+    assert ours[10, 10].d == pytest.approx(2.0, abs=1e-12)
+    # yt's own function walks (r, theta, phi) as if it were (x, y, z).
+    theirs = yt.off_axis_projection(ds, [0, 0, 0], [0.3, 0.2, 1], 2.2, 21, DENSITY)
+    assert abs(theirs[10, 10].d - 2.0) > 0.5
+
+
+def test_lengths_in_the_unit_systems_length():
+    ours = off_axis_projection(uniform_ball("km"), [0, 0, 0], [0, 0, 1], 2.0, 9, DENSITY)
+    assert str(ours.units) == "g/cm**2"
+    assert ours[4, 4].d == pytest.approx(2e5, rel=1e-12)
+
+
+def test_the_image_is_oriented_as_yts():
+    # Density only where x > 0 (phi within a quarter turn of +x), seen along +z with north
+    # +y: yt's east is north x normal = +x, the image's first index.
+    phi = (np.arange(16) + 0.5) * (2 * np.pi / 16)
+    density = np.broadcast_to(np.cos(phi) > 0, SHAPE).astype(float)
+    ds = uniform_ball(density=density)
+    image = off_axis_projection(ds, [0, 0, 0], [0, 0, 1], 2.0, 8, DENSITY, north_vector=[0, 1, 0])
+    assert np.all(image[:4].d == 0) and np.all(image[4:, 3:5].d > 0)
+
+
+def test_a_hollow_core_and_the_other_methods():
+    bbox = BBOX.copy()
+    bbox[0] = [0.5, 1.0]
+    r = 0.5 + (np.arange(16) + 0.5) / 32
+    density = np.broadcast_to(r[:, None, None], SHAPE).copy()
+    ds = uniform_ball(bbox=bbox, density=density)
+    b = impact(20, 2.4)
+    edges = np.linspace(0.5, 1.0, 17)
+    column = sum(r[k] * (chord(edges[k + 1], b) - chord(edges[k], b)) for k in range(16))
+    image = off_axis_projection(ds, [0, 0, 0], [1, -1, 0.5], 2.4, 20, DENSITY)
+    assert np.allclose(image.d, column, rtol=0, atol=1e-12)
+    # mip: the outermost shell's value wherever a line passes; NaN where it misses.
+    mip = off_axis_projection(ds, [0, 0, 0], [1, -1, 0.5], 2.4, 20, DENSITY, method="mip")
+    assert str(mip.units) == "g/cm**3"
+    assert np.all(mip.d[b < 0.99] == r[-1]) and np.all(np.isnan(mip.d[b > 1.0]))
+    # Weighted by itself: sum r^2 dl / sum r dl, between the core's and the surface's r.
+    weighted = off_axis_projection(
+        ds, [0, 0, 0], [1, -1, 0.5], 2.4, 20, DENSITY, weight=DENSITY
+    )
+    hit = b < 0.99
+    assert np.all((weighted.d[hit] > r[0]) & (weighted.d[hit] < r[-1]))
+    assert np.all(np.isnan(weighted.d[b > 1.0]))
+
+
+def blocks(splits, density):
+    """The dataset of ``density`` on SHAPE cut into ``splits`` pieces per axis, level 0."""
+    edges = [np.linspace(lo, hi, n + 1) for (lo, hi), n in zip(BBOX, SHAPE)]
+    cuts = [np.linspace(0, n, s + 1).astype(int) for n, s in zip(SHAPE, splits)]
+    grids = []
+    for i in range(splits[0]):
+        for j in range(splits[1]):
+            for k in range(splits[2]):
+                lo = [cuts[0][i], cuts[1][j], cuts[2][k]]
+                hi = [cuts[0][i + 1], cuts[1][j + 1], cuts[2][k + 1]]
+                grids.append(dict(
+                    left_edge=[edges[a][lo[a]] for a in range(3)],
+                    right_edge=[edges[a][hi[a]] for a in range(3)],
+                    level=0,
+                    dimensions=[hi[a] - lo[a] for a in range(3)],
+                    density=(density[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]], "g/cm**3"),
+                ))
+    return yt.load_amr_grids(grids, SHAPE, bbox=BBOX, geometry="spherical", length_unit="cm")
+
+
+@pytest.mark.parametrize("method", ["integrate", "sum", "mip"])
+def test_blocks_give_the_single_grids_image(method):
+    density = np.random.default_rng(5).uniform(0.5, 1.5, SHAPE)
+    one = off_axis_projection(uniform_ball(density=density), [0.1, 0, 0], [1, 2, 3], 2.2, 24,
+                              DENSITY, method=method)
+    many_ds = blocks((2, 2, 4), density)
+    assert len(many_ds.index.grids) == 16
+    many = off_axis_projection(many_ds, [0.1, 0, 0], [1, 2, 3], 2.2, 24, DENSITY, method=method)
+    assert many.units == one.units
+    if method == "mip":
+        # The same cells on every line, so the same largest value.
+        assert np.array_equal(many.d, one.d, equal_nan=True)
+    else:
+        # Block by block, then added: the same terms, added in another order.
+        assert np.allclose(many.d, one.d, rtol=1e-13, atol=1e-14)
+        assert not np.array_equal(many.d, 0 * many.d)
+
+
+def test_cells_under_a_refined_block_count_once():
+    # A uniform ball, with the shells 0.5 < r < 1 of one octant refined twice.
+    coarse = dict(left_edge=BBOX[:, 0], right_edge=BBOX[:, 1], level=0, dimensions=SHAPE,
+                  density=(np.ones(SHAPE), "g/cm**3"))
+    fine_dims = (16, 8, 16)
+    fine = dict(left_edge=[0.5, 0.0, 0.0], right_edge=[1.0, np.pi / 2, np.pi], level=1,
+                dimensions=fine_dims, density=(np.ones(fine_dims), "g/cm**3"))
+    ds = yt.load_amr_grids([coarse, fine], SHAPE, bbox=BBOX, geometry="spherical",
+                           length_unit="cm", refine_by=2)
+    image = off_axis_projection(ds, [0, 0, 0], [0.2, 1, 0.4], 2.2, 21, DENSITY)
+    assert np.allclose(image.d, chord(1.0, impact(21, 2.2)), rtol=0, atol=1e-12)
+
+
+def test_bad_arguments_raise_value_error():
+    ds = uniform_ball()
+    with pytest.raises(ValueError, match="method"):
+        off_axis_projection(ds, [0, 0, 0], [0, 0, 1], 2.0, 8, DENSITY, method="median")
+    with pytest.raises(ValueError, match="weight"):
+        off_axis_projection(ds, [0, 0, 0], [0, 0, 1], 2.0, 8, DENSITY, weight=DENSITY,
+                            method="mip")
+    with pytest.raises(ValueError, match="aligned"):
+        off_axis_projection(ds, [0, 0, 0], [0, 0, 1], 2.0, 8, DENSITY, north_vector=[0, 0, 2])
+    with pytest.raises(ValueError, match="normal_vector"):
+        off_axis_projection(ds, [0, 0, 0], [0, 0, 0], 2.0, 8, DENSITY)
+    cartesian = yt.load_uniform_grid({"density": (np.ones((4, 4, 4)), "g/cm**3")}, (4, 4, 4))
+    with pytest.raises(ValueError, match="not spherical"):
+        off_axis_projection(cartesian, [0.5] * 3, [0, 0, 1], 1.0, 8, DENSITY)
