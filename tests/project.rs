@@ -486,6 +486,106 @@ fn images_do_not_depend_on_threads() {
     }
 }
 
+/// The windows `rows x cols` of `camera`'s image put together.
+fn tiled<I: Integrator>(
+    grid: &SphericalGrid,
+    camera: Camera,
+    k: Kernel,
+    integrator: &I,
+    rows: &[usize],
+    cols: &[usize],
+) -> Vec<f64> {
+    let (px, py) = camera.pixels();
+    let mut image = vec![f64::NAN; px * py];
+    for r in rows.windows(2) {
+        for c in cols.windows(2) {
+            let part = grid
+                .projection(camera)
+                .kernel(k)
+                .window(r[0]..r[1], c[0]..c[1])
+                .render(integrator)
+                .unwrap();
+            assert_eq!((part.width(), part.height()), (c[1] - c[0], r[1] - r[0]));
+            for row in r[0]..r[1] {
+                for col in c[0]..c[1] {
+                    image[row * px + col] = part.get(row - r[0], col - c[0]);
+                }
+            }
+        }
+    }
+    image
+}
+
+#[test]
+fn windows_put_together_give_the_whole_image() {
+    let grid = physics(Edges::log_spaced(0.1, 2.0, 16), 8, 16);
+    let field = noise(&grid, 4, 0.0);
+    let ea = EmissionAbsorption {
+        emission: &field[..],
+        absorption: &noise(&grid, 5, 0.0)[..],
+    };
+    let camera = Camera::orthographic(DVec3::new(1.0, -2.0, 0.5)).size(70, 45);
+    for &k in Kernel::ALL {
+        let whole = grid
+            .projection(camera)
+            .kernel(k)
+            .render(&Sum(&field))
+            .unwrap();
+        // Window edges on the 16-pixel tiles: every kernel, bit for bit.
+        let got = tiled(
+            &grid,
+            camera,
+            k,
+            &Sum(&field),
+            &[0, 16, 45],
+            &[0, 32, 48, 70],
+        );
+        same_bits(&got, whole.pixels(), k);
+        let whole = grid.projection(camera).kernel(k).render(&ea).unwrap();
+        let got = tiled(&grid, camera, k, &ea, &[0, 32, 45], &[0, 16, 70]);
+        same_bits(&got, whole.pixels(), k);
+        // Anywhere: the f64 kernels, whose lanes never depend on their neighbours.
+        if k.is_double() {
+            let whole = grid
+                .projection(camera)
+                .kernel(k)
+                .render(&Sum(&field))
+                .unwrap();
+            let got = tiled(
+                &grid,
+                camera,
+                k,
+                &Sum(&field),
+                &[0, 7, 30, 45],
+                &[0, 1, 35, 69, 70],
+            );
+            same_bits(&got, whole.pixels(), k);
+        }
+    }
+}
+
+#[test]
+fn empty_windows_and_windows_past_the_image_are_errors() {
+    let grid = physics(Edges::uniform(0.0, 1.0, 4), 2, 4);
+    let field = vec![1.0; 32];
+    let camera = Camera::orthographic(DVec3::Z).size(20, 10);
+    for (rows, cols) in [(0..0, 0..5), (0..10, 3..3), (0..11, 0..20), (5..10, 15..21)] {
+        let got = grid
+            .projection(camera)
+            .window(rows.clone(), cols.clone())
+            .render(&Sum(&field));
+        assert_eq!(
+            got,
+            Err(ProjectError::Window {
+                rows,
+                cols,
+                px: 20,
+                py: 10
+            })
+        );
+    }
+}
+
 #[test]
 fn bad_cameras_and_fields_are_errors() {
     let grid = physics(Edges::uniform(0.0, 1.0, 2), 2, 2);

@@ -97,6 +97,7 @@ class SphericalGrid(_native.SphericalGrid):
         absorption=None,
         kernel="auto",
         threads=None,
+        window=None,
     ) -> np.ndarray:
         """An image of ``field`` integrated along parallel lines of sight: ``(PY, PX)`` float64.
 
@@ -114,7 +115,13 @@ class SphericalGrid(_native.SphericalGrid):
         exp(-k dl)``, ``k`` the ``absorption`` field, at least 0), or ``"voxel-sum"`` (the
         values of the voxels the line visits added up without their lengths, yt's
         ``method="sum"``; with an ``f64`` kernel, as ``"auto"`` is).
+
+        ``window=((row_start, row_stop), (col_start, col_stop))`` renders only those pixels
+        of the image, each exactly as in the whole image (with every kernel when the edges
+        are multiples of 16, with the ``f64`` kernels anywhere): ``spherical_traversal.dask``
+        splits an image this way.
         """
         return super().project(
-            field, view, up, look_at, extent, size, integrator, absorption, kernel, threads
+            field, view, up, look_at, extent, size, integrator, absorption, kernel, threads,
+            window,
         )

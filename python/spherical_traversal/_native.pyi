@@ -68,4 +68,5 @@ class SphericalGrid:
         absorption: Optional[ArrayLike] = None,
         kernel: str = "auto",
         threads: Optional[int] = None,
+        window: Optional[Tuple[Tuple[int, int], Tuple[int, int]]] = None,
     ) -> NDArray[np.float64]: ...

@@ -593,12 +593,13 @@ impl Grid {
 
     /// An orthographic projection of `field` (shape `grid.shape`) along `view` (default
     /// `(0, 0, 1)`): a
-    /// `(PY, PX)` float64 array, row 0 at the top, `size = (PX, PY)`. See the package's
+    /// `(PY, PX)` float64 array, row 0 at the top, `size = (PX, PY)`; with `window =
+    /// ((row_start, row_stop), (col_start, col_stop))` only those pixels of it. See the package's
     /// documentation for the camera and the integrators.
     #[pyo3(signature = (
         field, view = None, up = None, look_at = None, extent = None,
         size = (512, 512), integrator = "sum", absorption = None, kernel = "auto",
-        threads = None,
+        threads = None, window = None,
     ))]
     #[allow(clippy::too_many_arguments)]
     fn project<'py>(
@@ -614,6 +615,7 @@ impl Grid {
         absorption: Option<&Bound<'py, PyAny>>,
         kernel: &str,
         threads: Option<usize>,
+        window: Option<((usize, usize), (usize, usize))>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let view = view.as_ref().map_or(Ok(DVec3::Z), |v| vec3("view", v))?;
         let mut camera = st::Camera::orthographic(view).size(size.0, size.1);
@@ -632,11 +634,18 @@ impl Grid {
             };
             camera = camera.extent(w, h);
         }
-        let projection = self
+        let mut projection = self
             .grid
             .projection(camera)
             .kernel(self::kernel(kernel)?)
             .threads(threads.unwrap_or(0));
+        let (rows, cols) = match window {
+            Some(((r0, r1), (c0, c1))) => {
+                projection = projection.window(r0..r1, c0..c1);
+                (r1.saturating_sub(r0), c1.saturating_sub(c0))
+            }
+            None => (size.1, size.0),
+        };
         let field = Field::new("field", field, &self.grid)?;
         let absorption = match (integrator, absorption) {
             ("emission-absorption", Some(k)) => Some(Field::new("absorption", k, &self.grid)?),
@@ -674,7 +683,7 @@ impl Grid {
                 )));
             }
         });
-        Ok(Array2::from_shape_vec((size.1, size.0), pixels)
+        Ok(Array2::from_shape_vec((rows, cols), pixels)
             .expect("one value per pixel")
             .into_pyarray(py))
     }

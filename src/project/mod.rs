@@ -24,6 +24,7 @@ use glam::DVec3;
 use integrate::Strides;
 use rayon::prelude::*;
 use std::fmt;
+use std::ops::Range;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use wide::{f32x8, f32x16, f64x4, f64x8};
 
@@ -110,6 +111,17 @@ pub enum ProjectError {
         /// The first such value's offset.
         offset: usize,
     },
+    /// A window ([`Projection::window`]) is empty or reaches past the image.
+    Window {
+        /// The window's rows.
+        rows: Range<usize>,
+        /// Its columns.
+        cols: Range<usize>,
+        /// The image's width.
+        px: usize,
+        /// Its height.
+        py: usize,
+    },
     /// The walk of a pixel's line failed (the camera is too far from the grid to resolve
     /// it, SPEC section 3).
     Walk {
@@ -154,6 +166,11 @@ impl fmt::Display for ProjectError {
             ProjectError::NegativeValue { name, offset } => {
                 write!(f, "{name} value at offset {offset} is negative")
             }
+            ProjectError::Window { rows, cols, px, py } => write!(
+                f,
+                "window rows {rows:?}, columns {cols:?} must be non-empty and within the \
+                 {px}x{py} image"
+            ),
             ProjectError::Walk { pixel, error } => {
                 write!(f, "pixel ({}, {}): {error}", pixel.0, pixel.1)
             }
@@ -183,10 +200,12 @@ impl std::error::Error for ProjectError {}
 /// assert_eq!(image.get(0, 0), 0.0); // the corner's line misses the sphere
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Projection<'g> {
     batch: Batch<'g>,
     camera: Camera,
+    /// The pixels to render, `(rows, columns)`; the whole image when `None`.
+    window: Option<(Range<usize>, Range<usize>)>,
 }
 
 impl SphericalGrid {
@@ -196,6 +215,7 @@ impl SphericalGrid {
         Projection {
             batch: self.batch(),
             camera,
+            window: None,
         }
     }
 }
@@ -205,6 +225,13 @@ const TILE: usize = 16;
 
 /// One tile's pixel values (row after row within the tile) and its first failed pixel.
 type TileOutput = (Vec<f64>, Option<(usize, WalkError)>);
+
+/// The tiles' spans along one axis of `range`: the image's tiles (from pixel 0 in steps of
+/// [`TILE`]) cut to `range`.
+fn spans(range: &Range<usize>) -> impl Iterator<Item = Range<usize>> + '_ {
+    (range.start / TILE..range.end.div_ceil(TILE))
+        .map(|t| (t * TILE).max(range.start)..((t + 1) * TILE).min(range.end))
+}
 
 impl Projection<'_> {
     /// Chooses the kernel (default [`Kernel::Auto`]): `f64` kernels give the scalar
@@ -217,6 +244,16 @@ impl Projection<'_> {
     /// Number of threads, as for [`Batch::threads`].
     pub fn threads(mut self, threads: usize) -> Self {
         self.batch = self.batch.threads(threads);
+        self
+    }
+
+    /// Renders only the pixels of `rows` x `cols` of the camera's image, into an image of
+    /// that size: each pixel's line is the whole image's, so windows that tile the image
+    /// put together give its render bit for bit (with every kernel where their edges are
+    /// multiples of 16 pixels, with the `f64` kernels anywhere). For splitting an image
+    /// across machines.
+    pub fn window(mut self, rows: Range<usize>, cols: Range<usize>) -> Self {
+        self.window = Some((rows, cols));
         self
     }
 
@@ -237,27 +274,39 @@ impl Projection<'_> {
         integrator.check(grid)?;
         let lines = self.camera.lines(grid)?;
         let (px, py) = lines.size();
-        let tiles: Vec<(usize, usize)> = (0..py.div_ceil(TILE))
-            .flat_map(|ty| (0..px.div_ceil(TILE)).map(move |tx| (ty * TILE, tx * TILE)))
+        let (rows, cols) = self.window.clone().unwrap_or((0..py, 0..px));
+        if rows.is_empty() || cols.is_empty() || rows.end > py || cols.end > px {
+            return Err(ProjectError::Window { rows, cols, px, py });
+        }
+        let tiles: Vec<Tile> = spans(&rows)
+            .flat_map(|r| {
+                spans(&cols).map(move |c| Tile {
+                    row: r.start,
+                    col: c.start,
+                    w: c.len(),
+                    h: r.len(),
+                    px,
+                })
+            })
             .collect();
         let done = AtomicUsize::new(0);
-        let render = |&(row, col): &(usize, usize)| {
-            let tile = self.tile(&lines, integrator, row, col);
+        let render = |tile: &Tile| {
+            let out = self.tile(&lines, integrator, tile);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, tiles.len());
-            tile
+            out
         };
         let parts: Vec<TileOutput> = if self.batch.is_parallel() {
             self.batch.run(|| tiles.par_iter().map(render).collect())
         } else {
             tiles.iter().map(render).collect()
         };
-        let mut pixels = vec![0.0; px * py];
+        let (width, height) = (cols.len(), rows.len());
+        let mut pixels = vec![0.0; width * height];
         let mut failed: Option<(usize, WalkError)> = None;
-        for (&(row, col), (values, error)) in tiles.iter().zip(parts) {
-            let w = TILE.min(px - col);
-            for (k, chunk) in values.chunks(w).enumerate() {
-                let at = (row + k) * px + col;
-                pixels[at..at + w].copy_from_slice(chunk);
+        for (tile, (values, error)) in tiles.iter().zip(parts) {
+            for (k, chunk) in values.chunks(tile.w).enumerate() {
+                let at = (tile.row - rows.start + k) * width + tile.col - cols.start;
+                pixels[at..at + tile.w].copy_from_slice(chunk);
             }
             if let Some((p, e)) = error
                 && failed.is_none_or(|(q, _)| p < q)
@@ -272,28 +321,14 @@ impl Projection<'_> {
             });
         }
         Ok(Image {
-            width: px,
-            height: py,
+            width,
+            height,
             pixels,
         })
     }
 
-    /// The tile whose top left pixel is `(row, col)`.
-    fn tile<I: Integrator>(
-        &self,
-        lines: &PixelLines,
-        integrator: &I,
-        row: usize,
-        col: usize,
-    ) -> TileOutput {
-        let (px, py) = lines.size();
-        let tile = Tile {
-            row,
-            col,
-            w: TILE.min(px - col),
-            h: TILE.min(py - row),
-            px,
-        };
+    /// The pixels of `tile`.
+    fn tile<I: Integrator>(&self, lines: &PixelLines, integrator: &I, tile: &Tile) -> TileOutput {
         let grid = self.batch.grid();
         let mut out = (vec![0.0; tile.w * tile.h], None);
         match self.batch.resolved_kernel() {
@@ -307,7 +342,7 @@ impl Projection<'_> {
     }
 }
 
-/// Where a tile lies in the image.
+/// Where a tile lies in the image: `h` rows of `w` pixels from `(row, col)`.
 struct Tile {
     row: usize,
     col: usize,
