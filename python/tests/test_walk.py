@@ -215,3 +215,41 @@ def test_batch_visits_are_read_only_views_that_keep_their_buffer():
     # The arrays still read the visits after the result that made them is gone.
     assert all(np.array_equal(a, b) for a, b in zip((index, t_enter, t_exit), want))
     assert np.array_equal(np.ascontiguousarray(index), want[0])
+
+
+def longest_pause_of_python_while(call):
+    """Runs ``call`` in a thread and returns (its duration, the longest time this thread's
+    Python loop waited between two iterations meanwhile)."""
+    import threading
+    import time
+
+    done = threading.Event()
+    span = {}
+
+    def work():
+        start = time.perf_counter()
+        call()
+        span["call"] = time.perf_counter() - start
+        done.set()
+
+    worker = threading.Thread(target=work)
+    last, longest = time.perf_counter(), 0.0
+    worker.start()
+    while not done.is_set():
+        now = time.perf_counter()
+        longest, last = max(longest, now - last), now
+    worker.join()
+    return span["call"], longest
+
+
+def test_the_interpreter_is_released_while_rays_are_walked():
+    grid = st.SphericalGrid((0.0, 1.0, 64), (0.0, np.pi, 64), (0.0, 2 * np.pi, 64))
+    origins, directions = random_rays(40_000)
+    field = np.ones(grid.shape)
+    for call in (
+        lambda: grid.walk_many(origins, directions, threads=1),
+        lambda: grid.project(field, size=(384, 384), threads=1),
+    ):
+        duration, pause = longest_pause_of_python_while(call)
+        # Holding the interpreter, the call would stop this thread for all of its duration.
+        assert duration > 0.05 and pause < duration / 3, (duration, pause)
