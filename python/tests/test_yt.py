@@ -81,9 +81,9 @@ def test_a_hollow_core_and_the_other_methods():
     assert np.all(np.isnan(weighted.d[b > 1.0]))
 
 
-def blocks(splits, density):
+def blocks(splits, density, bbox=BBOX):
     """The dataset of ``density`` on SHAPE cut into ``splits`` pieces per axis, level 0."""
-    edges = [np.linspace(lo, hi, n + 1) for (lo, hi), n in zip(BBOX, SHAPE)]
+    edges = [np.linspace(lo, hi, n + 1) for (lo, hi), n in zip(bbox, SHAPE)]
     cuts = [np.linspace(0, n, s + 1).astype(int) for n, s in zip(SHAPE, splits)]
     grids = []
     for i in range(splits[0]):
@@ -98,17 +98,21 @@ def blocks(splits, density):
                     dimensions=[hi[a] - lo[a] for a in range(3)],
                     density=(density[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]], "g/cm**3"),
                 ))
-    return yt.load_amr_grids(grids, SHAPE, bbox=BBOX, geometry="spherical", length_unit="cm")
+    return yt.load_amr_grids(grids, SHAPE, bbox=bbox, geometry="spherical", length_unit="cm")
 
 
+@pytest.mark.parametrize("core", [0.0, 0.3])
 @pytest.mark.parametrize("method", ["integrate", "sum", "mip"])
-def test_blocks_give_the_single_grids_image(method):
+def test_blocks_give_the_single_grids_image(method, core):
     density = np.random.default_rng(5).uniform(0.5, 1.5, SHAPE)
-    one = off_axis_projection(uniform_ball(density=density), [0.1, 0, 0], [1, 2, 3], 2.2, 24,
-                              DENSITY, method=method)
-    many_ds = blocks((2, 2, 4), density)
+    bbox = BBOX.copy()
+    bbox[0, 0] = core
+    one = off_axis_projection(uniform_ball(density=density, bbox=bbox), [0.1, 0, 0], [1, 2, 3],
+                              2.2, 24, DENSITY, method=method)
+    many_ds = blocks((2, 2, 4), density, bbox)
     assert len(many_ds.index.grids) == 16
     many = off_axis_projection(many_ds, [0.1, 0, 0], [1, 2, 3], 2.2, 24, DENSITY, method=method)
+    assert np.isnan(one.d).any() == (method == "mip") and (one.d > 0).any()
     assert many.units == one.units
     if method == "mip":
         # The same cells on every line, so the same largest value.
