@@ -486,15 +486,21 @@ fn images_do_not_depend_on_threads() {
     }
 }
 
-/// The windows `rows x cols` of `camera`'s image put together.
-fn tiled<I: Integrator>(
+/// Asserts that the windows between the edges `rows` x `cols` of `camera`'s image, put
+/// together, are the whole image bit for bit.
+fn windows_tile_the_image<I: Integrator>(
     grid: &SphericalGrid,
     camera: Camera,
     k: Kernel,
     integrator: &I,
     rows: &[usize],
     cols: &[usize],
-) -> Vec<f64> {
+) {
+    let whole = grid
+        .projection(camera)
+        .kernel(k)
+        .render(integrator)
+        .unwrap();
     let (px, py) = camera.pixels();
     let mut image = vec![f64::NAN; px * py];
     for r in rows.windows(2) {
@@ -513,7 +519,7 @@ fn tiled<I: Integrator>(
             }
         }
     }
-    image
+    same_bits(&image, whole.pixels(), k);
 }
 
 #[test]
@@ -526,40 +532,14 @@ fn windows_put_together_give_the_whole_image() {
     };
     let camera = Camera::orthographic(DVec3::new(1.0, -2.0, 0.5)).size(70, 45);
     for &k in Kernel::ALL {
-        let whole = grid
-            .projection(camera)
-            .kernel(k)
-            .render(&Sum(&field))
-            .unwrap();
         // Window edges on the 16-pixel tiles: every kernel, bit for bit.
-        let got = tiled(
-            &grid,
-            camera,
-            k,
-            &Sum(&field),
-            &[0, 16, 45],
-            &[0, 32, 48, 70],
-        );
-        same_bits(&got, whole.pixels(), k);
-        let whole = grid.projection(camera).kernel(k).render(&ea).unwrap();
-        let got = tiled(&grid, camera, k, &ea, &[0, 32, 45], &[0, 16, 70]);
-        same_bits(&got, whole.pixels(), k);
+        let sum = Sum(&field);
+        windows_tile_the_image(&grid, camera, k, &sum, &[0, 16, 45], &[0, 32, 48, 70]);
+        windows_tile_the_image(&grid, camera, k, &ea, &[0, 32, 45], &[0, 16, 70]);
         // Anywhere: the f64 kernels, whose lanes never depend on their neighbours.
         if k.is_double() {
-            let whole = grid
-                .projection(camera)
-                .kernel(k)
-                .render(&Sum(&field))
-                .unwrap();
-            let got = tiled(
-                &grid,
-                camera,
-                k,
-                &Sum(&field),
-                &[0, 7, 30, 45],
-                &[0, 1, 35, 69, 70],
-            );
-            same_bits(&got, whole.pixels(), k);
+            let (rows, cols) = ([0, 7, 30, 45], [0, 1, 35, 69, 70]);
+            windows_tile_the_image(&grid, camera, k, &sum, &rows, &cols);
         }
     }
 }
