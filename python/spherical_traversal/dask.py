@@ -51,29 +51,24 @@ def project(grid, field, *, tiles=(4, 4), client=None, absorption=None, **kwargs
             client = get_client()
         except (ImportError, ValueError):
             client = None
+    windows = [
+        ((rows[j], rows[j + 1]), (cols[i], cols[i + 1]))
+        for j in range(len(rows) - 1)
+        for i in range(len(cols) - 1)
+    ]
     if client is not None:
         grid_f, field_f, absorption_f = client.scatter(
             [grid, field, absorption], broadcast=True, hash=False
         )
-        futures = {
-            (i, j): client.submit(
-                _tile, grid_f, field_f, absorption_f,
-                ((rows[j], rows[j + 1]), (cols[i], cols[i + 1])), kwargs, pure=False,
-            )
-            for j in range(len(rows) - 1)
-            for i in range(len(cols) - 1)
-        }
-        parts = dict(zip(futures, client.gather(list(futures.values()))))
+        futures = [
+            client.submit(_tile, grid_f, field_f, absorption_f, w, kwargs, pure=False)
+            for w in windows
+        ]
+        parts = client.gather(futures)
     else:
         task = dask.delayed(_tile, pure=True)
-        keys = [(i, j) for j in range(len(rows) - 1) for i in range(len(cols) - 1)]
-        computed = dask.compute(*[
-            task(grid, field, absorption, ((rows[j], rows[j + 1]), (cols[i], cols[i + 1])),
-                 kwargs)
-            for i, j in keys
-        ])
-        parts = dict(zip(keys, computed))
+        parts = dask.compute(*[task(grid, field, absorption, w, kwargs) for w in windows])
     image = np.empty((py, px))
-    for (i, j), part in parts.items():
-        image[rows[j]:rows[j + 1], cols[i]:cols[i + 1]] = part
+    for ((r0, r1), (c0, c1)), part in zip(windows, parts):
+        image[r0:r1, c0:c1] = part
     return image

@@ -35,7 +35,7 @@ fn vec3(name: &str, value: &PyArrayLike1<'_, f64, AllowTypeChange>) -> PyResult<
     Ok(DVec3::new(v[0], v[1], v[2]))
 }
 
-/// Visits as NumPy arrays: indices `(m, 3)` of `dtype`'s choosing, `t_enter`, `t_exit`.
+/// The visits' `t_enter` and `t_exit` as NumPy arrays.
 fn times<'py>(py: Python<'py>, visits: &[st::Visit]) -> [Bound<'py, PyArray1<f64>>; 2] {
     [
         visits.iter().map(|v| v.t_enter).collect::<Vec<_>>(),
