@@ -24,6 +24,7 @@ use crate::families::Family;
 use crate::families::cones::Cone;
 use crate::families::fans::{Fan, FanLine};
 use crate::families::shells::{ShellLine, Shells};
+use crate::families::whole::Whole;
 use crate::frame::{self, Prepared, prepare};
 use crate::grid::cone_axis::ConeAxis;
 use crate::grid::fan_axis::FanAxis;
@@ -91,45 +92,69 @@ impl SphericalGrid {
         frame::time_tolerance(&self.frame, ray)
     }
 
+    /// The walk of `p`, with the families the grid needs: an angular axis of one bin over
+    /// its whole range has no boundary, and its family is left out ([`Whole`]).
     #[inline(always)]
     pub(crate) fn walk_prepared<F: FnMut(Visit)>(
         &self,
         p: &Prepared<f64>,
         visit: &mut F,
     ) -> Result<(), WalkError> {
+        if self.azimuthal.whole {
+            if self.polar.is_whole() {
+                return self.walk_shells(p, visit);
+            }
+            return match &self.polar {
+                PolarAxis::Fan(axis) => self.walk_fans::<false, F>(axis, p, visit),
+                PolarAxis::Cone(axis) => self.walk_cones::<false, F>(axis, p, visit),
+            };
+        }
         match &self.polar {
-            PolarAxis::Fan(axis) => self.walk_fans(axis, p, visit),
-            PolarAxis::Cone(axis) => self.walk_cones(axis, p, visit),
+            PolarAxis::Fan(axis) => self.walk_fans::<true, F>(axis, p, visit),
+            PolarAxis::Cone(axis) => self.walk_cones::<true, F>(axis, p, visit),
         }
     }
 
-    /// The walk of `p` with polar fans.
+    /// The walk of `p` with polar fans (and azimuthal fans if `AZIMUTHAL`).
     #[inline(always)]
-    fn walk_fans<F: FnMut(Visit)>(
+    fn walk_fans<const AZIMUTHAL: bool, F: FnMut(Visit)>(
         &self,
         axis: &FanAxis,
         p: &Prepared<f64>,
         visit: &mut F,
     ) -> Result<(), WalkError> {
         let line = FanLine::of(axis, &p.local);
-        self.walk_with(p, visit, |s0| Fan::new(axis, in_memory(&line), s0, true))
+        self.walk_with::<AZIMUTHAL, _, _>(p, visit, |s0| Fan::new(axis, in_memory(&line), s0, true))
     }
 
-    /// The walk of `p` with cones, a function of its own: inlined beside the fans' walk,
-    /// the register allocator spilled more of that walk's loop state.
+    /// The walk of `p` with cones (and azimuthal fans if `AZIMUTHAL`), a function of its
+    /// own: inlined beside the fans' walk, the register allocator spilled more of that
+    /// walk's loop state.
     #[inline(never)]
-    fn walk_cones<F: FnMut(Visit)>(
+    fn walk_cones<const AZIMUTHAL: bool, F: FnMut(Visit)>(
         &self,
         axis: &ConeAxis,
         p: &Prepared<f64>,
         visit: &mut F,
     ) -> Result<(), WalkError> {
-        self.walk_with(p, visit, |s0| Cone::new(axis, &p.local, s0, true))
+        self.walk_with::<AZIMUTHAL, _, _>(p, visit, |s0| Cone::new(axis, &p.local, s0, true))
     }
 
-    /// The walk of `p` with the polar family `polar` makes.
+    /// The walk of `p` through shells alone (both angular axes whole), a function of its
+    /// own for the same reason as [`SphericalGrid::walk_cones`].
+    #[inline(never)]
+    fn walk_shells<F: FnMut(Visit)>(
+        &self,
+        p: &Prepared<f64>,
+        visit: &mut F,
+    ) -> Result<(), WalkError> {
+        self.walk_with::<false, _, _>(p, visit, |_| Whole)
+    }
+
+    /// The walk of `p` with the polar family `polar` makes, and the azimuthal fans if
+    /// `AZIMUTHAL` (else [`Whole`]).
     #[inline(always)]
-    fn walk_with<P: Family, F: FnMut(Visit)>(
+    fn walk_with<const AZIMUTHAL: bool, P: Family, F: FnMut(Visit)>(
         &self,
         p: &Prepared<f64>,
         visit: &mut F,
@@ -143,6 +168,10 @@ impl SphericalGrid {
             p.s_start,
             true,
         );
+        if !AZIMUTHAL {
+            let polar = polar(p.s_start);
+            return run(p, shells, polar, Whole, self.step_limit(), visit);
+        }
         let fan_line = FanLine::of(&self.azimuthal, &p.local);
         let azimuthal = Fan::new(&self.azimuthal, in_memory(&fan_line), p.s_start, true);
         let polar = polar(p.s_start);

@@ -10,10 +10,10 @@ use spherical_traversal::{Convention, Csr, Edges, Kernel, Ray, SphericalGrid, Vi
 use std::f64::consts::{PI, TAU};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use test_support::Rng;
 use test_support::strategies::{
     GridSpec, RaySpec, config, grid_spec, ray_spec, ray_spec_near_axis,
 };
+use test_support::{Rng, mixed_rays, stiff_rays};
 
 fn grids() -> Vec<(&'static str, SphericalGrid)> {
     let b = SphericalGrid::builder;
@@ -59,33 +59,6 @@ fn grids() -> Vec<(&'static str, SphericalGrid)> {
     ]
 }
 
-/// Random rays: hits and misses, inside starts, clipped ranges, invalid rays, and a few
-/// special ones (through the centre, along axes, in coordinate planes).
-fn rays(grid: &SphericalGrid, n: usize, seed: u64) -> Vec<Ray> {
-    let c = grid.center();
-    let mut rng = Rng(seed);
-    (0..n)
-        .map(|i| match i % 23 {
-            3 => Ray::new(c + DVec3::ZERO, DVec3::ZERO),
-            7 => Ray::new(c - DVec3::new(20.0, 0.0, 0.0), DVec3::X),
-            9 => Ray::new(c + DVec3::new(0.0, 0.0, -15.0), DVec3::new(0.0, 0.0, 2.0)),
-            13 => Ray::new(c + DVec3::new(-12.0, 0.0, 1.5), DVec3::new(1.0, 0.0, 0.1)),
-            17 => Ray::new(c - DVec3::new(9.0, 7.0, 5.0), DVec3::new(9.0, 7.0, 5.0)),
-            _ => {
-                let o = c + rng.in_cube(if i % 5 == 0 { 6.0 } else { 25.0 });
-                let d = (c + rng.in_cube(9.0) - o) * rng.range(0.01, 10.0);
-                let t_begin = rng.range(-0.3, 0.3);
-                let t_end = if i % 4 == 0 {
-                    t_begin + rng.range(0.1, 2.0)
-                } else {
-                    f64::INFINITY
-                };
-                Ray::with_range(o, d, t_begin, t_end)
-            }
-        })
-        .collect()
-}
-
 /// Every visit's index and the bits of its times: `==` on `f64` does not tell `-0.0` from
 /// `0.0`, and the f64 kernels promise the scalar walker's very bits.
 fn bits(visits: &[Visit]) -> Vec<([u32; 3], u64, u64)> {
@@ -112,7 +85,7 @@ fn csr(grid: &SphericalGrid, rays: &[Ray], kernel: Kernel, threads: usize) -> Cs
 fn double_precision_kernels_reproduce_the_scalar_walker_bit_for_bit() {
     for (name, grid) in grids() {
         // A ragged count: the last packet is partly empty for every width.
-        let rays = rays(&grid, 3001, 0xfeed);
+        let rays = mixed_rays(&grid, 3001, 0xfeed);
         let scalar = csr(&grid, &rays, Kernel::Scalar, 1);
         let hits = (0..rays.len())
             .filter(|&i| !scalar.visits_of(i).is_empty())
@@ -301,7 +274,7 @@ const TANGENT_TIME: f64 = 2e-3;
 #[test]
 fn single_precision_kernels_agree_within_their_error_bound() {
     for (name, grid) in grids() {
-        let rays = rays(&grid, 3001, 0xbeef);
+        let rays = mixed_rays(&grid, 3001, 0xbeef);
         let scalar = csr(&grid, &rays, Kernel::Scalar, 1);
         for kernel in [Kernel::F32x8, Kernel::F32x16] {
             let packet = csr(&grid, &rays, kernel, 2);
@@ -324,87 +297,6 @@ fn single_precision_kernels_agree_within_their_error_bound() {
             assert!(differing <= 3, "{name} {kernel:?}: {exceptions:?} differ");
         }
     }
-}
-
-/// The stiff and extreme rays of the scalar suite's categories, for one grid, each with
-/// whether single precision can resolve it (rays tangent to a shell to within 1e-10 of
-/// its radius cannot: f32 rounds the impact distance onto the shell or past it).
-fn stiff_rays(grid: &SphericalGrid) -> Vec<(Ray, bool)> {
-    let c = grid.center();
-    let r = grid.r_max();
-    let radii = grid.radial_edges().to_vec();
-    let mut out: Vec<(Ray, bool)> = Vec::new();
-    let push = |ray: Ray| (ray, true);
-    // Through the centre from many directions, axis-aligned and generic.
-    for d in [
-        DVec3::X,
-        DVec3::Y,
-        DVec3::Z,
-        -DVec3::Z,
-        DVec3::ONE,
-        DVec3::new(1.0, -1.0, -1.0),
-        DVec3::new(0.3, 0.9, -0.2),
-        DVec3::new(1.0, 1.0, 0.0),
-        DVec3::new(0.0, 1.0, 1.0),
-    ] {
-        out.push(push(Ray::new(c - d * (2.0 * r), d)));
-    }
-    // Tangent and nearly tangent to every shell, from both sides.
-    let every = radii.len().div_ceil(16);
-    for &rk in radii.iter().step_by(every).filter(|&&x| x > 0.0) {
-        for rel in [0.0, 1e-6, -1e-6, 1e-10, -1e-10, 1e-14, -1e-14] {
-            let h = rk * (1.0 + rel);
-            let resolvable = rel.abs() > 1e-8;
-            out.push((
-                Ray::new(c + DVec3::new(-2.0 * r, h, 0.0), DVec3::X),
-                resolvable,
-            ));
-            out.push((
-                Ray::new(c + DVec3::new(0.0, -2.0 * r, h), DVec3::new(0.0, 1.0, 0.0)),
-                resolvable,
-            ));
-        }
-    }
-    // Far origins, and direction magnitudes over 60 decades.
-    let d = DVec3::new(0.6, 0.7, -0.38).normalize();
-    let p = c + DVec3::new(0.1, -0.2, 0.15) * r;
-    for far in [1e4, 1e8, 1e12] {
-        out.push(push(Ray::new(p - d * (far * r), d)));
-    }
-    for m in [1e-30, 1e-10, 1e10, 1e30] {
-        out.push(push(Ray::new(p - d * (3.0 * r), d * m)));
-    }
-    // Starting and ending on boundaries and at crossing times; axis-parallel rays; rays
-    // in the coordinate planes and grazing them.
-    let q = c + DVec3::new(0.0, 0.0, radii[radii.len() / 2]);
-    out.push(push(Ray::new(q, DVec3::new(1.0, 0.0, -1.0))));
-    out.push(push(Ray::with_range(
-        c - DVec3::X * (2.0 * r),
-        DVec3::X,
-        0.0,
-        2.0 * r,
-    )));
-    out.push(push(Ray::with_range(
-        c - DVec3::X * (2.0 * r),
-        DVec3::X,
-        r,
-        2.5 * r,
-    )));
-    for (o, d) in [
-        (DVec3::new(-2.0, 0.3, 0.2), DVec3::X),
-        (DVec3::new(0.3, -2.0, 0.2), DVec3::Y),
-        (DVec3::new(0.3, 0.2, -2.0), DVec3::Z),
-        (DVec3::new(-2.0, 0.0, 0.4), DVec3::X),
-        (DVec3::new(-2.0, 0.4, 0.0), DVec3::X),
-        (DVec3::new(0.0, -2.0, 0.4), DVec3::Y),
-        (DVec3::new(-2.0, 1e-14, 0.4), DVec3::X),
-        (DVec3::new(-2.0, -1e-14, 0.4), DVec3::new(1.0, 1e-14, 0.0)),
-        (DVec3::new(1e-10, 0.0, -2.0), DVec3::Z),
-        (DVec3::new(0.0, 0.0, -2.0), DVec3::Z),
-    ] {
-        out.push(push(Ray::new(c + o * r, d)));
-    }
-    out
 }
 
 fn stiff_grids() -> Vec<(&'static str, SphericalGrid)> {

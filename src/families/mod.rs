@@ -9,6 +9,7 @@
 pub(crate) mod cones;
 pub(crate) mod fans;
 pub(crate) mod shells;
+pub(crate) mod whole;
 
 use crate::simd::Lanes;
 

@@ -16,6 +16,10 @@ pub(crate) struct ConeAxis {
     pub sin: Table,
     pub cos2: Table,
     pub sin2: Table,
+    /// Whether the axis is one bin from `theta = 0` to `pi`: its edges are the poles,
+    /// lines no ray crosses, so the walkers leave the family out
+    /// (`crate::families::whole`).
+    pub whole: bool,
 }
 
 impl ConeAxis {
@@ -56,6 +60,7 @@ impl ConeAxis {
         }
         Ok(ConeAxis {
             n: edges.len() as i32 - 1,
+            whole: edges.len() == 2 && cos[0] == 1.0 && cos[1] == -1.0,
             cos2: Table::new(cos.iter().map(|c| c * c).collect()),
             sin2: Table::new(sin.iter().map(|s| s * s).collect()),
             cos: Table::new(cos),

@@ -91,6 +91,9 @@ pub(crate) struct FanAxis {
     /// Whether every ring gap is wider than `1000 *` [`APPROX_ATAN2_ERROR`], so that an
     /// angle from `approx_atan2` puts a direction at most one gap from its own.
     pub fast_angle: bool,
+    /// Whether the axis is one bin over the full circle: no edge changes the bin, so the
+    /// walkers leave the family out (`crate::families::whole`).
+    pub whole: bool,
 }
 
 /// Three turns of a ring's `values` (see [`FanAxis`]).
@@ -187,6 +190,7 @@ impl FanAxis {
             bin_is_gap: gap_bin.iter().enumerate().all(|(g, &b)| b == g as i32),
             ring_rel: Table::new(ring_rel),
             top: top.map(|t| t as i32),
+            whole: periodic && n == 1,
         })
     }
 }

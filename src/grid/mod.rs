@@ -40,6 +40,16 @@ pub(crate) enum PolarAxis {
     Cone(ConeAxis),
 }
 
+impl PolarAxis {
+    /// Whether the axis is one bin over its whole range, with no boundary to cross.
+    pub fn is_whole(&self) -> bool {
+        match self {
+            PolarAxis::Fan(axis) => axis.whole,
+            PolarAxis::Cone(axis) => axis.whole,
+        }
+    }
+}
+
 /// A validated spherical grid. Build one with [`SphericalGrid::builder`] or
 /// [`SphericalGrid::new`]; walk rays through it with [`SphericalGrid::walk`].
 #[derive(Clone, Debug)]
@@ -54,6 +64,7 @@ pub struct SphericalGrid {
     pub(crate) shells: ShellAxis,
     pub(crate) polar: PolarAxis,
     pub(crate) azimuthal: FanAxis,
+    specialised: bool,
 }
 
 impl SphericalGrid {
@@ -66,6 +77,7 @@ impl SphericalGrid {
             radial: None,
             polar: None,
             azimuthal: None,
+            specialise: true,
         }
     }
 
@@ -124,6 +136,11 @@ impl SphericalGrid {
         (self.radial_edges.len() - 1) as u32
     }
 
+    /// Whether walks leave out what the grid does not need ([`GridBuilder::specialise`]).
+    pub fn is_specialised(&self) -> bool {
+        self.specialised
+    }
+
     /// Outer radius `r_N`.
     pub fn r_max(&self) -> f64 {
         self.radial_edges[self.radial_edges.len() - 1]
@@ -138,6 +155,7 @@ pub struct GridBuilder {
     radial: Option<Edges>,
     polar: Option<Edges>,
     azimuthal: Option<Edges>,
+    specialise: bool,
 }
 
 impl GridBuilder {
@@ -162,6 +180,15 @@ impl GridBuilder {
     /// Sets the azimuthal edges (default: one bin over `[0, 2 pi]`).
     pub fn azimuthal(mut self, edges: Edges) -> Self {
         self.azimuthal = Some(edges);
+        self
+    }
+
+    /// Whether walks through the grid may leave out what it does not need (default
+    /// `true`): the family of an angular axis with one bin over its whole range (a full
+    /// circle, or `[0, pi]` of physics theta), which has no boundary. The walks are the same
+    /// bit for bit either way; `false` runs the general walk, for tests and measurements.
+    pub fn specialise(mut self, on: bool) -> Self {
+        self.specialise = on;
         self
     }
 
@@ -197,7 +224,7 @@ impl GridBuilder {
             .azimuthal
             .unwrap_or(Edges::uniform(0.0, TAU, 1))
             .resolve(Axis::Azimuthal)?;
-        let (polar, azimuthal) = match self.convention {
+        let (mut polar, mut azimuthal) = match self.convention {
             Convention::Seed => (
                 PolarAxis::Fan(FanAxis::new(FanPlane::Xy, &polar_edges, Axis::Polar)?),
                 FanAxis::new(FanPlane::Xz, &azimuthal_edges, Axis::Azimuthal)?,
@@ -207,6 +234,13 @@ impl GridBuilder {
                 FanAxis::new(FanPlane::Xy, &azimuthal_edges, Axis::Azimuthal)?,
             ),
         };
+        if !self.specialise {
+            azimuthal.whole = false;
+            match &mut polar {
+                PolarAxis::Fan(axis) => axis.whole = false,
+                PolarAxis::Cone(axis) => axis.whole = false,
+            }
+        }
         Ok(SphericalGrid {
             convention: self.convention,
             center: self.center,
@@ -225,6 +259,7 @@ impl GridBuilder {
             },
             polar,
             azimuthal,
+            specialised: self.specialise,
         })
     }
 }

@@ -22,6 +22,7 @@ use crate::families::LaneFamily;
 use crate::families::cones::Cone;
 use crate::families::fans::Fan;
 use crate::families::shells::Shells;
+use crate::families::whole::Whole;
 use crate::frame::DirectionTerms;
 use crate::frame::lanes::{self as setup, Frames, Wide};
 use crate::grid::{PolarAxis, SphericalGrid};
@@ -77,7 +78,24 @@ fn walk_packet_with<L: Lanes, G: Lanes, O: LaneSink>(
     let lanes = LaneState::new(&frames);
     // The families' first states at each lane's start, in lanes where the scalar cases
     // allow it.
+    // An angular axis of one bin over its whole range has no boundary: its family is left
+    // out ([`Whole`]).
     let sh = Shells::<L, L::Int, L>::start::<G>(&grid.shells, &frames);
+    if grid.azimuthal.whole {
+        if grid.polar.is_whole() {
+            return run(grid, &frames, lanes, sh, Whole, Whole, status, out);
+        }
+        return match &grid.polar {
+            PolarAxis::Fan(axis) => {
+                let po = Fan::<L, L::Int, L>::start::<G>(axis, &frames);
+                run(grid, &frames, lanes, sh, po, Whole, status, out)
+            }
+            PolarAxis::Cone(axis) => {
+                let po = Cone::<L, L::Int, L>::start::<G>(axis, &frames);
+                run(grid, &frames, lanes, sh, po, Whole, status, out)
+            }
+        };
+    }
     let az = Fan::<L, L::Int, L>::start::<G>(&grid.azimuthal, &frames);
     match &grid.polar {
         PolarAxis::Fan(axis) => {

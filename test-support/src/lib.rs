@@ -11,7 +11,8 @@
 //!   and for the many cases of the property tests.
 //!
 //! And: the checks of a walk's invariants and chord (`checks.rs`), grids the suites use
-//! often (`grids.rs`), one random generator ([`Rng`], SplitMix64), the proptest
+//! often (`grids.rs`), one random generator ([`Rng`], SplitMix64), the random and stiff rays the kernel
+//! comparisons share (`rays.rs`), the proptest
 //! strategies of random grids and rays (`strategies.rs`) and the example binaries for the
 //! command-line tests ([`example_binary`]).
 
@@ -21,6 +22,7 @@ mod exact;
 mod examples;
 mod grids;
 pub mod oracle;
+mod rays;
 mod reference;
 mod rng;
 pub mod strategies;
@@ -30,5 +32,6 @@ pub use classify::*;
 pub use exact::*;
 pub use examples::example_binary;
 pub use grids::*;
+pub use rays::{mixed_rays, stiff_rays};
 pub use reference::*;
 pub use rng::Rng;
