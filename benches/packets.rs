@@ -10,13 +10,6 @@
 //! the seed rays) integrate a random `f32` field inside the walkers' loops, storing no
 //! visit: `project/{integrator}/{kernel}/{threads}/{X}x{Y}` for `sum` and
 //! `emission-absorption` (the absorption a second random field), X = 512.
-//!
-//! Scene specialisation (`GridBuilder::specialise`), each scene walked as above with the
-//! specialisation on and off, one thread: `scenes/{scene}/{on|off}/{kernel}`, where
-//! `shells-only` is the seed sphere with 128 shells and one angular bin (spherically
-//! symmetric) and `axisymmetric` the same sphere in the physics convention, 128 shells by
-//! 128 theta bins by one phi bin; 256 x 256 parallel rays across the sphere, oblique to the
-//! axes.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::DVec3;
@@ -156,10 +149,7 @@ fn project(c: &mut Criterion) {
             .iter()
             .map(|k| k / RADIUS as f32)
             .collect();
-        let ea = EmissionAbsorption {
-            emission: &density[..],
-            absorption: &kappa[..],
-        };
+        let ea = EmissionAbsorption::new(&density[..], &kappa[..]);
         let mut bench = |name: &str, integrator: &dyn Fn(Kernel, usize) -> f64| {
             for kernel in KERNELS {
                 for (label, threads) in [("1t", 1), ("all", 0)] {
@@ -179,62 +169,6 @@ fn project(c: &mut Criterion) {
         bench("emission-absorption", &|k, t| {
             image_sum(&grid, per_side, k, t, &ea)
         });
-    }
-    group.finish();
-}
-
-/// The grids of the `scenes` group, with the specialisation on or off.
-fn scene_grid(scene: &str, on: bool) -> SphericalGrid {
-    let b = SphericalGrid::builder;
-    let radial = Edges::uniform(0.0, RADIUS, 128);
-    let builder = match scene {
-        "shells-only" => b(Convention::Seed).radial(radial),
-        _ => b(Convention::Physics).radial(radial).polar(Edges::uniform(
-            0.0,
-            std::f64::consts::PI,
-            128,
-        )),
-    };
-    builder.specialise(on).build().expect("scene grid is valid")
-}
-
-/// `per_side^2` parallel rays across the whole sphere, along a direction oblique to the
-/// axes.
-fn rays_across(per_side: usize) -> Vec<Ray> {
-    let d = DVec3::new(1.0, 0.3, 0.2).normalize();
-    let u = d.any_orthonormal_vector();
-    let v = d.cross(u);
-    let s = 2.0 * RADIUS / per_side as f64;
-    let mut out = Vec::with_capacity(per_side * per_side);
-    for i in 0..per_side {
-        for j in 0..per_side {
-            let (a, b) = ((i as f64 + 0.5) * s - RADIUS, (j as f64 + 0.5) * s - RADIUS);
-            out.push(Ray::new(u * a + v * b - d * (2.0 * RADIUS), d));
-        }
-    }
-    out
-}
-
-fn scenes(c: &mut Criterion) {
-    let mut group = c.benchmark_group("scenes");
-    group.sample_size(10);
-    group.warm_up_time(Duration::from_secs(1));
-    group.measurement_time(Duration::from_secs(3));
-    let rays = rays_across(256);
-    for scene in ["shells-only", "axisymmetric"] {
-        let (on, off) = (scene_grid(scene, true), scene_grid(scene, false));
-        let voxels = walk_all(&off, &rays, Kernel::Scalar, 1);
-        group.throughput(Throughput::Elements(voxels as u64));
-        for kernel in KERNELS {
-            let general = walk_all(&off, &rays, kernel, 1);
-            for (label, grid) in [("on", &on), ("off", &off)] {
-                assert_eq!(walk_all(grid, &rays, kernel, 1), general);
-                group.bench_function(
-                    BenchmarkId::new(format!("{scene}/{label}"), kernel.name()),
-                    |b| b.iter(|| walk_all(grid, &rays, kernel, 1)),
-                );
-            }
-        }
     }
     group.finish();
 }
@@ -273,5 +207,12 @@ fn image_sum<I: Integrator>(
     black_box(image.pixels()).iter().sum()
 }
 
-criterion_group!(benches, packets, project, scenes);
+// No HTML plots: the tables in docs/ report the figures, and the plotters that draws them
+// is built with `ab_glyph` text for `examples/error_vs_time`, which has no font registered
+// here.
+criterion_group! {
+    name = benches;
+    config = Criterion::default().without_plots();
+    targets = packets, project
+}
 criterion_main!(benches);

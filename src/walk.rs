@@ -60,6 +60,19 @@ impl SphericalGrid {
         self.walk_prepared(&p, &mut visit)
     }
 
+    /// [`SphericalGrid::walk`], stopping after the first visit for which `visit` returns
+    /// `false` (an integrator whose line's state is final).
+    pub(crate) fn walk_while<F: FnMut(Visit) -> bool>(
+        &self,
+        ray: &Ray,
+        mut visit: F,
+    ) -> Result<(), WalkError> {
+        let Some(p) = prepare(&self.frame, ray)? else {
+            return Ok(());
+        };
+        self.walk_prepared(&p, &mut visit)
+    }
+
     /// Walks `ray` and returns its visits.
     pub fn walk_vec(&self, ray: &Ray) -> Result<Vec<Visit>, WalkError> {
         let mut out = Vec::new();
@@ -95,66 +108,80 @@ impl SphericalGrid {
     /// The walk of `p`, with the families the grid needs: an angular axis of one bin over
     /// its whole range has no boundary, and its family is left out ([`Whole`]).
     #[inline(always)]
-    pub(crate) fn walk_prepared<F: FnMut(Visit)>(
+    pub(crate) fn walk_prepared<C: Flow, F: FnMut(Visit) -> C>(
         &self,
         p: &Prepared<f64>,
         visit: &mut F,
     ) -> Result<(), WalkError> {
         if self.azimuthal.whole {
-            if self.polar.is_whole() {
-                return self.walk_shells(p, visit);
-            }
-            return match &self.polar {
-                PolarAxis::Fan(axis) => self.walk_fans::<false, F>(axis, p, visit),
-                PolarAxis::Cone(axis) => self.walk_cones::<false, F>(axis, p, visit),
-            };
+            return self.walk_without_azimuth(p, visit);
         }
         match &self.polar {
-            PolarAxis::Fan(axis) => self.walk_fans::<true, F>(axis, p, visit),
-            PolarAxis::Cone(axis) => self.walk_cones::<true, F>(axis, p, visit),
+            PolarAxis::Fan(axis) => self.walk_fans::<true, C, F>(axis, p, visit),
+            PolarAxis::Cone(axis) => self.walk_cones::<true, C, F>(axis, p, visit),
+        }
+    }
+
+    /// The walk of `p` through a grid whose azimuthal axis is whole, a function of its
+    /// own: inlined into the general walk, it cost that walk's set-up a few per cent more
+    /// instructions (docs/performance-notes.md).
+    #[inline(never)]
+    fn walk_without_azimuth<C: Flow, F: FnMut(Visit) -> C>(
+        &self,
+        p: &Prepared<f64>,
+        visit: &mut F,
+    ) -> Result<(), WalkError> {
+        if self.polar.is_whole() {
+            return self.walk_shells(p, visit);
+        }
+        match &self.polar {
+            PolarAxis::Fan(axis) => self.walk_fans::<false, C, F>(axis, p, visit),
+            PolarAxis::Cone(axis) => self.walk_cones::<false, C, F>(axis, p, visit),
         }
     }
 
     /// The walk of `p` with polar fans (and azimuthal fans if `AZIMUTHAL`).
     #[inline(always)]
-    fn walk_fans<const AZIMUTHAL: bool, F: FnMut(Visit)>(
+    fn walk_fans<const AZIMUTHAL: bool, C: Flow, F: FnMut(Visit) -> C>(
         &self,
         axis: &FanAxis,
         p: &Prepared<f64>,
         visit: &mut F,
     ) -> Result<(), WalkError> {
         let line = FanLine::of(axis, &p.local);
-        self.walk_with::<AZIMUTHAL, _, _>(p, visit, |s0| Fan::new(axis, in_memory(&line), s0, true))
+        self.walk_with::<AZIMUTHAL, _, _, _>(p, visit, |s0| {
+            Fan::new(axis, in_memory(&line), s0, true)
+        })
     }
 
     /// The walk of `p` with cones (and azimuthal fans if `AZIMUTHAL`), a function of its
     /// own: inlined beside the fans' walk, the register allocator spilled more of that
     /// walk's loop state.
     #[inline(never)]
-    fn walk_cones<const AZIMUTHAL: bool, F: FnMut(Visit)>(
+    fn walk_cones<const AZIMUTHAL: bool, C: Flow, F: FnMut(Visit) -> C>(
         &self,
         axis: &ConeAxis,
         p: &Prepared<f64>,
         visit: &mut F,
     ) -> Result<(), WalkError> {
-        self.walk_with::<AZIMUTHAL, _, _>(p, visit, |s0| Cone::new(axis, &p.local, s0, true))
+        self.walk_with::<AZIMUTHAL, _, _, _>(p, visit, |s0| Cone::new(axis, &p.local, s0, true))
     }
 
     /// The walk of `p` through shells alone (both angular axes whole), a function of its
     /// own for the same reason as [`SphericalGrid::walk_cones`].
     #[inline(never)]
-    fn walk_shells<F: FnMut(Visit)>(
+    fn walk_shells<C: Flow, F: FnMut(Visit) -> C>(
         &self,
         p: &Prepared<f64>,
         visit: &mut F,
     ) -> Result<(), WalkError> {
-        self.walk_with::<false, _, _>(p, visit, |_| Whole)
+        self.walk_with::<false, _, _, _>(p, visit, |_| Whole)
     }
 
     /// The walk of `p` with the polar family `polar` makes, and the azimuthal fans if
     /// `AZIMUTHAL` (else [`Whole`]).
     #[inline(always)]
-    fn walk_with<const AZIMUTHAL: bool, P: Family, F: FnMut(Visit)>(
+    fn walk_with<const AZIMUTHAL: bool, P: Family, C: Flow, F: FnMut(Visit) -> C>(
         &self,
         p: &Prepared<f64>,
         visit: &mut F,
@@ -218,7 +245,7 @@ fn start<S: Family, P: Family, A: Family>(
 
 /// The walk loop, generic over the polar and azimuthal families.
 #[inline(always)]
-fn run<P: Family, A: Family, F: FnMut(Visit)>(
+fn run<P: Family, A: Family, C: Flow, F: FnMut(Visit) -> C>(
     p: &Prepared<f64>,
     mut sh: impl Family,
     mut po: P,
@@ -256,7 +283,7 @@ pub(crate) struct WalkState {
 /// Walks on from `state` to the end: the scalar walker's loop, also used by packets to
 /// finish their last lanes.
 #[inline(always)]
-pub(crate) fn resume<S: Family, P: Family, A: Family, F: FnMut(Visit)>(
+pub(crate) fn resume<S: Family, P: Family, A: Family, C: Flow, F: FnMut(Visit) -> C>(
     p: &Prepared<f64>,
     mut sh: S,
     mut po: P,
@@ -306,13 +333,34 @@ pub(crate) fn resume<S: Family, P: Family, A: Family, F: FnMut(Visit)>(
         let new = (sh.bin(), po.bin(), az.bin());
         if new != cur {
             let t_e = p.time(s_e);
-            if inside && t_e > t_enter {
-                visit(make_visit(cur, t_enter, t_e));
+            if inside && t_e > t_enter && !visit(make_visit(cur, t_enter, t_e)).walks_on() {
+                return Ok(());
             }
             t_enter = t_e;
             cur = new;
             inside = sh.inside() & po.inside() & az.inside();
         }
+    }
+}
+
+/// What a walk's visit callback returns: `()` (walk on to the end) or `bool` (walk on
+/// while `true`).
+pub(crate) trait Flow {
+    /// Whether the walk goes on after the visit.
+    fn walks_on(self) -> bool;
+}
+
+impl Flow for () {
+    #[inline(always)]
+    fn walks_on(self) -> bool {
+        true
+    }
+}
+
+impl Flow for bool {
+    #[inline(always)]
+    fn walks_on(self) -> bool {
+        self
     }
 }
 

@@ -260,10 +260,7 @@ fn a_uniform_emitting_absorbing_sphere_saturates() {
     let grid = seed(Edges::uniform(0.0, 1.0, 4), 4);
     let (j, k) = (2.0, 1.5);
     let (emission, absorption) = (by_shell(&grid, |_| j), by_shell(&grid, |_| k));
-    let ea = EmissionAbsorption {
-        emission: &emission[..],
-        absorption: &absorption[..],
-    };
+    let ea = EmissionAbsorption::new(&emission[..], &absorption[..]);
     for view in views() {
         let camera = Camera::orthographic(view).size(17, 17);
         check(&grid, camera, &ea, j / k, |r, c| {
@@ -273,10 +270,7 @@ fn a_uniform_emitting_absorbing_sphere_saturates() {
     }
     // Without absorption it is the emission's column.
     let zero = by_shell(&grid, |_| 0.0);
-    let thin = EmissionAbsorption {
-        emission: &emission[..],
-        absorption: &zero[..],
-    };
+    let thin = EmissionAbsorption::new(&emission[..], &zero[..]);
     let camera = Camera::orthographic(DVec3::new(0.5, -1.0, 0.25)).size(15, 15);
     check(&grid, camera, &thin, 2.0 * j, |r, c| {
         j * chord(1.0, impact(&camera, &grid, r, c))
@@ -297,10 +291,7 @@ fn emission_absorption_depends_on_which_half_is_in_front() {
     let absorption: Vec<f64> = (0..3 * np * na)
         .map(|k| if upper(k) { k1 } else { k2 })
         .collect();
-    let ea = EmissionAbsorption {
-        emission: &emission[..],
-        absorption: &absorption[..],
-    };
+    let ea = EmissionAbsorption::new(&emission[..], &absorption[..]);
     let part = |j: f64, k: f64, l: f64| (j / k * (1.0 - (-k * l).exp()), (-k * l).exp());
     for (view, first, second) in [
         (DVec3::Z, (j2, k2), (j1, k1)),
@@ -344,7 +335,8 @@ fn a_pinhole_camera_sees_the_ball_within_its_angle() {
     }
 }
 
-/// The scalar walker's image of `integrator` from the camera's rays' materialised visits.
+/// The scalar walker's image of `integrator` from the camera's rays' materialised visits,
+/// each line's stopping after the first visit that leaves its state done.
 fn materialised<I: Integrator>(grid: &SphericalGrid, camera: Camera, integrator: &I) -> Vec<f64> {
     let (px, py) = camera.pixels();
     let [_, np, na] = grid.shape();
@@ -362,6 +354,9 @@ fn materialised<I: Integrator>(grid: &SphericalGrid, camera: Camera, integrator:
                     t_exit: v.t_exit,
                 };
                 integrator.visit(&mut state, &segment);
+                if integrator.stops() && integrator.done(&state) {
+                    break;
+                }
             }
             out.push(integrator.finish(&state));
         }
@@ -424,10 +419,7 @@ fn fused_kernels_match_the_materialised_walk() {
         let field = noise(grid, 7, -0.5);
         let field32: Vec<f32> = field.iter().map(|&v| v as f32).collect();
         let absorption = noise(grid, 11, 0.0);
-        let ea = EmissionAbsorption {
-            emission: &field32[..],
-            absorption: &absorption[..],
-        };
+        let ea = EmissionAbsorption::new(&field32[..], &absorption[..]);
         for camera in [
             Camera::orthographic(DVec3::new(0.3, -0.4, 1.0)).size(37, 29),
             Camera::orthographic(DVec3::Z).size(32, 32),
@@ -454,6 +446,66 @@ fn fused_kernels_match_the_materialised_walk() {
                 }
             }
         }
+    }
+}
+
+#[test]
+fn emission_absorption_stops_lines_below_its_transmittance_cutoff() {
+    let grid = physics(Edges::log_spaced(0.1, 2.0, 12), 9, 11);
+    let r = grid.r_max();
+    let emission = noise(&grid, 3, 0.0);
+    // About ten e-folds across the sphere: most central lines become opaque.
+    let absorption: Vec<f64> = noise(&grid, 4, 2.0).iter().map(|k| k * 2.0 / r).collect();
+    let camera = Camera::orthographic(DVec3::new(0.3, -0.4, 1.0)).size(37, 29);
+    let exact = EmissionAbsorption::new(&emission[..], &absorption[..]);
+    let full = materialised(&grid, camera, &exact);
+    let max_source = (0..emission.len())
+        .map(|o| emission[o] / absorption[o])
+        .fold(0.0, f64::max);
+    for cutoff in [1e-3, 0.05, 0.5] {
+        let ea = exact.stop_below(cutoff);
+        let want = materialised(&grid, camera, &ea);
+        // Lines do stop, and what they leave out is within the documented bound.
+        let stopped = want.iter().zip(&full).filter(|(w, f)| w != f).count();
+        assert!(
+            stopped > want.len() / 4,
+            "cutoff {cutoff}: {stopped} lines stopped"
+        );
+        for (w, f) in want.iter().zip(&full) {
+            assert!(
+                *w <= *f && f - w <= cutoff * max_source,
+                "cutoff {cutoff}: {w} vs {f}"
+            );
+        }
+        for (k, image, tol) in every_kernel(&grid, camera, &ea) {
+            for (p, (&got, &want)) in image.pixels().iter().zip(&want).enumerate() {
+                if k.is_double() {
+                    same_bits(&[got], &[want], k);
+                } else {
+                    // A line may stop one visit earlier or later where its transmittance
+                    // is within f32 rounding of the cutoff.
+                    let bound = tol * 2.0 * r + cutoff * max_source;
+                    assert!(
+                        (got - want).abs() <= bound,
+                        "{k} pixel {p}: {got} vs {want}"
+                    );
+                }
+            }
+        }
+    }
+    // 0 stops nothing: the exact image, bit for bit.
+    let never = exact.stop_below(0.0);
+    for (k, image, _) in every_kernel(&grid, camera, &never) {
+        if k.is_double() {
+            same_bits(image.pixels(), &full, k);
+        }
+    }
+    for bad in [-0.1, 1.5, f64::NAN, f64::INFINITY] {
+        let got = grid.projection(camera).render(&exact.stop_below(bad));
+        assert!(
+            matches!(got, Err(ProjectError::StopBelow(t)) if t.to_bits() == bad.to_bits()),
+            "{bad}: {got:?}"
+        );
     }
 }
 
@@ -526,10 +578,8 @@ fn windows_tile_the_image<I: Integrator>(
 fn windows_put_together_give_the_whole_image() {
     let grid = physics(Edges::log_spaced(0.1, 2.0, 16), 8, 16);
     let field = noise(&grid, 4, 0.0);
-    let ea = EmissionAbsorption {
-        emission: &field[..],
-        absorption: &noise(&grid, 5, 0.0)[..],
-    };
+    let absorption = noise(&grid, 5, 0.0);
+    let ea = EmissionAbsorption::new(&field[..], &absorption[..]);
     let camera = Camera::orthographic(DVec3::new(1.0, -2.0, 0.5)).size(70, 45);
     for &k in Kernel::ALL {
         // Window edges on the 16-pixel tiles: every kernel, bit for bit.
@@ -655,10 +705,7 @@ fn bad_cameras_and_fields_are_errors() {
     );
     let mut negative = field.clone();
     negative[3] = -1e-300;
-    let ea = EmissionAbsorption {
-        emission: &field[..],
-        absorption: &negative[..],
-    };
+    let ea = EmissionAbsorption::new(&field[..], &negative[..]);
     assert_eq!(
         grid.projection(ortho).render(&ea),
         Err(ProjectError::NegativeValue {
@@ -666,10 +713,7 @@ fn bad_cameras_and_fields_are_errors() {
             offset: 3
         })
     );
-    let ea = EmissionAbsorption {
-        emission: &nan[..],
-        absorption: &field[..],
-    };
+    let ea = EmissionAbsorption::new(&nan[..], &field[..]);
     assert_eq!(
         grid.projection(ortho).render(&ea),
         Err(ProjectError::NonFiniteValue {

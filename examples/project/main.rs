@@ -10,6 +10,8 @@
 //! --absorption FILE.npy             kappa, same shape, for emission-absorption
 //!                                   (default with --model: 0.5 times the field)
 //! --integrator sum|max|min|mean|emission-absorption    default sum
+//! --stop-below T                    emission-absorption: stop a line once its
+//!                                   transmittance is below T, in [0, 1] (default 0: never)
 //! --view DX,DY,DZ                   default 0,0,1 (the demo: 0.35,1,-0.5)
 //! --up UX,UY,UZ                     default 0,1,0, or 1,0,0 along y (the demo: 0,0,1)
 //! --look-at X,Y,Z                   default the grid centre
@@ -64,6 +66,7 @@ struct Options {
     grid: SphericalGrid,
     field: Field,
     absorption: Option<Vec<f64>>,
+    stop_below: f64,
     kind: Kind,
     camera: Camera,
     kernel: Kernel,
@@ -75,11 +78,12 @@ struct Options {
 }
 
 /// The options that take a value, besides the grid's.
-const VALUE_OPTIONS: [&str; 14] = [
+const VALUE_OPTIONS: [&str; 15] = [
     "--field",
     "--model",
     "--absorption",
     "--integrator",
+    "--stop-below",
     "--view",
     "--up",
     "--look-at",
@@ -229,6 +233,17 @@ fn parse_args(args: &[String]) -> Result<Options, String> {
         },
         (None, _) => None,
     };
+    let stop_below = match (given.get("--stop-below"), kind) {
+        (Some(_), k) if k != Kind::EmissionAbsorption => {
+            return Err("--stop-below needs --integrator emission-absorption".into());
+        }
+        (Some(v), _) => v
+            .parse::<f64>()
+            .ok()
+            .filter(|t| (0.0..=1.0).contains(t))
+            .ok_or_else(|| format!("--stop-below must be a number in [0, 1], got '{v}'"))?,
+        (None, _) => 0.0,
+    };
     let default_view = if demo {
         DVec3::new(0.35, 1.0, -0.5)
     } else {
@@ -278,6 +293,7 @@ fn parse_args(args: &[String]) -> Result<Options, String> {
         grid,
         field,
         absorption,
+        stop_below,
         kind,
         camera,
         kernel,
@@ -322,13 +338,8 @@ fn render<V: Value>(opts: &Options, field: &[V]) -> Result<Image, String> {
         Kind::Min => render_with(opts, &Min(field)),
         Kind::EmissionAbsorption => {
             let absorption = opts.absorption.as_deref().unwrap_or(&[]);
-            render_with(
-                opts,
-                &EmissionAbsorption {
-                    emission: field,
-                    absorption,
-                },
-            )
+            let ea = EmissionAbsorption::new(field, absorption).stop_below(opts.stop_below);
+            render_with(opts, &ea)
         }
     }
 }

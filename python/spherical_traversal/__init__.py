@@ -98,6 +98,7 @@ class SphericalGrid(_native.SphericalGrid):
         kernel="auto",
         threads=None,
         window=None,
+        stop_below=0.0,
     ) -> np.ndarray:
         """An image of ``field`` integrated along parallel lines of sight: ``(PY, PX)`` float64.
 
@@ -120,8 +121,12 @@ class SphericalGrid(_native.SphericalGrid):
         of the image, each exactly as in the whole image (with every kernel when the edges
         are multiples of 16, with the ``f64`` kernels anywhere): ``spherical_traversal.dask``
         splits an image this way.
+
+        ``stop_below`` (emission-absorption only, in ``[0, 1]``): a line stops once its
+        transmittance ``T`` falls below it, leaving out at most ``T`` times the largest
+        ``f / k`` behind; 0 (the default) runs every line to its end, exactly.
         """
         return super().project(
             field, view, up, look_at, extent, size, integrator, absorption, kernel, threads,
-            window,
+            window, stop_below,
         )

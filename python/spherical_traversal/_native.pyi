@@ -69,4 +69,5 @@ class SphericalGrid:
         kernel: str = "auto",
         threads: Optional[int] = None,
         window: Optional[Tuple[Tuple[int, int], Tuple[int, int]]] = None,
+        stop_below: float = 0.0,
     ) -> NDArray[np.float64]: ...

@@ -594,12 +594,13 @@ impl Grid {
     /// An orthographic projection of `field` (shape `grid.shape`) along `view` (default
     /// `(0, 0, 1)`): a
     /// `(PY, PX)` float64 array, row 0 at the top, `size = (PX, PY)`; with `window =
-    /// ((row_start, row_stop), (col_start, col_stop))` only those pixels of it. See the package's
+    /// ((row_start, row_stop), (col_start, col_stop))` only those pixels of it; `stop_below`
+    /// stops emission-absorption lines below that transmittance. See the package's
     /// documentation for the camera and the integrators.
     #[pyo3(signature = (
         field, view = None, up = None, look_at = None, extent = None,
         size = (512, 512), integrator = "sum", absorption = None, kernel = "auto",
-        threads = None, window = None,
+        threads = None, window = None, stop_below = 0.0,
     ))]
     #[allow(clippy::too_many_arguments)]
     fn project<'py>(
@@ -616,7 +617,13 @@ impl Grid {
         kernel: &str,
         threads: Option<usize>,
         window: Option<((usize, usize), (usize, usize))>,
+        stop_below: f64,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        if stop_below != 0.0 && integrator != "emission-absorption" {
+            return Err(value_error(format!(
+                "stop_below is only for emission-absorption, not {integrator:?}"
+            )));
+        }
         let view = view.as_ref().map_or(Ok(DVec3::Z), |v| vec3("view", v))?;
         let mut camera = st::Camera::orthographic(view).size(size.0, size.1);
         if let Some(up) = &up {
@@ -670,10 +677,7 @@ impl Grid {
                 with_values!(k, |k| render(
                     py,
                     &projection,
-                    &st::EmissionAbsorption {
-                        emission: f,
-                        absorption: k,
-                    }
+                    &st::EmissionAbsorption::new(f, k).stop_below(stop_below)
                 )?)
             }
             _ => {

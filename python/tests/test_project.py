@@ -125,6 +125,31 @@ def test_images_equal_the_rust_command_line(rust_example, tmp_path, integrator, 
     assert np.array_equal(got, want, equal_nan=True)
 
 
+def test_emission_absorption_stops_as_the_rust_command_line_does(rust_example, tmp_path):
+    grid = hollow_grid()
+    field, kappa = random_field(grid, 5), 20.0 * random_field(grid, 6)
+    np.save(tmp_path / "field.npy", field)
+    np.save(tmp_path / "kappa.npy", kappa)
+    args = [
+        rust_example("project"), "--convention", "physics",
+        "--radial-edges", ",".join(repr(float(e)) for e in grid.radial_edges),
+        "--polar", f"0,{np.pi!r},6", "--azimuthal", f"0,{2 * np.pi!r},12",
+        "--field", tmp_path / "field.npy", "--absorption", tmp_path / "kappa.npy",
+        "--integrator", "emission-absorption", "--stop-below", "0.01",
+        "--view", "1,-2,0.5", "--size", "24x18", "--kernel", "scalar",
+        "--raw", tmp_path / "image.npy",
+    ]
+    subprocess.run([str(a) for a in args], check=True, capture_output=True)
+    kwargs = dict(view=(1, -2, 0.5), size=(24, 18), integrator="emission-absorption",
+                  absorption=kappa, kernel="scalar")
+    got = grid.project(field, stop_below=0.01, **kwargs)
+    assert np.array_equal(got, np.load(tmp_path / "image.npy"))
+    # The lines that stopped left out at most the cutoff times the largest source f / k.
+    full = grid.project(field, **kwargs)
+    assert np.any(got != full)
+    assert np.all((got <= full) & (full - got <= 0.01 * np.max(field / kappa)))
+
+
 @pytest.mark.parametrize(
     "change, message",
     [
@@ -134,6 +159,11 @@ def test_images_equal_the_rust_command_line(rust_example, tmp_path, integrator, 
         (dict(integrator="emission-absorption"), "needs an absorption field"),
         (dict(absorption=np.ones((9, 6, 12))), "only for emission-absorption"),
         (dict(integrator="emission-absorption", absorption=-np.ones((9, 6, 12))), "absorption"),
+        (dict(stop_below=0.5), "only for emission-absorption"),
+        (dict(integrator="emission-absorption", absorption=np.ones((9, 6, 12)), stop_below=1.5),
+         "cutoff"),
+        (dict(integrator="emission-absorption", absorption=np.ones((9, 6, 12)),
+              stop_below=np.nan), "cutoff"),
         (dict(integrator="median"), "unknown integrator"),
         (dict(kernel="gpu"), "unknown kernel"),
         (dict(view=(0, 0, 0)), "view"),

@@ -31,6 +31,21 @@ pub(crate) trait LaneSink {
         t_exit: &[f64; MAX_LANES],
     );
 
+    /// Whether the walk of some lane may end before its last visit ([`LaneSink::done`]);
+    /// the default, for sinks that take every visit: never.
+    #[inline(always)]
+    fn stops(&self) -> bool {
+        false
+    }
+
+    /// Whether lane `lane` needs no more visits (a projection's line whose integrator
+    /// state is final); asked only where [`LaneSink::stops`].
+    #[inline(always)]
+    fn done(&self, lane: usize) -> bool {
+        let _ = lane;
+        false
+    }
+
     /// Number of visits lane `lane` has taken since the last [`LaneSink::clear`], where
     /// the sink keeps them (0 where it does not).
     fn count(&self, lane: usize) -> usize;

@@ -282,6 +282,17 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>, O: LaneSi
         cur_r = L::select(changed_mask, rb, cur_r);
         cur_p = L::select(changed_mask, pb, cur_p);
         cur_a = L::select(changed_mask, ab, cur_a);
+        // Lanes whose sink needs no more of their visits retire (projections that stop
+        // early).
+        if out.stops() {
+            let done = lanes_of(changed & lanes.active)
+                .filter(|&i| out.done(i))
+                .fold(0, |bits, i| bits | 1 << i);
+            if done != 0 {
+                lanes.active &= !done;
+                active = L::mask(lanes.active);
+            }
+        }
     }
 }
 
@@ -312,8 +323,9 @@ fn hand_over<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>, O: 
         let first = out.count(i);
         let mut put = |v: Visit| {
             if let Some(v) = held.admit::<L>(v) {
-                out.push(i, v)
+                out.push(i, v);
             }
+            !(out.stops() && out.done(i))
         };
         let (s, p, a) = handed_over(sh, po, az, i);
         if let Err(e) = resume(&fr.prepared(i), s, p, a, state, grid.step_limit(), &mut put) {

@@ -213,6 +213,21 @@ pub trait Integrator: Sync {
         Ok(())
     }
 
+    /// Whether `state` is final for the pixel (no later visit can change it beyond what the
+    /// integrator documents): the walkers then stop the line. Asked after each of a line's
+    /// visits, only where [`Integrator::stops`]. The default: never.
+    #[inline(always)]
+    fn done(&self, state: &Self::State) -> bool {
+        let _ = state;
+        false
+    }
+
+    /// Whether [`Integrator::done`] may ever hold, asked once per projection; `false` (the
+    /// default) leaves the question out of the walks.
+    fn stops(&self) -> bool {
+        false
+    }
+
     /// Takes in one packet step: lane `i`'s state is `states[i]` (the walkers pass one
     /// state per lane of their widest packet, at least [`Step::width`]). The default
     /// visits the step's segments one by one.
@@ -401,12 +416,39 @@ extreme!(Min, f64::INFINITY, |f: f64, best: f64| f < best);
 ///
 /// `1 - exp(-k dl)` is computed as `-expm1(-k dl)` (to a few ulps, one implementation
 /// for one ray and for lanes), accurate for optically thin voxels.
+///
+/// With `stop_below` above 0, a line stops once `T` falls below it: what it would have
+/// gathered further is at most `T` times the largest `j / k` behind (or `T` times the
+/// largest `j` times the remaining length where `k` is 0). At 0, the default of
+/// [`EmissionAbsorption::new`], every line runs to its end and the image is exact.
 #[derive(Clone, Copy, Debug)]
 pub struct EmissionAbsorption<'a, J, K> {
     /// The emission coefficient `j`, one value per voxel ([`Segment::offset`]).
     pub emission: &'a [J],
     /// The absorption coefficient `k` (at least 0), one value per voxel.
     pub absorption: &'a [K],
+    /// The transmittance below which a line stops, in `[0, 1]` (0: never).
+    pub stop_below: f64,
+}
+
+impl<'a, J, K> EmissionAbsorption<'a, J, K> {
+    /// Emission and absorption of these fields, every line to its end.
+    pub fn new(emission: &'a [J], absorption: &'a [K]) -> Self {
+        EmissionAbsorption {
+            emission,
+            absorption,
+            stop_below: 0.0,
+        }
+    }
+
+    /// The same, each line stopping once its transmittance falls below `t` (in `[0, 1]`,
+    /// checked when the projection starts).
+    pub fn stop_below(self, t: f64) -> Self {
+        EmissionAbsorption {
+            stop_below: t,
+            ..self
+        }
+    }
 }
 
 /// The visit's part in emission-absorption: `(I, T)` after a visit of length `dl` with
@@ -438,8 +480,18 @@ impl<J: Value, K: Value> Integrator for EmissionAbsorption<'_, J, K> {
         state.0
     }
     fn check(&self, grid: &SphericalGrid) -> Result<(), ProjectError> {
+        if !(0.0..=1.0).contains(&self.stop_below) {
+            return Err(ProjectError::StopBelow(self.stop_below));
+        }
         check_field(grid, "emission", self.emission, false)?;
         check_field(grid, "absorption", self.absorption, true)
+    }
+    #[inline(always)]
+    fn done(&self, state: &(f64, f64)) -> bool {
+        state.1 < self.stop_below
+    }
+    fn stops(&self) -> bool {
+        self.stop_below > 0.0
     }
     #[inline(always)]
     fn visit_step(&self, states: &mut [(f64, f64)], step: &Step<'_>) {

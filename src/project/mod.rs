@@ -111,6 +111,9 @@ pub enum ProjectError {
         /// The first such value's offset.
         offset: usize,
     },
+    /// An emission-absorption transmittance cutoff
+    /// ([`EmissionAbsorption::stop_below`](crate::EmissionAbsorption)) is not in `[0, 1]`.
+    StopBelow(f64),
     /// A window ([`Projection::window`]) is empty or reaches past the image.
     Window {
         /// The window's rows.
@@ -165,6 +168,9 @@ impl fmt::Display for ProjectError {
             }
             ProjectError::NegativeValue { name, offset } => {
                 write!(f, "{name} value at offset {offset} is negative")
+            }
+            ProjectError::StopBelow(t) => {
+                write!(f, "transmittance cutoff {t} must lie in [0, 1]")
             }
             ProjectError::Window { rows, cols, px, py } => write!(
                 f,
@@ -379,8 +385,14 @@ impl Tile {
             for c in 0..self.w {
                 let mut state = integrator.start();
                 let ray = lines.ray(self.row + r, self.col + c);
-                let walked =
-                    grid.walk(&ray, |v| integrator.visit(&mut state, &strides.segment(&v)));
+                let walked = if integrator.stops() {
+                    grid.walk_while(&ray, |v| {
+                        integrator.visit(&mut state, &strides.segment(&v));
+                        !integrator.done(&state)
+                    })
+                } else {
+                    grid.walk(&ray, |v| integrator.visit(&mut state, &strides.segment(&v)))
+                };
                 self.put(out, r, c, walked.map(|()| integrator.finish(&state)));
             }
         }
@@ -401,6 +413,7 @@ impl Tile {
             integrator,
             states: [integrator.start(); MAX_LANES],
             strides: Strides::of(grid),
+            stops: integrator.stops(),
         };
         let mut rays = [Ray::new(DVec3::ZERO, DVec3::X); MAX_LANES];
         let mut at = [(0, 0); MAX_LANES];
@@ -430,6 +443,8 @@ struct Fused<'i, I: Integrator> {
     integrator: &'i I,
     states: [I::State; MAX_LANES],
     strides: Strides,
+    /// Whether lines may stop early ([`Integrator::stops`]).
+    stops: bool,
 }
 
 impl<I: Integrator> LaneSink for Fused<'_, I> {
@@ -462,6 +477,16 @@ impl<I: Integrator> LaneSink for Fused<'_, I> {
             strides: self.strides,
         };
         self.integrator.visit_step(&mut self.states, &step);
+    }
+
+    #[inline(always)]
+    fn stops(&self) -> bool {
+        self.stops
+    }
+
+    #[inline(always)]
+    fn done(&self, lane: usize) -> bool {
+        self.integrator.done(&self.states[lane])
     }
 
     fn count(&self, _lane: usize) -> usize {
