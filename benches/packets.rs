@@ -23,15 +23,6 @@ use std::time::Duration;
 
 const RADIUS: f64 = 100_000.0;
 
-/// Every concrete kernel, in the tables' order.
-const KERNELS: [Kernel; 5] = [
-    Kernel::Scalar,
-    Kernel::F64x4,
-    Kernel::F32x8,
-    Kernel::F64x8,
-    Kernel::F32x16,
-];
-
 fn grid(sections: usize) -> SphericalGrid {
     SphericalGrid::builder(Convention::Seed)
         .radial(Edges::uniform(0.0, RADIUS, sections))
@@ -93,7 +84,7 @@ fn packets(c: &mut Criterion) {
             let voxels = walk_all(&grid, &rays, Kernel::Scalar, 1);
             println!("packets/*/*/{per_side}x{sections}: {voxels} voxels visited");
             group.throughput(Throughput::Elements(voxels as u64));
-            for kernel in KERNELS {
+            for &kernel in Kernel::CONCRETE {
                 for (label, threads) in [("1t", 1), ("all", 0)] {
                     assert_eq!(walk_all(&grid, &rays, kernel, threads), voxels);
                     group.bench_function(
@@ -151,7 +142,7 @@ fn project(c: &mut Criterion) {
             .collect();
         let ea = EmissionAbsorption::new(&density[..], &kappa[..]);
         let mut bench = |name: &str, integrator: &dyn Fn(Kernel, usize) -> f64| {
-            for kernel in KERNELS {
+            for &kernel in Kernel::CONCRETE {
                 for (label, threads) in [("1t", 1), ("all", 0)] {
                     group.bench_function(
                         BenchmarkId::new(

@@ -22,19 +22,10 @@ use spherical_traversal::{
 };
 use std::f64::consts::{PI, TAU};
 use std::hint::black_box;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
-use test_support::Rng;
+use test_support::{Rng, count_visits};
 
 const RADIUS: f64 = 100_000.0;
-
-const KERNELS: [Kernel; 5] = [
-    Kernel::Scalar,
-    Kernel::F64x4,
-    Kernel::F32x8,
-    Kernel::F64x8,
-    Kernel::F32x16,
-];
 
 /// The walk scenes' grids, with the specialisation on or off.
 fn grid(scene: &str, on: bool) -> SphericalGrid {
@@ -63,19 +54,6 @@ fn rays_across(per_side: usize) -> Vec<Ray> {
         }
     }
     out
-}
-
-/// Walks every ray on one thread; returns the visit count.
-fn walk(grid: &SphericalGrid, rays: &[Ray], kernel: Kernel) -> usize {
-    let count = AtomicUsize::new(0);
-    grid.batch()
-        .kernel(kernel)
-        .threads(1)
-        .for_each_ray(rays, |_, visits| {
-            let n = visits.map_or(0, |v| black_box(v).len());
-            count.fetch_add(n, Ordering::Relaxed);
-        });
-    count.into_inner()
 }
 
 /// The median of `pairs` interleaved timings of `on` and `off` (milliseconds).
@@ -116,15 +94,18 @@ fn main() {
     let rays = rays_across(256);
     for scene in ["shells only", "axisymmetric"] {
         let (on, off) = (grid(scene, true), grid(scene, false));
-        for kernel in KERNELS {
-            assert_eq!(walk(&on, &rays, kernel), walk(&off, &rays, kernel));
+        for &kernel in Kernel::CONCRETE {
+            assert_eq!(
+                count_visits(&on, &rays, kernel),
+                count_visits(&off, &rays, kernel)
+            );
             let times = paired(
                 pairs,
                 || {
-                    walk(&on, &rays, kernel);
+                    count_visits(&on, &rays, kernel);
                 },
                 || {
-                    walk(&off, &rays, kernel);
+                    count_visits(&off, &rays, kernel);
                 },
             );
             row(scene, kernel, times);
@@ -146,7 +127,7 @@ fn main() {
         .extent(2000.0, 2000.0)
         .size(256, 256);
     let ea = EmissionAbsorption::new(&emission[..], &absorption[..]);
-    for kernel in KERNELS {
+    for &kernel in Kernel::CONCRETE {
         let render = |cutoff: f64| {
             let image = seed.projection(camera).kernel(kernel).threads(1);
             let image = image.render(&ea.stop_below(cutoff)).expect("valid scene");

@@ -382,6 +382,13 @@ fn empty_input_and_kernel_names() {
     for k in Kernel::ALL {
         assert_eq!(k.to_string().parse::<Kernel>(), Ok(*k));
     }
+    // The concrete kernels are every kernel but Auto, in the same order.
+    let concrete: Vec<Kernel> = Kernel::ALL
+        .iter()
+        .copied()
+        .filter(|&k| k != Kernel::Auto)
+        .collect();
+    assert_eq!(Kernel::CONCRETE, &concrete[..]);
     let unknown = "nonsense".parse::<Kernel>().unwrap_err();
     assert_eq!(
         unknown,
@@ -395,7 +402,7 @@ fn empty_input_and_kernel_names() {
         // Auto stands for a double-precision kernel on every grid; others for themselves.
         let auto = Kernel::Auto.resolve_for(&grid);
         assert!(auto != Kernel::Auto && auto.is_double(), "{auto:?}");
-        for k in &Kernel::ALL[..5] {
+        for k in Kernel::CONCRETE {
             assert_eq!(k.resolve_for(&grid), *k);
         }
     }

@@ -114,7 +114,11 @@ fn specialised_walks_are_the_general_walks_bit_for_bit() {
     for (name, special, general) in grids() {
         let mut rays = mixed_rays(&special, 3001, 0x5ce0e);
         rays.extend(stiff_rays(&special).into_iter().map(|(ray, _)| ray));
-        let mut hits = 0;
+        let hits = special.batch().kernel(Kernel::Scalar).walk_csr(&rays[..]);
+        let hits = (0..rays.len())
+            .filter(|&i| !hits.visits_of(i).is_empty())
+            .count();
+        assert!(hits > 800, "{name}: only {hits} hits");
         for &kernel in Kernel::ALL {
             let (s, g) = (csr(&special, &rays, kernel), csr(&general, &rays, kernel));
             assert_eq!(s.errors, g.errors, "{name} {kernel}");
@@ -125,11 +129,7 @@ fn specialised_walks_are_the_general_walks_bit_for_bit() {
                     "{name} {kernel} ray {i}: {ray:?}"
                 );
             }
-            hits = (0..rays.len())
-                .filter(|&i| !s.visits_of(i).is_empty())
-                .count();
         }
-        assert!(hits > 800, "{name}: only {hits} hits");
         // The scalar walker one ray at a time, outside any batch.
         for ray in &rays {
             assert_eq!(

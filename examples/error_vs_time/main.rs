@@ -33,18 +33,8 @@ use std::fmt::Write as _;
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
-use test_support::{Rng, line_dd};
-
-/// The kernels of the report, in its order.
-const KERNELS: [Kernel; 5] = [
-    Kernel::Scalar,
-    Kernel::F64x4,
-    Kernel::F32x8,
-    Kernel::F64x8,
-    Kernel::F32x16,
-];
+use test_support::{Rng, count_visits, line_dd};
 
 /// One kernel on one scene.
 pub struct Row {
@@ -113,19 +103,6 @@ fn best_ms(repeats: usize, mut f: impl FnMut()) -> f64 {
             start.elapsed().as_secs_f64() * 1e3
         })
         .fold(f64::INFINITY, f64::min)
-}
-
-/// Walks every ray on one thread, counting the visits.
-fn walk_count(grid: &SphericalGrid, rays: &[Ray], kernel: Kernel) -> usize {
-    let count = AtomicUsize::new(0);
-    grid.batch()
-        .kernel(kernel)
-        .threads(1)
-        .for_each_ray(rays, |_, visits| {
-            let n = visits.map_or(0, |v| black_box(v).len());
-            count.fetch_add(n, Ordering::Relaxed);
-        });
-    count.into_inner()
 }
 
 /// The scale of `ray`'s times: the time it takes to cross the outer radius plus the
@@ -224,7 +201,7 @@ fn projections(scene: &Scene, repeats: usize) -> Option<Vec<(f64, f64, f64)>> {
     };
     let reference = render(Kernel::Scalar, &field);
     Some(
-        KERNELS
+        Kernel::CONCRETE
             .iter()
             .map(|&kernel| {
                 let ms = best_ms(repeats, || {
@@ -243,12 +220,12 @@ fn rows(scene: &Scene, repeats: usize) -> Vec<Row> {
     let csr = |kernel| scene.grid.batch().kernel(kernel).walk_csr(&scene.rays[..]);
     let reference = csr(Kernel::Scalar);
     let projected = projections(scene, repeats);
-    KERNELS
+    Kernel::CONCRETE
         .iter()
         .enumerate()
         .map(|(k, &kernel)| {
             let walk_ms = best_ms(repeats, || {
-                walk_count(&scene.grid, &scene.rays, kernel);
+                count_visits(&scene.grid, &scene.rays, kernel);
             });
             let got = csr(kernel);
             let (differ, max_time, median_time) = compare_walks(scene, &reference, &got);

@@ -98,27 +98,33 @@ def test_fields_of_any_layout_and_float32():
     )
 
 
+def rust_image(rust_example, tmp_path, grid, field, absorption, *options):
+    """The image of the Rust `project` command line with the scalar kernel at 24 x 18
+    pixels, for `field` (and `absorption`, if any) on `grid` (`hollow_grid()`) and `options`."""
+    np.save(tmp_path / "field.npy", field)
+    args = [
+        rust_example("project"), "--convention", "physics",
+        "--radial-edges", ",".join(repr(float(e)) for e in grid.radial_edges),
+        "--polar", f"0,{np.pi!r},6", "--azimuthal", f"0,{2 * np.pi!r},12",
+        "--field", tmp_path / "field.npy", "--size", "24x18", "--kernel", "scalar",
+        "--raw", tmp_path / "image.npy", *options,
+    ]
+    if absorption is not None:
+        np.save(tmp_path / "kappa.npy", absorption)
+        args += ["--absorption", tmp_path / "kappa.npy"]
+    subprocess.run([str(a) for a in args], check=True, capture_output=True)
+    return np.load(tmp_path / "image.npy")
+
+
 @pytest.mark.parametrize("integrator", ["sum", "mean", "max", "min", "emission-absorption"])
 @pytest.mark.parametrize("dtype", [np.float64, np.float32])
 def test_images_equal_the_rust_command_line(rust_example, tmp_path, integrator, dtype):
     grid = hollow_grid()
     field, kappa = random_field(grid, 3, dtype), random_field(grid, 4, dtype)
-    np.save(tmp_path / "field.npy", field)
-    np.save(tmp_path / "kappa.npy", kappa)
-    args = [
-        rust_example("project"), "--convention", "physics",
-        "--radial-edges", ",".join(repr(float(e)) for e in grid.radial_edges),
-        "--polar", f"0,{np.pi!r},6", "--azimuthal", f"0,{2 * np.pi!r},12",
-        "--field", tmp_path / "field.npy", "--integrator", integrator,
-        "--view", "1,-2,0.5", "--up", "0,0,1", "--look-at", "0.1,0,0", "--extent", "2,1.5",
-        "--size", "24x18", "--kernel", "scalar", "--raw", tmp_path / "image.npy",
-    ]
-    absorption = None
-    if integrator == "emission-absorption":
-        args += ["--absorption", tmp_path / "kappa.npy"]
-        absorption = kappa
-    subprocess.run([str(a) for a in args], check=True, capture_output=True)
-    want = np.load(tmp_path / "image.npy")
+    absorption = kappa if integrator == "emission-absorption" else None
+    want = rust_image(rust_example, tmp_path, grid, field, absorption,
+                      "--integrator", integrator, "--view", "1,-2,0.5", "--up", "0,0,1",
+                      "--look-at", "0.1,0,0", "--extent", "2,1.5")
     got = grid.project(field, view=(1, -2, 0.5), up=(0, 0, 1), look_at=(0.1, 0, 0),
                        extent=(2, 1.5), size=(24, 18), integrator=integrator,
                        absorption=absorption)
@@ -128,22 +134,13 @@ def test_images_equal_the_rust_command_line(rust_example, tmp_path, integrator, 
 def test_emission_absorption_stops_as_the_rust_command_line_does(rust_example, tmp_path):
     grid = hollow_grid()
     field, kappa = random_field(grid, 5), 20.0 * random_field(grid, 6)
-    np.save(tmp_path / "field.npy", field)
-    np.save(tmp_path / "kappa.npy", kappa)
-    args = [
-        rust_example("project"), "--convention", "physics",
-        "--radial-edges", ",".join(repr(float(e)) for e in grid.radial_edges),
-        "--polar", f"0,{np.pi!r},6", "--azimuthal", f"0,{2 * np.pi!r},12",
-        "--field", tmp_path / "field.npy", "--absorption", tmp_path / "kappa.npy",
-        "--integrator", "emission-absorption", "--stop-below", "0.01",
-        "--view", "1,-2,0.5", "--size", "24x18", "--kernel", "scalar",
-        "--raw", tmp_path / "image.npy",
-    ]
-    subprocess.run([str(a) for a in args], check=True, capture_output=True)
+    want = rust_image(rust_example, tmp_path, grid, field, kappa,
+                      "--integrator", "emission-absorption", "--stop-below", "0.01",
+                      "--view", "1,-2,0.5")
     kwargs = dict(view=(1, -2, 0.5), size=(24, 18), integrator="emission-absorption",
                   absorption=kappa, kernel="scalar")
     got = grid.project(field, stop_below=0.01, **kwargs)
-    assert np.array_equal(got, np.load(tmp_path / "image.npy"))
+    assert np.array_equal(got, want)
     # The lines that stopped left out at most the cutoff times the largest source f / k.
     full = grid.project(field, **kwargs)
     assert np.any(got != full)

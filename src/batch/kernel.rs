@@ -50,6 +50,16 @@ pub enum Kernel {
 }
 
 impl Kernel {
+    /// Every concrete kernel (all but [`Kernel::Auto`]), the scalar walker first, then by
+    /// lane count and precision.
+    pub const CONCRETE: &'static [Kernel] = &[
+        Kernel::Scalar,
+        Kernel::F64x4,
+        Kernel::F32x8,
+        Kernel::F64x8,
+        Kernel::F32x16,
+    ];
+
     /// Every kernel this build provides, by name.
     pub const ALL: &'static [Kernel] = &[
         Kernel::Scalar,

@@ -381,11 +381,12 @@ impl Tile {
         out: &mut TileOutput,
     ) {
         let strides = Strides::of(grid);
+        let stops = integrator.stops();
         for r in 0..self.h {
             for c in 0..self.w {
                 let mut state = integrator.start();
                 let ray = lines.ray(self.row + r, self.col + c);
-                let walked = if integrator.stops() {
+                let walked = if stops {
                     grid.walk_while(&ray, |v| {
                         integrator.visit(&mut state, &strides.segment(&v));
                         !integrator.done(&state)

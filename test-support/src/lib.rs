@@ -1,6 +1,6 @@
 //! What the tests, the examples and the fuzzer of spherical-traversal share; not published.
-//! Nothing here calls the walker except to get the documented event tolerance
-//! (`SphericalGrid::time_tolerance`).
+//! Nothing the references use calls the walker except to get the documented event
+//! tolerance (`SphericalGrid::time_tolerance`).
 //!
 //! Two independent reference walkers, so that a walker bug has to be made twice to pass:
 //! * [`reference_walk`] (`reference.rs`): every boundary crossing of the line solved on its
@@ -13,8 +13,9 @@
 //! And: the checks of a walk's invariants and chord (`checks.rs`), grids the suites use
 //! often (`grids.rs`), one random generator ([`Rng`], SplitMix64), the random and stiff rays the kernel
 //! comparisons share (`rays.rs`), the proptest
-//! strategies of random grids and rays (`strategies.rs`) and the example binaries for the
-//! command-line tests ([`example_binary`]).
+//! strategies of random grids and rays (`strategies.rs`), the example binaries for the
+//! command-line tests ([`example_binary`]) and what the timing examples time
+//! ([`count_visits`], `timing.rs`).
 
 mod checks;
 mod classify;
@@ -26,6 +27,7 @@ mod rays;
 mod reference;
 mod rng;
 pub mod strategies;
+mod timing;
 
 pub use checks::*;
 pub use classify::*;
@@ -35,3 +37,4 @@ pub use grids::*;
 pub use rays::{mixed_rays, stiff_rays};
 pub use reference::*;
 pub use rng::Rng;
+pub use timing::count_visits;
