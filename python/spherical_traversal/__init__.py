@@ -11,7 +11,8 @@ while rays are walked.
 
 from __future__ import annotations
 
-from typing import List, NamedTuple, Tuple
+import importlib
+from typing import TYPE_CHECKING, List, NamedTuple, Tuple
 
 import numpy as np
 
@@ -19,8 +20,13 @@ from . import _cpu
 
 _cpu.check()
 
-from . import _native  # noqa: E402 (after the CPU check)
-from ._native import KERNELS, walk_spherical_volume  # noqa: E402
+if TYPE_CHECKING:
+    from . import _native
+else:
+    # The module compiled for this CPU's level where the wheel has one (after the check).
+    _native = importlib.import_module(_cpu.module_name(), __name__)
+KERNELS = _native.KERNELS
+walk_spherical_volume = _native.walk_spherical_volume
 
 __all__ = ["KERNELS", "SphericalGrid", "Walk", "WalkMany", "walk_spherical_volume"]
 

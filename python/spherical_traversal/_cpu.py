@@ -1,18 +1,24 @@
-"""The CPU check made at import: a wheel built for distribution targets x86-64-v3 (AVX2,
-FMA, BMI1/2, MOVBE and the rest of that level) and must not start on a CPU without them,
-where it would stop with an illegal instruction instead of a message."""
+"""The CPU check made at import, and the choice of the compiled module.
+
+A wheel built for distribution holds the module compiled for x86-64-v3 (AVX2, FMA, BMI1/2,
+MOVBE and the rest of that level), which must not start on a CPU without them, where it
+would stop with an illegal instruction instead of a message; and the same module compiled
+for x86-64-v4 (AVX-512), which the package imports instead on a CPU that has it, so that
+every kernel runs at that CPU's speed (``auto`` among them: ``f64x8`` with AVX-512)."""
 
 from __future__ import annotations
 
+import importlib.util
 import platform
 from typing import Iterable, Optional, Tuple
 
 try:
     # Written by python/build-wheel into wheels for distribution; absent in source builds,
     # which are compiled for the machine they are built on.
-    from ._wheel_cpu import REQUIRED_FEATURES  # type: ignore[import-not-found]
+    from ._wheel_cpu import REQUIRED_FEATURES, V4_FEATURES  # type: ignore[import-not-found]
 except ImportError:
     REQUIRED_FEATURES: Tuple[str, ...] = ()
+    V4_FEATURES: Tuple[str, ...] = ()
 
 
 def cpu_flags() -> Optional[set]:
@@ -43,3 +49,25 @@ def check(required: Iterable[str] = REQUIRED_FEATURES, flags: Optional[set] = No
             "builds for the CPU it runs on: pip install --no-binary spherical-traversal "
             "spherical-traversal, or pip install ./python in a checkout of the repository."
         )
+
+
+def module_name(
+    v4_features: Iterable[str] = V4_FEATURES,
+    flags: Optional[set] = None,
+    has_v4_module: Optional[bool] = None,
+) -> str:
+    """The compiled module to import, relative to the package: ``._v4._native`` where the
+    wheel holds the x86-64-v4 build and this CPU has every feature it needs, ``._native``
+    (the build for the wheel's baseline, or a source build) elsewhere."""
+    v4_features = tuple(v4_features)
+    if not v4_features or platform.machine().lower() not in ("x86_64", "amd64"):
+        return "._native"
+    if has_v4_module is None:
+        try:
+            has_v4_module = importlib.util.find_spec(__package__ + "._v4._native") is not None
+        except ModuleNotFoundError:  # no `_v4` package at all
+            has_v4_module = False
+    flags = cpu_flags() if flags is None else flags
+    if has_v4_module and flags is not None and all(f in flags for f in v4_features):
+        return "._v4._native"
+    return "._native"
