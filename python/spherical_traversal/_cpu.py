@@ -8,9 +8,10 @@ every kernel runs at that CPU's speed (``auto`` among them: ``f64x8`` with AVX-5
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import platform
-from typing import Iterable, Optional, Tuple
+from typing import AbstractSet, FrozenSet, Iterable, Optional, Tuple
 
 try:
     # Written by python/build-wheel into wheels for distribution; absent in source builds,
@@ -21,22 +22,31 @@ except ImportError:
     V4_FEATURES: Tuple[str, ...] = ()
 
 
-def cpu_flags() -> Optional[set]:
-    """The CPU's feature flags as Linux names them, or None where they cannot be read."""
+@functools.lru_cache(maxsize=None)
+def cpu_flags() -> Optional[FrozenSet[str]]:
+    """The CPU's feature flags as Linux names them, or None where they cannot be read
+    (read once: the check and the choice of module at import both ask)."""
     try:
         with open("/proc/cpuinfo") as info:
             for line in info:
                 if line.startswith("flags"):
-                    return set(line.split(":", 1)[1].split())
+                    return frozenset(line.split(":", 1)[1].split())
     except OSError:
         pass
     return None
 
 
-def check(required: Iterable[str] = REQUIRED_FEATURES, flags: Optional[set] = None) -> None:
+def _on_x86_64() -> bool:
+    """Whether this is an x86-64 machine, the only one the wheel's CPU levels concern."""
+    return platform.machine().lower() in ("x86_64", "amd64")
+
+
+def check(
+    required: Iterable[str] = REQUIRED_FEATURES, flags: Optional[AbstractSet[str]] = None
+) -> None:
     """Raises ImportError if this CPU lacks a feature the build requires."""
     required = tuple(required)
-    if not required or platform.machine().lower() not in ("x86_64", "amd64"):
+    if not required or not _on_x86_64():
         return
     flags = cpu_flags() if flags is None else flags
     if flags is None:
@@ -53,14 +63,14 @@ def check(required: Iterable[str] = REQUIRED_FEATURES, flags: Optional[set] = No
 
 def module_name(
     v4_features: Iterable[str] = V4_FEATURES,
-    flags: Optional[set] = None,
+    flags: Optional[AbstractSet[str]] = None,
     has_v4_module: Optional[bool] = None,
 ) -> str:
     """The compiled module to import, relative to the package: ``._v4._native`` where the
     wheel holds the x86-64-v4 build and this CPU has every feature it needs, ``._native``
     (the build for the wheel's baseline, or a source build) elsewhere."""
     v4_features = tuple(v4_features)
-    if not v4_features or platform.machine().lower() not in ("x86_64", "amd64"):
+    if not v4_features or not _on_x86_64():
         return "._native"
     if has_v4_module is None:
         try:
