@@ -18,12 +18,10 @@ import numpy as np
 
 from . import _cpu
 
-_cpu.check()
-
 if TYPE_CHECKING:
     from . import _native
 else:
-    # The module compiled for this CPU's level where the wheel has one (after the check).
+    # The module compiled for this CPU's level where the wheel has one.
     _native = importlib.import_module(_cpu.module_name(), __name__)
 KERNELS = _native.KERNELS
 walk_spherical_volume = _native.walk_spherical_volume

@@ -1,4 +1,4 @@
-"""The package itself: what it exports, and the CPU check a distribution wheel makes."""
+"""The package itself: what it exports, and the choice of a distribution wheel's build."""
 
 import importlib
 import importlib.util
@@ -19,23 +19,22 @@ def test_exports():
 
 
 @pytest.mark.skipif(platform.machine().lower() not in ("x86_64", "amd64"), reason="x86-64 only")
-def test_a_cpu_without_the_wheels_features_gets_an_import_error():
-    _cpu.check(V3, flags=set(V3))
-    _cpu.check((), flags=set())
-    with pytest.raises(ImportError, match="lacks avx2, fma.*from source"):
-        _cpu.check(V3, flags=set(V3) - {"avx2", "fma"})
-
-
-@pytest.mark.skipif(platform.machine().lower() not in ("x86_64", "amd64"), reason="x86-64 only")
-def test_a_cpu_with_avx512_imports_the_wheels_x86_64_v4_module():
+def test_the_highest_level_the_cpu_has_and_the_wheel_holds_is_imported():
     v4 = V3 + ("avx512f", "avx512dq", "avx512cd", "avx512bw", "avx512vl")
-    assert _cpu.module_name(v4, flags=set(v4), has_v4_module=True) == "._v4._native"
-    # Without one of its features, without that module in the wheel, or in a source build
-    # (no features listed), the baseline module.
-    assert _cpu.module_name(v4, flags=set(v4) - {"avx512bw"}, has_v4_module=True) == "._native"
-    assert _cpu.module_name(v4, flags=set(v4), has_v4_module=False) == "._native"
-    assert _cpu.module_name((), flags=set(v4), has_v4_module=True) == "._native"
-    # This package imported the module its own check names.
+    levels = (("_v4", v4), ("_v3", V3))
+    both = {"._v4._native", "._v3._native"}.__contains__
+    assert _cpu.module_name(levels, flags=set(v4), has_module=both) == "._v4._native"
+    # Without one of AVX-512's features, the x86-64-v3 build; without AVX2 too, the
+    # baseline build, which every x86-64 CPU runs.
+    assert _cpu.module_name(levels, set(v4) - {"avx512bw"}, both) == "._v3._native"
+    assert _cpu.module_name(levels, set(V3) - {"fma"}, both) == "._native"
+    assert _cpu.module_name(levels, {"sse2"}, both) == "._native"
+    # A level the wheel does not hold is skipped; a source build lists none.
+    only_v3 = {"._v3._native"}.__contains__
+    assert _cpu.module_name(levels, set(v4), only_v3) == "._v3._native"
+    assert _cpu.module_name(levels, set(v4), lambda name: False) == "._native"
+    assert _cpu.module_name((), set(v4), both) == "._native"
+    # This package imported the module its own choice names.
     assert st._native.__name__ == "spherical_traversal" + _cpu.module_name()
 
 
@@ -43,19 +42,23 @@ def test_a_cpu_with_avx512_imports_the_wheels_x86_64_v4_module():
     platform.system() != "Linux" or platform.machine() != "x86_64", reason="Linux on x86-64"
 )
 def test_the_flags_of_this_machine_are_read():
-    # Every x86-64 CPU has SSE2; and the package imported, so this one passes its check.
+    # Every x86-64 CPU has SSE2.
     assert "sse2" in _cpu.cpu_flags()
-    _cpu.check()
 
 
 @pytest.mark.skipif(
-    importlib.util.find_spec("spherical_traversal._v4") is None,
-    reason="a wheel from python/build-wheel (with its x86-64-v4 build) is not installed",
+    importlib.util.find_spec("spherical_traversal._v3") is None,
+    reason="a wheel from python/build-wheel (with its builds per CPU level) is not installed",
 )
-def test_the_wheels_two_builds_give_the_same_results():
-    builds = [importlib.import_module(f"spherical_traversal.{m}") for m in ("_native", "_v4._native")]
-    if "avx512f" not in (_cpu.cpu_flags() or ()):
-        pytest.skip("this CPU cannot run the x86-64-v4 build")
+def test_the_wheels_builds_give_the_same_results():
+    flags = _cpu.cpu_flags() or frozenset()
+    runnable = ["_native"] + [
+        f"{package}._native" for package, features in _cpu.LEVELS
+        if all(f in flags for f in features)
+    ]
+    if len(runnable) < 2:
+        pytest.skip("this CPU runs only the wheel's baseline build")
+    builds = [importlib.import_module(f"spherical_traversal.{m}") for m in runnable]
     rng = np.random.default_rng(7)
     n = 16
     field = rng.random((n, n, n))
@@ -67,12 +70,16 @@ def test_the_wheels_two_builds_give_the_same_results():
             for b in builds
         ]
         for kernel in st.KERNELS:
-            v3, v4 = (g.walk_many(origins, directions, kernel=kernel) for g in grids)
-            assert all(np.array_equal(a, b, equal_nan=True) for a, b in zip(v3, v4)), kernel
+            first, *others = (g.walk_many(origins, directions, kernel=kernel) for g in grids)
+            for other, name in zip(others, runnable[1:]):
+                assert all(
+                    np.array_equal(a, b, equal_nan=True) for a, b in zip(first, other)
+                ), (kernel, name)
             for integrator in ("sum", "max", "emission-absorption"):
                 kwargs = dict(view=(1, -2, 0.5), size=(64, 48), kernel=kernel,
                               integrator=integrator)
                 if integrator == "emission-absorption":
                     kwargs["absorption"] = field
-                v3, v4 = (g.project(field, **kwargs) for g in grids)
-                assert np.array_equal(v3, v4, equal_nan=True), (kernel, integrator)
+                first, *others = (g.project(field, **kwargs) for g in grids)
+                for other, name in zip(others, runnable[1:]):
+                    assert np.array_equal(first, other, equal_nan=True), (kernel, integrator, name)
