@@ -40,6 +40,11 @@ def _on_x86_64() -> bool:
     return platform.machine().lower() in ("x86_64", "amd64")
 
 
+def runs(features: Iterable[str], flags: AbstractSet[str]) -> bool:
+    """Whether a CPU with `flags` has every one of `features` (a build's level)."""
+    return all(f in flags for f in features)
+
+
 def _has_module(name: str) -> bool:
     """Whether the package holds the compiled module `name` (relative to the package)."""
     try:
@@ -64,6 +69,6 @@ def module_name(
         return "._native"
     for package, features in levels:
         name = f".{package}._native"
-        if all(f in flags for f in features) and has_module(name):
+        if runs(features, flags) and has_module(name):
             return name
     return "._native"

@@ -53,8 +53,7 @@ def test_the_flags_of_this_machine_are_read():
 def test_the_wheels_builds_give_the_same_results():
     flags = _cpu.cpu_flags() or frozenset()
     runnable = ["_native"] + [
-        f"{package}._native" for package, features in _cpu.LEVELS
-        if all(f in flags for f in features)
+        f"{package}._native" for package, features in _cpu.LEVELS if _cpu.runs(features, flags)
     ]
     if len(runnable) < 2:
         pytest.skip("this CPU runs only the wheel's baseline build")
