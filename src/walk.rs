@@ -372,3 +372,194 @@ pub(crate) fn make_visit(b: (i32, i32, i32), t_enter: f64, t_exit: f64) -> Visit
         t_exit,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::{Convention, Edges};
+    use glam::DVec3;
+
+    /// Four shells, nothing else.
+    fn shells_grid() -> SphericalGrid {
+        SphericalGrid::builder(Convention::Seed)
+            .radial(Edges::uniform(0.0, 1.0, 4))
+            .build()
+            .unwrap()
+    }
+
+    /// The line `y = 0.1` across `grid`, whole.
+    fn past_the_centre(grid: &SphericalGrid) -> Prepared<f64> {
+        let ray = Ray::new(DVec3::new(-2.0, 0.1, 0.0), DVec3::X);
+        prepare(&grid.frame, &ray).unwrap().unwrap()
+    }
+
+    /// The scalar walk of `p` through `grid`'s shells with the step limit `limit`.
+    fn walk_with_limit(
+        grid: &SphericalGrid,
+        p: &Prepared<f64>,
+        limit: usize,
+    ) -> (Result<(), WalkError>, usize) {
+        let line = ShellLine::of(&grid.shells, &p.local, true);
+        let shells = Shells::new(&grid.shells, &p.local, &line, p.s_start, true);
+        let mut visits = 0;
+        let result = run(p, shells, Whole, Whole, limit, &mut |_: Visit| visits += 1);
+        (result, visits)
+    }
+
+    #[test]
+    fn a_walk_ends_with_the_step_limit_error_once_it_crosses_more_edges_than_its_limit() {
+        // The line meets each of the four shell radii twice: eight crossings, which a limit
+        // of eight allows and one of seven does not.
+        let grid = shells_grid();
+        let p = past_the_centre(&grid);
+        let (result, visits) = walk_with_limit(&grid, &p, grid.step_limit());
+        assert_eq!(result, Ok(()));
+        assert_eq!(visits, 7, "4 shells in, 3 out (the innermost is one visit)");
+        for limit in 0..12 {
+            let (result, _) = walk_with_limit(&grid, &p, limit);
+            let expected = if limit < 8 {
+                Err(WalkError::StepLimit)
+            } else {
+                Ok(())
+            };
+            assert_eq!(result, expected, "limit {limit}");
+        }
+    }
+
+    /// A family whose next crossing is NaN: no scalar family makes one, but a state taken
+    /// over from single-precision lanes is checked against it.
+    struct NanCrossing;
+
+    impl Family for NanCrossing {
+        fn next(&self) -> f64 {
+            f64::NAN
+        }
+        fn advance(&mut self) {}
+        fn bin(&self) -> i32 {
+            0
+        }
+        fn bins(&self) -> i32 {
+            1
+        }
+        fn refresh(&mut self) {}
+    }
+
+    #[test]
+    fn a_walk_whose_next_crossing_is_nan_ends_with_the_step_limit_error_instead_of_looping() {
+        let grid = shells_grid();
+        let p = past_the_centre(&grid);
+        let state = WalkState {
+            s_cur: p.s_start,
+            t_enter: p.t_start(),
+            cur: (0, 0, 0),
+            inside: true,
+            steps: 0,
+        };
+        let mut visits = 0;
+        let result = resume(
+            &p,
+            NanCrossing,
+            Whole,
+            Whole,
+            state,
+            grid.step_limit(),
+            &mut |_: Visit| visits += 1,
+        );
+        assert_eq!(result, Err(WalkError::StepLimit));
+        assert_eq!(visits, 0);
+    }
+
+    /// A family that crosses at the given local times, one bin further each time.
+    struct Listed {
+        times: Vec<f64>,
+        crossed: usize,
+    }
+
+    impl Family for Listed {
+        fn next(&self) -> f64 {
+            self.times
+                .get(self.crossed)
+                .copied()
+                .unwrap_or(f64::INFINITY)
+        }
+        fn advance(&mut self) {
+            self.crossed += 1;
+        }
+        fn bin(&self) -> i32 {
+            self.crossed as i32
+        }
+        fn bins(&self) -> i32 {
+            self.times.len() as i32 + 1
+        }
+        fn refresh(&mut self) {}
+    }
+
+    #[test]
+    fn a_crossing_that_a_taken_over_state_has_passed_gives_no_zero_length_visit() {
+        // A state taken over from single-precision lanes can have a pending crossing at or
+        // before its last transition (the crossing recomputed in f64): it is crossed at that
+        // transition, and the voxel it leaves had no length.
+        let grid = shells_grid();
+        let ray = Ray::with_range(DVec3::new(-2.0, 0.1, 0.0), DVec3::X, 0.0, 2.0);
+        let p = prepare(&grid.frame, &ray).unwrap().unwrap();
+        let at = |f: f64| p.s_start + f * (p.s_end - p.s_start);
+        let family = Listed {
+            times: vec![at(0.4), at(0.7)],
+            crossed: 0,
+        };
+        let state = WalkState {
+            s_cur: at(0.5),
+            t_enter: p.time(at(0.5)),
+            cur: (0, 0, 0),
+            inside: true,
+            steps: 0,
+        };
+        let mut visits = Vec::new();
+        let result = resume(
+            &p,
+            family,
+            Whole,
+            Whole,
+            state,
+            grid.step_limit(),
+            &mut |v: Visit| visits.push(v),
+        );
+        assert_eq!(result, Ok(()));
+        let expected = [
+            make_visit((1, 0, 0), p.time(at(0.5)), p.time(at(0.7))),
+            make_visit((2, 0, 0), p.time(at(0.7)), p.t_end),
+        ];
+        assert_eq!(visits, expected);
+    }
+
+    #[test]
+    fn a_taken_over_state_that_entered_its_voxel_at_the_end_reports_nothing_more() {
+        // Single-precision lanes hold their times to the ray's range, so a lane can hand
+        // over a voxel entered at `t_end` itself: it has no length.
+        let grid = shells_grid();
+        let ray = Ray::with_range(DVec3::new(-2.0, 0.1, 0.0), DVec3::X, 0.0, 2.0);
+        let p = prepare(&grid.frame, &ray).unwrap().unwrap();
+        let state = WalkState {
+            s_cur: p.s_end,
+            t_enter: p.t_end,
+            cur: (0, 0, 0),
+            inside: true,
+            steps: 0,
+        };
+        let mut visits = Vec::new();
+        let no_crossing = Listed {
+            times: vec![],
+            crossed: 0,
+        };
+        let result = resume(
+            &p,
+            no_crossing,
+            Whole,
+            Whole,
+            state,
+            grid.step_limit(),
+            &mut |v: Visit| visits.push(v),
+        );
+        assert_eq!((result, visits), (Ok(()), vec![]));
+    }
+}

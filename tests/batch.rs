@@ -4,7 +4,7 @@
 
 use glam::DVec3;
 use spherical_traversal::{
-    Convention, Csr, Edges, Kernel, Ray, RaysSoa, SphericalGrid, Visit, VoxelIndex, WalkError,
+    Convention, Csr, Edges, Kernel, Ray, Rays, RaysSoa, SphericalGrid, Visit, VoxelIndex, WalkError,
 };
 use std::f64::consts::{PI, TAU};
 use std::sync::Mutex;
@@ -217,9 +217,17 @@ fn structure_of_arrays_input_equals_ray_slices() {
     let soa = RaysSoa::new(&ox, &oy, &oz, &dx, &dy, &dz, &tb, &te).unwrap();
     let from_soa = grid.batch().threads(2).walk_csr(&soa);
     assert_csr_matches(&from_soa, &one_by_one(grid, &rays), "soa");
+    assert!(!Rays::is_empty(&soa) && !Rays::is_empty(&rays[..]));
+    let none = RaysSoa::new(&[], &[], &[], &[], &[], &[], &[], &[]).unwrap();
+    assert!(Rays::is_empty(&none) && Rays::is_empty(&rays[..0]));
+    assert_eq!(grid.batch().walk_csr(&none).offsets, [0]);
     let short = &te[..10];
     let err = RaysSoa::new(&ox, &oy, &oz, &dx, &dy, &dz, &tb, short).unwrap_err();
     assert_eq!((err.slice, err.expected, err.found), (7, 700, 10));
+    assert_eq!(
+        err.to_string(),
+        "ray slice t_end has 10 elements, ox has 700"
+    );
 }
 
 #[test]
@@ -398,6 +406,14 @@ fn empty_input_and_kernel_names() {
         unknown.to_string(),
         "unknown kernel 'nonsense' (expected one of: scalar, f64x4, f32x8, f64x8, f32x16, auto)"
     );
+    // Auto is the documented choice of the build: f64x8 where it is one AVX-512 register,
+    // the scalar walker otherwise.
+    let auto = if cfg!(target_feature = "avx512f") {
+        Kernel::F64x8
+    } else {
+        Kernel::Scalar
+    };
+    assert_eq!(Kernel::Auto.resolve(), auto);
     for grid in grids() {
         // Auto stands for a double-precision kernel on every grid; others for themselves.
         let auto = Kernel::Auto.resolve_for(&grid);

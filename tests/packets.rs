@@ -134,6 +134,43 @@ fn a_tie_of_signed_zeros_is_resolved_as_the_scalar_walker_does() {
     }
 }
 
+/// Rays that end just after a crossing, within the event tolerance, end in the voxel
+/// before it (SPEC section 2: crossings within the tolerance before `t_end` count as at
+/// `t_end`), in full packets too, where the packet loop (not the hybrid switch) ends them.
+#[test]
+fn full_packets_ending_within_the_tolerance_after_a_crossing_end_before_it() {
+    let grid = SphericalGrid::builder(Convention::Seed)
+        .radial(Edges::uniform(0.0, 1.0, 4))
+        .build()
+        .unwrap();
+    // Sixteen lines across the sphere, each ending a third of its tolerance after it
+    // crosses the shell edge r = 0.5 on the way in.
+    let rays: Vec<Ray> = (0..16)
+        .map(|k| {
+            let y = 0.05 + 0.01 * k as f64;
+            let origin = DVec3::new(-2.0, y, 0.0);
+            let crossing = 2.0 - (0.25 - y * y).sqrt();
+            let ray = Ray::new(origin, DVec3::X);
+            let tol = grid.time_tolerance(&ray).unwrap();
+            Ray::with_range(origin, DVec3::X, 0.0, crossing + tol / 3.0)
+        })
+        .collect();
+    let scalar = csr(&grid, &rays, Kernel::Scalar, 1);
+    for (i, ray) in rays.iter().enumerate() {
+        let visits = scalar.visits_of(i);
+        let last = visits.last().unwrap();
+        assert_eq!(
+            last.index.radial, 2,
+            "ray {i}: ends in the shell outside r = 0.5"
+        );
+        assert_eq!(last.t_exit, ray.t_end, "ray {i}");
+    }
+    for kernel in [Kernel::F64x4, Kernel::F64x8] {
+        let packet = csr(&grid, &rays, kernel, 1);
+        assert!(same_bits(&packet, &scalar), "{kernel:?}");
+    }
+}
+
 /// Where an f32 walk may differ from the scalar walker's in its voxels (the exceptions of
 /// `Kernel`'s documented f32 bound).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -296,6 +333,47 @@ fn single_precision_kernels_agree_within_their_error_bound() {
             let differing: usize = exceptions.values().sum();
             assert!(differing <= 3, "{name} {kernel:?}: {exceptions:?} differ");
         }
+    }
+}
+
+/// A ray walked alone by an f32 kernel finishes with the scalar walker's loop from the
+/// first step (the hybrid switch), its pending angular crossings recomputed in `f64`, so
+/// that edges crossed at the same time stay one transition: here the seed convention's
+/// polar and azimuthal edges at `pi/2`, one plane. (Left at their `f32` times, the two
+/// crossings of that plane came apart on about a quarter of these rays.)
+#[test]
+fn rays_walked_alone_by_f32_kernels_keep_the_seed_conventions_shared_plane_one_crossing() {
+    let grid = SphericalGrid::builder(Convention::Seed)
+        .radial(Edges::uniform(0.0, 10.0, 5))
+        .polar(Edges::uniform(0.0, TAU, 4))
+        .azimuthal(Edges::uniform(0.0, TAU, 4))
+        .build()
+        .unwrap();
+    let mut rng = Rng(7);
+    let mut point = |h: f64| DVec3::new(rng.range(-h, h), rng.range(-h, h), rng.range(-h, h));
+    let rays: Vec<Ray> = (0..2000)
+        .map(|_| {
+            let (origin, target) = (point(20.0), point(6.0));
+            Ray::new(origin, target - origin)
+        })
+        .collect();
+    for kernel in [Kernel::F32x8, Kernel::F32x16] {
+        let mut differing = 0;
+        for (i, ray) in rays.iter().enumerate() {
+            let a = grid.walk_vec(ray).unwrap();
+            let b = csr(&grid, std::slice::from_ref(ray), kernel, 1);
+            match compare_f32(&grid, ray, &a, b.visits_of(0), 4e-6, 1e-5) {
+                Ok(None) => {}
+                Ok(Some(_)) => differing += 1,
+                Err(why) => panic!("{kernel:?} ray {i} {ray:?}: {why}"),
+            }
+        }
+        // None differs in native, x86-64-v3 and portable builds; a few near ties may.
+        assert!(
+            differing <= 3,
+            "{kernel:?}: {differing} of {} differ",
+            rays.len()
+        );
     }
 }
 

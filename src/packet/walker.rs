@@ -399,3 +399,38 @@ fn visit(bins: &[[i32; MAX_LANES]; 3], i: usize, t_enter: f64, t_exit: f64) -> V
 const fn hybrid_lanes(width: usize) -> usize {
     width / 2
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::{Convention, Edges};
+    use crate::packet::LaneVisits;
+    use glam::DVec3;
+
+    #[test]
+    fn a_lane_that_entered_its_voxel_at_its_end_ends_with_no_more_visits() {
+        // Single-precision lanes hold their times to each ray's range, so a lane can enter
+        // its last voxel at `t_end` itself: that voxel has no length and no visit.
+        let grid = SphericalGrid::builder(Convention::Seed)
+            .radial(Edges::uniform(0.0, 1.0, 4))
+            .build()
+            .unwrap();
+        let ray = Ray::with_range(DVec3::new(-2.0, 0.1, 0.0), DVec3::X, 0.0, 2.0);
+        let rays = [ray, ray];
+        let mut status = [Ok(()), Ok(())];
+        let fr = setup::frames::<f64x4>(&grid.frame, &rays, None, &mut status);
+        let mut lanes = LaneState::new(&fr);
+        lanes.t_enter[0] = ray.t_end;
+        lanes.inside = 0b11;
+        let mut out = LaneVisits::default();
+        out.clear();
+        let bins = [[0; MAX_LANES]; 3];
+        lanes.end(&fr, 0b11, &bins, &mut status, &mut out);
+        assert_eq!(status, [Ok(()), Ok(())]);
+        assert_eq!(out.count(0), 0);
+        // The other lane, entered at its start, has its one visit to the end.
+        let whole = make_visit((0, 0, 0), lanes.t_enter[1], ray.t_end);
+        assert_eq!(out.lane(1), [whole]);
+        assert_eq!(lanes.active, 0);
+    }
+}
