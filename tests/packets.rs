@@ -171,6 +171,41 @@ fn full_packets_ending_within_the_tolerance_after_a_crossing_end_before_it() {
     }
 }
 
+#[test]
+fn packets_of_rays_crossing_many_shells_at_their_own_times_walk_to_their_ends() {
+    // A packet counts its lanes' crossings together against its step limit: lanes that
+    // cross most of 64 shells in and out, each at its own times (one step of the packet loop per
+    // crossing), stay within it and walk as the scalar walker does.
+    let grid = SphericalGrid::builder(Convention::Seed)
+        .radial(Edges::uniform(0.0, 1.0, 64))
+        .build()
+        .unwrap();
+    let rays: Vec<Ray> = (0..16)
+        .map(|k| {
+            let k = k as f64;
+            let origin = DVec3::new(-2.0 - 0.0137 * k, 0.0031 * k, 0.0017 * k);
+            Ray::new(origin, DVec3::new(1.0, 0.001 * k, -0.0007 * k))
+        })
+        .collect();
+    let scalar = csr(&grid, &rays, Kernel::Scalar, 1);
+    assert!(scalar.errors.is_empty());
+    for i in 0..rays.len() {
+        let n = scalar.visits_of(i).len();
+        assert!(n > 100, "ray {i}: {n} visits");
+    }
+    for kernel in [Kernel::F64x4, Kernel::F64x8] {
+        assert!(
+            same_bits(&csr(&grid, &rays, kernel, 1), &scalar),
+            "{kernel:?}"
+        );
+    }
+    for kernel in [Kernel::F32x8, Kernel::F32x16] {
+        let packet = csr(&grid, &rays, kernel, 1);
+        assert!(packet.errors.is_empty(), "{kernel:?}: {:?}", packet.errors);
+        assert_eq!(packet.offsets, scalar.offsets, "{kernel:?}");
+    }
+}
+
 /// Where an f32 walk may differ from the scalar walker's in its voxels (the exceptions of
 /// `Kernel`'s documented f32 bound).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]

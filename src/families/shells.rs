@@ -372,3 +372,36 @@ impl<'g, L: Lanes> LaneFamily<L> for Shells<'g, L, L::Int, L> {
         self.axis.bins() as f64
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frame::prepare;
+    use crate::grid::{Convention, Edges, SphericalGrid};
+    use crate::ray::Ray;
+    use glam::DVec3;
+
+    #[test]
+    fn refresh_recomputes_the_pending_crossings_from_the_rest_of_the_state() {
+        // As a state taken over from single-precision lanes needs: its pending crossing
+        // time rounded, the shell and direction kept. (A single ray keeps no crossing
+        // after the next one.)
+        let grid = SphericalGrid::builder(Convention::Seed)
+            .radial(Edges::uniform(0.0, 1.0, 4))
+            .build()
+            .unwrap();
+        let ray = Ray::new(DVec3::new(-2.0, 0.1, 0.0), DVec3::X);
+        let p = prepare(&grid.frame, &ray).unwrap().unwrap();
+        let line = ShellLine::of(&grid.shells, &p.local, true);
+        let mut shells = Shells::new(&grid.shells, &p.local, &line, p.s_start, true);
+        // In through four shells and out through three.
+        for step in 0..7 {
+            let next = shells.next;
+            assert!(next.is_finite(), "step {step}");
+            shells.next = next as f32 as f64 + 1e-3;
+            shells.refresh();
+            assert_eq!(shells.next.to_bits(), next.to_bits(), "step {step}");
+            shells.advance();
+        }
+    }
+}

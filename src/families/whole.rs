@@ -13,7 +13,7 @@ use super::{Family, LaneFamily};
 use crate::simd::Lanes;
 
 /// The state of an axis with one bin over its whole range: bin 0, no crossings.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct Whole;
 
 impl Family for Whole {
@@ -33,11 +33,6 @@ impl Family for Whole {
     #[inline(always)]
     fn bins(&self) -> i32 {
         1
-    }
-
-    #[inline(always)]
-    fn inside(&self) -> bool {
-        true
     }
 
     fn refresh(&mut self) {}

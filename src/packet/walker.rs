@@ -406,6 +406,7 @@ mod tests {
     use crate::grid::{Convention, Edges};
     use crate::packet::LaneVisits;
     use glam::DVec3;
+    use std::f64::consts::TAU;
 
     #[test]
     fn a_lane_that_entered_its_voxel_at_its_end_ends_with_no_more_visits() {
@@ -432,5 +433,88 @@ mod tests {
         let whole = make_visit((0, 0, 0), lanes.t_enter[1], ray.t_end);
         assert_eq!(out.lane(1), [whole]);
         assert_eq!(lanes.active, 0);
+    }
+
+    /// Keeps each lane's visits until it has `limit[lane]` of them (then it is done) and
+    /// counts the visits it is given after that.
+    struct FirstVisits {
+        visits: LaneVisits,
+        limit: [usize; MAX_LANES],
+        late: usize,
+    }
+
+    impl LaneSink for FirstVisits {
+        fn clear(&mut self) {
+            self.visits.clear();
+            self.late = 0;
+        }
+        fn make_room(&mut self) {
+            self.visits.make_room();
+        }
+        fn push(&mut self, lane: usize, visit: Visit) {
+            self.late += usize::from(self.done(lane));
+            self.visits.push(lane, visit);
+        }
+        fn put_step(
+            &mut self,
+            width: usize,
+            keep: u32,
+            bins: &[[i32; MAX_LANES]; 3],
+            t_enter: &[f64; MAX_LANES],
+            t_exit: &[f64; MAX_LANES],
+        ) {
+            self.late += lanes_of(keep).filter(|&i| self.done(i)).count();
+            self.visits.put_step(width, keep, bins, t_enter, t_exit);
+        }
+        fn stops(&self) -> bool {
+            true
+        }
+        fn done(&self, lane: usize) -> bool {
+            self.visits.count(lane) >= self.limit[lane]
+        }
+        fn count(&self, lane: usize) -> usize {
+            self.visits.count(lane)
+        }
+        fn join_at(&mut self, lane: usize, k: usize) -> bool {
+            self.visits.join_at(lane, k)
+        }
+    }
+
+    #[test]
+    fn a_lane_whose_sink_is_done_retires_with_no_more_visits() {
+        // Lanes 1 and 0 are done after one and two visits, in the packet loop (four lanes
+        // walking, then three); lane 2 after three, once the last two lanes have been
+        // handed over to the scalar loop; lane 3 takes its whole walk.
+        let grid = SphericalGrid::builder(Convention::Seed)
+            .radial(Edges::uniform(0.0, 10.0, 8))
+            .polar(Edges::uniform(0.0, TAU, 8))
+            .azimuthal(Edges::uniform(0.0, TAU, 8))
+            .build()
+            .unwrap();
+        let rays: Vec<Ray> = (0..4)
+            .map(|i| {
+                let origin = DVec3::new(-20.0, 0.3 + 0.4 * i as f64, 0.2 - 0.3 * i as f64);
+                Ray::new(origin, DVec3::new(1.0, 0.01, 0.02))
+            })
+            .collect();
+        let mut status = [Ok(()), Ok(()), Ok(()), Ok(())];
+        let mut whole = LaneVisits::default();
+        walk_packet::<f64x4, _>(&grid, &rays, &mut status, &mut whole);
+        assert_eq!(status, [Ok(()), Ok(()), Ok(()), Ok(())]);
+        let limit = [2, 1, 3, usize::MAX];
+        let mut first = FirstVisits {
+            visits: LaneVisits::default(),
+            limit: [usize::MAX; MAX_LANES],
+            late: 0,
+        };
+        first.limit[..4].copy_from_slice(&limit);
+        walk_packet::<f64x4, _>(&grid, &rays, &mut status, &mut first);
+        assert_eq!(status, [Ok(()), Ok(()), Ok(()), Ok(())]);
+        assert_eq!(first.late, 0);
+        for (i, &n) in limit.iter().enumerate() {
+            let all = whole.lane(i);
+            assert!(all.len() > 3, "lane {i} has {} visits", all.len());
+            assert_eq!(first.visits.lane(i), &all[..n.min(all.len())], "lane {i}");
+        }
     }
 }
