@@ -376,21 +376,48 @@ pub(crate) fn make_visit(b: (i32, i32, i32), t_enter: f64, t_exit: f64) -> Visit
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::grid::{Convention, Edges};
-    use glam::DVec3;
+    use crate::grid::fixtures::{four_shells, past_the_centre};
 
-    /// Four shells, nothing else.
-    fn shells_grid() -> SphericalGrid {
-        SphericalGrid::builder(Convention::Seed)
-            .radial(Edges::uniform(0.0, 1.0, 4))
-            .build()
+    /// The line past the centre, whole, prepared for `grid`.
+    fn whole_line(grid: &SphericalGrid) -> Prepared<f64> {
+        prepare(&grid.frame, &past_the_centre(f64::INFINITY))
+            .unwrap()
             .unwrap()
     }
 
-    /// The line `y = 0.1` across `grid`, whole.
-    fn past_the_centre(grid: &SphericalGrid) -> Prepared<f64> {
-        let ray = Ray::new(DVec3::new(-2.0, 0.1, 0.0), DVec3::X);
-        prepare(&grid.frame, &ray).unwrap().unwrap()
+    /// The line past the centre to its closest approach, prepared for `grid`.
+    fn to_the_centre(grid: &SphericalGrid) -> Prepared<f64> {
+        prepare(&grid.frame, &past_the_centre(2.0))
+            .unwrap()
+            .unwrap()
+    }
+
+    /// The result and visits of `p`'s walk resumed in voxel `(0, 0, 0)` (inside), entered
+    /// at local time `s_cur` (ray time `t_enter`), with `family` as its shells.
+    fn resume_in(
+        grid: &SphericalGrid,
+        p: &Prepared<f64>,
+        family: impl Family,
+        (s_cur, t_enter): (f64, f64),
+    ) -> (Result<(), WalkError>, Vec<Visit>) {
+        let state = WalkState {
+            s_cur,
+            t_enter,
+            cur: (0, 0, 0),
+            inside: true,
+            steps: 0,
+        };
+        let mut visits = Vec::new();
+        let result = resume(
+            p,
+            family,
+            Whole,
+            Whole,
+            state,
+            grid.step_limit(),
+            &mut |v: Visit| visits.push(v),
+        );
+        (result, visits)
     }
 
     /// The scalar walk of `p` through `grid`'s shells with the step limit `limit`.
@@ -410,8 +437,8 @@ mod tests {
     fn a_walk_ends_with_the_step_limit_error_once_it_crosses_more_edges_than_its_limit() {
         // The line meets each of the four shell radii twice: eight crossings, which a limit
         // of eight allows and one of seven does not.
-        let grid = shells_grid();
-        let p = past_the_centre(&grid);
+        let grid = four_shells();
+        let p = whole_line(&grid);
         let (result, visits) = walk_with_limit(&grid, &p, grid.step_limit());
         assert_eq!(result, Ok(()));
         assert_eq!(visits, 7, "4 shells in, 3 out (the innermost is one visit)");
@@ -446,27 +473,10 @@ mod tests {
 
     #[test]
     fn a_walk_whose_next_crossing_is_nan_ends_with_the_step_limit_error_instead_of_looping() {
-        let grid = shells_grid();
-        let p = past_the_centre(&grid);
-        let state = WalkState {
-            s_cur: p.s_start,
-            t_enter: p.t_start(),
-            cur: (0, 0, 0),
-            inside: true,
-            steps: 0,
-        };
-        let mut visits = 0;
-        let result = resume(
-            &p,
-            NanCrossing,
-            Whole,
-            Whole,
-            state,
-            grid.step_limit(),
-            &mut |_: Visit| visits += 1,
-        );
-        assert_eq!(result, Err(WalkError::StepLimit));
-        assert_eq!(visits, 0);
+        let grid = four_shells();
+        let p = whole_line(&grid);
+        let (result, visits) = resume_in(&grid, &p, NanCrossing, (p.s_start, p.t_start()));
+        assert_eq!((result, visits), (Err(WalkError::StepLimit), vec![]));
     }
 
     /// A family that crosses at the given local times, one bin further each time.
@@ -499,31 +509,14 @@ mod tests {
         // A state taken over from single-precision lanes can have a pending crossing at or
         // before its last transition (the crossing recomputed in f64): it is crossed at that
         // transition, and the voxel it leaves had no length.
-        let grid = shells_grid();
-        let ray = Ray::with_range(DVec3::new(-2.0, 0.1, 0.0), DVec3::X, 0.0, 2.0);
-        let p = prepare(&grid.frame, &ray).unwrap().unwrap();
+        let grid = four_shells();
+        let p = to_the_centre(&grid);
         let at = |f: f64| p.s_start + f * (p.s_end - p.s_start);
         let family = Listed {
             times: vec![at(0.4), at(0.7)],
             crossed: 0,
         };
-        let state = WalkState {
-            s_cur: at(0.5),
-            t_enter: p.time(at(0.5)),
-            cur: (0, 0, 0),
-            inside: true,
-            steps: 0,
-        };
-        let mut visits = Vec::new();
-        let result = resume(
-            &p,
-            family,
-            Whole,
-            Whole,
-            state,
-            grid.step_limit(),
-            &mut |v: Visit| visits.push(v),
-        );
+        let (result, visits) = resume_in(&grid, &p, family, (at(0.5), p.time(at(0.5))));
         assert_eq!(result, Ok(()));
         let expected = [
             make_visit((1, 0, 0), p.time(at(0.5)), p.time(at(0.7))),
@@ -536,30 +529,13 @@ mod tests {
     fn a_taken_over_state_that_entered_its_voxel_at_the_end_reports_nothing_more() {
         // Single-precision lanes hold their times to the ray's range, so a lane can hand
         // over a voxel entered at `t_end` itself: it has no length.
-        let grid = shells_grid();
-        let ray = Ray::with_range(DVec3::new(-2.0, 0.1, 0.0), DVec3::X, 0.0, 2.0);
-        let p = prepare(&grid.frame, &ray).unwrap().unwrap();
-        let state = WalkState {
-            s_cur: p.s_end,
-            t_enter: p.t_end,
-            cur: (0, 0, 0),
-            inside: true,
-            steps: 0,
-        };
-        let mut visits = Vec::new();
+        let grid = four_shells();
+        let p = to_the_centre(&grid);
         let no_crossing = Listed {
             times: vec![],
             crossed: 0,
         };
-        let result = resume(
-            &p,
-            no_crossing,
-            Whole,
-            Whole,
-            state,
-            grid.step_limit(),
-            &mut |v: Visit| visits.push(v),
-        );
+        let (result, visits) = resume_in(&grid, &p, no_crossing, (p.s_end, p.t_end));
         assert_eq!((result, visits), (Ok(()), vec![]));
     }
 }

@@ -174,8 +174,8 @@ fn full_packets_ending_within_the_tolerance_after_a_crossing_end_before_it() {
 #[test]
 fn packets_of_rays_crossing_many_shells_at_their_own_times_walk_to_their_ends() {
     // A packet counts its lanes' crossings together against its step limit: lanes that
-    // cross most of 64 shells in and out, each at its own times (one step of the packet loop per
-    // crossing), stay within it and walk as the scalar walker does.
+    // cross most of 64 shells in and out, each at its own times (one step of the packet
+    // loop per crossing), stay within it and walk as the scalar walker does.
     let grid = SphericalGrid::builder(Convention::Seed)
         .radial(Edges::uniform(0.0, 1.0, 64))
         .build()

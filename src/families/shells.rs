@@ -377,21 +377,17 @@ impl<'g, L: Lanes> LaneFamily<L> for Shells<'g, L, L::Int, L> {
 mod tests {
     use super::*;
     use crate::frame::prepare;
-    use crate::grid::{Convention, Edges, SphericalGrid};
-    use crate::ray::Ray;
-    use glam::DVec3;
+    use crate::grid::fixtures::{four_shells, past_the_centre};
 
     #[test]
     fn refresh_recomputes_the_pending_crossings_from_the_rest_of_the_state() {
         // As a state taken over from single-precision lanes needs: its pending crossing
         // time rounded, the shell and direction kept. (A single ray keeps no crossing
         // after the next one.)
-        let grid = SphericalGrid::builder(Convention::Seed)
-            .radial(Edges::uniform(0.0, 1.0, 4))
-            .build()
+        let grid = four_shells();
+        let p = prepare(&grid.frame, &past_the_centre(f64::INFINITY))
+            .unwrap()
             .unwrap();
-        let ray = Ray::new(DVec3::new(-2.0, 0.1, 0.0), DVec3::X);
-        let p = prepare(&grid.frame, &ray).unwrap().unwrap();
         let line = ShellLine::of(&grid.shells, &p.local, true);
         let mut shells = Shells::new(&grid.shells, &p.local, &line, p.s_start, true);
         // In through four shells and out through three.

@@ -6,6 +6,8 @@ pub(crate) mod cone_axis;
 pub(crate) mod edges;
 mod error;
 pub(crate) mod fan_axis;
+#[cfg(test)]
+pub(crate) mod fixtures;
 mod limits;
 pub(crate) mod shell_axis;
 

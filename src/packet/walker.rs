@@ -403,6 +403,7 @@ const fn hybrid_lanes(width: usize) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::grid::fixtures::{four_shells, past_the_centre};
     use crate::grid::{Convention, Edges};
     use crate::packet::LaneVisits;
     use glam::DVec3;
@@ -412,11 +413,8 @@ mod tests {
     fn a_lane_that_entered_its_voxel_at_its_end_ends_with_no_more_visits() {
         // Single-precision lanes hold their times to each ray's range, so a lane can enter
         // its last voxel at `t_end` itself: that voxel has no length and no visit.
-        let grid = SphericalGrid::builder(Convention::Seed)
-            .radial(Edges::uniform(0.0, 1.0, 4))
-            .build()
-            .unwrap();
-        let ray = Ray::with_range(DVec3::new(-2.0, 0.1, 0.0), DVec3::X, 0.0, 2.0);
+        let grid = four_shells();
+        let ray = past_the_centre(2.0);
         let rays = [ray, ray];
         let mut status = [Ok(()), Ok(())];
         let fr = setup::frames::<f64x4>(&grid.frame, &rays, None, &mut status);
