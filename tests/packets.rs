@@ -652,14 +652,15 @@ fn random_packets_physics_convention() {
 }
 
 /// Rays aimed within twice a polar cone's radius of the z axis: phi sweeps fast there, so
-/// many walks hold crossings closer than f32 resolves (29% of them, measured; each
-/// difference must still be explained by such a near tie, its times matched).
+/// many walks hold crossings closer than f32 resolves (each difference must still be
+/// explained by such a near tie, its times matched). The share varies with the random
+/// grids: 28% to 34% in 45 runs of 400 cases, once 35%; the bound is 40%.
 #[test]
 fn random_packets_near_the_poles() {
     random_packets(
         Convention::Physics,
         ray_spec_near_axis().boxed(),
-        [350, 5, 5],
+        [400, 5, 5],
     );
 }
 
