@@ -517,3 +517,81 @@ impl<'g, L: Lanes> LaneFamily<L> for Cone<'g, L, L::Int, L> {
         self.axis.n as f64
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frame::lanes::frames;
+    use crate::frame::prepare;
+    use crate::grid::{Convention, Edges, PolarAxis, SphericalGrid};
+    use crate::ray::Ray;
+    use glam::DVec3;
+    use std::f64::consts::PI;
+    use wide::f64x4;
+
+    #[test]
+    fn find_next_sets_the_next_crossing_of_the_lanes_asked_and_no_other() {
+        // The packet loop asks for the next crossings of the lanes that crossed, the others
+        // mid-walk: their pending crossings must stay as they are.
+        let grid = SphericalGrid::builder(Convention::Physics)
+            .radial(Edges::uniform(0.0, 1.0, 4))
+            .polar(Edges::uniform(0.0, PI, 4))
+            .build()
+            .unwrap();
+        let PolarAxis::Cone(axis) = &grid.polar else {
+            unreachable!("a physics grid has cones");
+        };
+        let rays: [Ray; 4] = std::array::from_fn(|i| {
+            let o = DVec3::new(-2.0, 0.1 * i as f64, 0.6 + 0.05 * i as f64);
+            Ray::new(o, DVec3::new(1.0, 0.05, -0.3))
+        });
+        let mut status = [Ok(()), Ok(()), Ok(()), Ok(())];
+        let fr = frames::<f64x4>(&grid.frame, &rays, None, &mut status);
+        assert_eq!(fr.live_in::<f64x4>(0), 0b1111);
+        let cone = Cone::<f64x4, _, f64x4>::start::<f64x4>(axis, &fr);
+        let pending = -7.0;
+        for todo in 0..16u32 {
+            let mut st = cone.now;
+            st.next = f64x4::splat(pending);
+            cone.find_next(&mut st, f64x4::mask(todo));
+            for lane in 0..4 {
+                let want = if todo & 1 << lane != 0 {
+                    cone.now.next.lane(lane)
+                } else {
+                    pending
+                };
+                assert!(want.is_finite(), "lane {lane}");
+                assert_eq!(st.next.lane(lane).to_bits(), want.to_bits(), "{todo:04b}");
+            }
+        }
+    }
+
+    #[test]
+    fn refresh_recomputes_the_pending_crossing_from_the_rest_of_the_state() {
+        // As a state taken over from single-precision lanes needs: its pending crossing
+        // time rounded, the bin, direction and phase kept.
+        let grid = SphericalGrid::builder(Convention::Physics)
+            .radial(Edges::uniform(0.0, 1.0, 4))
+            .polar(Edges::uniform(0.0, PI, 6))
+            .build()
+            .unwrap();
+        let PolarAxis::Cone(axis) = &grid.polar else {
+            unreachable!("a physics grid has cones");
+        };
+        // Above the centre along x: theta falls through pi/3 and pi/6, then rises.
+        let ray = Ray::new(DVec3::new(-2.0, 0.1, 0.5), DVec3::X);
+        let p = prepare(&grid.frame, &ray).unwrap().unwrap();
+        let mut cone = Cone::new(axis, &p.local, p.s_start, true);
+        let mut steps = 0;
+        while cone.now.next.is_finite() {
+            let next = cone.now.next;
+            cone.now.next = next as f32 as f64 + 1e-3;
+            cone.refresh();
+            assert_eq!(cone.now.next.to_bits(), next.to_bits(), "step {steps}");
+            cone.advance();
+            steps += 1;
+        }
+        assert_eq!(steps, 4);
+        assert!(cone.now.second);
+    }
+}

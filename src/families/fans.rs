@@ -554,17 +554,50 @@ mod tests {
     use crate::grid::Axis;
     use crate::simd::angle::test_points as points;
 
+    /// The ring gap of `(x, y)` from the edge predicates alone, with no first guess: the
+    /// gap whose lower entry has `(x, y)` on or counter-clockwise of it and whose upper
+    /// entry has it strictly clockwise (every gap is under pi), a sector's top edge
+    /// closing the last bin.
+    fn reference_gap(axis: &FanAxis, x: f64, y: f64) -> i32 {
+        let (x, y) = if x == 0.0 && y == 0.0 {
+            (1.0, 0.0)
+        } else {
+            (x, y)
+        };
+        let cross = |g: i32| {
+            let (ex, ey) = axis.entry(g);
+            ex * y - ey * x
+        };
+        let mut gaps = (0..axis.len).filter(|&g| cross(g) >= 0.0 && cross(g + 1) < 0.0);
+        let g = gaps.next().expect("a gap");
+        assert_eq!(gaps.next(), None, "({x}, {y}) in two gaps");
+        match axis.top {
+            Some(top) if g == top && cross(g) == 0.0 => g - 1,
+            _ => g,
+        }
+    }
+
     #[test]
-    fn fast_exact_and_lane_classification_agree() {
+    fn classification_agrees_with_the_edge_predicates_in_every_path() {
         let uniform: Vec<f64> = (0..=64).map(|k| TAU * k as f64 / 64.0).collect();
         let sector = [0.3, 0.5, 1.0, 2.5, 2.6];
         let far = [1000.0, 1000.5, 1001.0, 1003.0];
         let uneven = [0.0, 0.001, 0.002, 3.0, TAU];
-        for edges in [&uniform[..], &sector[..], &far[..], &uneven[..]] {
+        // Gaps of two ulps of the angle, within a few of atan2's error on their directions.
+        let narrow = [0.0, 1.0, 1.0 + 4e-16, 1.0 + 8e-16, 1.0 + 1.2e-15, 2.0, TAU];
+        for edges in [
+            &uniform[..],
+            &sector[..],
+            &far[..],
+            &uneven[..],
+            &narrow[..],
+        ] {
             let axis = FanAxis::new(FanPlane::Xy, edges, Axis::Azimuthal).expect("valid");
             let mut probes = points(20_000);
             probes.push((0.0, 0.0));
-            // Points on every ring entry and a hair to either side.
+            // Points on every ring entry, a hair to either side, and an ulp away in either
+            // coordinate (on either side of the entry, their angles round to its own).
+            let ulp = [f64::next_down, |v| v, f64::next_up];
             for g in 0..axis.len {
                 let (ex, ey) = axis.entry(g);
                 for off in [0.0, 1e-12, -1e-12, 1e-9, -1e-9] {
@@ -572,10 +605,13 @@ mod tests {
                     probes.push((x, y));
                     probes.push((x * 1e-3, y * 1e-3));
                 }
+                for (fx, fy) in ulp.iter().flat_map(|fx| ulp.iter().map(move |fy| (fx, fy))) {
+                    probes.push((fx(ex), fy(ey)));
+                }
             }
             for &(x, y) in &probes {
                 let exact = axis.classify_with(x, y, true, false);
-                assert!((0..axis.len).contains(&exact), "{edges:?}: ({x}, {y})");
+                assert_eq!(exact, reference_gap(&axis, x, y), "{edges:?}: ({x}, {y})");
                 if axis.fast_angle {
                     assert_eq!(axis.classify_with(x, y, true, true), exact, "({x}, {y})");
                 }

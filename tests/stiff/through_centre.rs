@@ -5,6 +5,28 @@ use super::*;
 /// A direction and the (polar, azimuthal) bins of `-d` and of `d`.
 type BinsRow = (DVec3, (u32, u32), (u32, u32));
 
+/// The walk of `ray` (through the centre at `t = k`, `want` its whole walk) started inside
+/// the grid instead: in the middle of the visit before the one that leaves after `k`, at the
+/// centre itself (which takes the bins after the jump) and in the middle of the visit after
+/// that one. Each walks the rest of `want`, its first visit cut at the start.
+#[track_caller]
+fn assert_walk_from_inside(
+    grid: &SphericalGrid,
+    ray: &Ray,
+    k: f64,
+    want: &[(VoxelIndex, f64, f64)],
+    ctx: &str,
+) {
+    let n = want.iter().position(|w| w.2 > k).unwrap();
+    let middle = |w: &(VoxelIndex, f64, f64)| 0.5 * (w.1 + w.2);
+    for t_begin in [middle(&want[n - 1]), k, middle(&want[n + 1])] {
+        let from = Ray::with_range(ray.origin, ray.direction, t_begin, f64::INFINITY);
+        let mut rest: Vec<_> = want.iter().copied().filter(|w| w.2 > t_begin).collect();
+        rest[0].1 = t_begin;
+        assert_walk(grid, &from, &rest, &format!("{ctx} from t = {t_begin}"));
+    }
+}
+
 #[test]
 fn through_centre_seed_special_directions() {
     // Polar edges at multiples of pi/4 (those at multiples of pi/2 exact), azimuthal at
@@ -50,6 +72,7 @@ fn through_centre_seed_special_directions() {
         let want = through_centre_expected(&grid, d, k, before, after);
         assert_eq!(want.len(), 10);
         assert_walk(&grid, &ray, &want, &format!("{ray:?}"));
+        assert_walk_from_inside(&grid, &ray, k, &want, &format!("{ray:?}"));
         let got = grid.walk_vec(&ray).unwrap();
         // Native indexing: radial N-1..0, 0..N-1; seed indexing: 1..N, N..1.
         let radial: Vec<u32> = got.iter().map(|v| v.index.radial).collect();
@@ -86,7 +109,9 @@ fn through_centre_seed_random_directions() {
             let k = start_factor(d, 10.0);
             let ray = Ray::new(-d * k, d);
             let want = through_centre_expected(&grid, d, k, before, after);
-            assert_walk(&grid, &ray, &want, &format!("np {np} na {na} {ray:?}"));
+            let ctx = format!("np {np} na {na} {ray:?}");
+            assert_walk(&grid, &ray, &want, &ctx);
+            assert_walk_from_inside(&grid, &ray, k, &want, &ctx);
         }
     }
 }
@@ -123,6 +148,7 @@ fn through_centre_physics() {
         let ray = Ray::new(-d * k, d);
         let want = through_centre_expected(&grid, d, k, before, after);
         assert_walk(&grid, &ray, &want, &format!("{ray:?}"));
+        assert_walk_from_inside(&grid, &ray, k, &want, &format!("{ray:?}"));
     }
     // Random directions, on grids with other bin counts.
     let mut rng = Rng(0xf1c5);
@@ -141,7 +167,9 @@ fn through_centre_physics() {
             let k = start_factor(d, 10.0);
             let ray = Ray::new(-d * k, d);
             let want = through_centre_expected(&grid, d, k, bins_of(&cl, -d), bins_of(&cl, d));
-            assert_walk(&grid, &ray, &want, &format!("nt {nt} np {np} {ray:?}"));
+            let ctx = format!("nt {nt} np {np} {ray:?}");
+            assert_walk(&grid, &ray, &want, &ctx);
+            assert_walk_from_inside(&grid, &ray, k, &want, &ctx);
         }
     }
 }
