@@ -529,18 +529,29 @@ mod tests {
     use std::f64::consts::PI;
     use wide::f64x4;
 
+    /// A physics grid of four shells over `[0, 1]` and `polar_bins` uniform theta bins.
+    fn four_shells_and_cones(polar_bins: usize) -> SphericalGrid {
+        SphericalGrid::builder(Convention::Physics)
+            .radial(Edges::uniform(0.0, 1.0, 4))
+            .polar(Edges::uniform(0.0, PI, polar_bins))
+            .build()
+            .unwrap()
+    }
+
+    /// The theta cones of a physics grid.
+    fn cones_of(grid: &SphericalGrid) -> &ConeAxis {
+        match &grid.polar {
+            PolarAxis::Cone(axis) => axis,
+            _ => unreachable!("a physics grid has cones"),
+        }
+    }
+
     #[test]
     fn find_next_sets_the_next_crossing_of_the_lanes_asked_and_no_other() {
         // The packet loop asks for the next crossings of the lanes that crossed, the others
         // mid-walk: their pending crossings must stay as they are.
-        let grid = SphericalGrid::builder(Convention::Physics)
-            .radial(Edges::uniform(0.0, 1.0, 4))
-            .polar(Edges::uniform(0.0, PI, 4))
-            .build()
-            .unwrap();
-        let PolarAxis::Cone(axis) = &grid.polar else {
-            unreachable!("a physics grid has cones");
-        };
+        let grid = four_shells_and_cones(4);
+        let axis = cones_of(&grid);
         let rays: [Ray; 4] = std::array::from_fn(|i| {
             let o = DVec3::new(-2.0, 0.1 * i as f64, 0.6 + 0.05 * i as f64);
             Ray::new(o, DVec3::new(1.0, 0.05, -0.3))
@@ -570,14 +581,8 @@ mod tests {
     fn refresh_recomputes_the_pending_crossing_from_the_rest_of_the_state() {
         // As a state taken over from single-precision lanes needs: its pending crossing
         // time rounded, the bin, direction and phase kept.
-        let grid = SphericalGrid::builder(Convention::Physics)
-            .radial(Edges::uniform(0.0, 1.0, 4))
-            .polar(Edges::uniform(0.0, PI, 6))
-            .build()
-            .unwrap();
-        let PolarAxis::Cone(axis) = &grid.polar else {
-            unreachable!("a physics grid has cones");
-        };
+        let grid = four_shells_and_cones(6);
+        let axis = cones_of(&grid);
         // Above the centre along x: theta falls through pi/3 and pi/6, then rises.
         let ray = Ray::new(DVec3::new(-2.0, 0.1, 0.5), DVec3::X);
         let p = prepare(&grid.frame, &ray).unwrap().unwrap();
