@@ -206,6 +206,107 @@ fn packets_of_rays_crossing_many_shells_at_their_own_times_walk_to_their_ends() 
     }
 }
 
+#[test]
+fn lanes_through_a_fans_axis_keep_their_jump_while_other_lanes_cross_its_edges() {
+    // Lanes whose line meets the azimuthal fan's axis jump by pi there (a pending crossing
+    // from their start); in the same packets, lanes that sweep the fan cross its edges
+    // first. Three bins give a ring with extra entries (every kernel steps it without the
+    // lazy look-ahead), eleven a ring without (so for sixteen lanes).
+    for bins in [3, 11] {
+        let grid = SphericalGrid::builder(Convention::Physics)
+            .radial(Edges::uniform(0.0, 4.0, 4))
+            .azimuthal(Edges::uniform(0.0, TAU, bins))
+            .build()
+            .unwrap();
+        let through = |k: usize| k.is_multiple_of(5);
+        let rays: Vec<Ray> = (0..16)
+            .map(|k| {
+                let x = k as f64;
+                let y = if through(k) { 0.0 } else { 0.2 + 0.05 * x };
+                Ray::new(DVec3::new(-3.0, y, 0.4 - 0.05 * x), DVec3::X)
+            })
+            .collect();
+        let scalar = csr(&grid, &rays, Kernel::Scalar, 1);
+        assert!(scalar.errors.is_empty(), "{bins} bins: {:?}", scalar.errors);
+        let bin_at = |i: usize, t: f64| {
+            let visits = scalar.visits_of(i);
+            let v = visits
+                .iter()
+                .find(|v| v.t_enter <= t && t < v.t_exit)
+                .unwrap();
+            v.index.azimuthal
+        };
+        let (before, after) = (bins / 2, 0);
+        for i in (0..rays.len()).filter(|&i| through(i)) {
+            // Before the axis phi = pi, after it 0.
+            assert_eq!(bin_at(i, 2.5), before as u32, "{bins} bins, ray {i}");
+            assert_eq!(bin_at(i, 3.5), after, "{bins} bins, ray {i}");
+        }
+        for i in (0..rays.len()).filter(|&i| !through(i)) {
+            // Each sweeping lane changes azimuthal bin before the axis is met at t = 3.
+            assert_ne!(bin_at(i, 1.2), bin_at(i, 2.99), "{bins} bins, ray {i}");
+        }
+        for kernel in [Kernel::F64x4, Kernel::F64x8] {
+            let packet = csr(&grid, &rays, kernel, 1);
+            assert!(same_bits(&packet, &scalar), "{bins} bins, {kernel:?}");
+        }
+        for kernel in [Kernel::F32x8, Kernel::F32x16] {
+            let packet = csr(&grid, &rays, kernel, 1);
+            assert!(packet.errors.is_empty(), "{kernel:?}: {:?}", packet.errors);
+            for (i, ray) in rays.iter().enumerate() {
+                let (a, b) = (scalar.visits_of(i), packet.visits_of(i));
+                let same = compare_f32(&grid, ray, a, b, 4e-6, 1e-5);
+                assert_eq!(
+                    same,
+                    Ok(None),
+                    "{bins} bins, {kernel:?}, ray {i}\n{a:?}\n{b:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn packets_starting_within_the_tolerance_before_a_fans_edge_start_across_it() {
+    // A crossing within the tolerance after `t_begin` counts as at `t_begin`: the walk
+    // starts in the bin after the edge, with no sliver before it, in full packets as
+    // alone. The lines cross the azimuthal edge phi = pi/2 (the plane x = 0) at t = 2.
+    let grid = SphericalGrid::builder(Convention::Physics)
+        .radial(Edges::uniform(0.0, 4.0, 4))
+        .azimuthal(Edges::uniform(0.0, TAU, 8))
+        .build()
+        .unwrap();
+    let rays: Vec<Ray> = (0..16)
+        .map(|k| {
+            let k = k as f64;
+            let (origin, d) = (DVec3::new(-2.0, 0.3 + 0.1 * k, 0.5 - 0.07 * k), DVec3::X);
+            let tol = grid.time_tolerance(&Ray::new(origin, d)).unwrap();
+            Ray::with_range(origin, d, 2.0 - tol / 3.0, 10.0)
+        })
+        .collect();
+    let scalar = csr(&grid, &rays, Kernel::Scalar, 1);
+    assert!(scalar.errors.is_empty(), "{:?}", scalar.errors);
+    for (i, ray) in rays.iter().enumerate() {
+        let first = scalar.visits_of(i)[0];
+        assert_eq!(first.index.azimuthal, 1, "ray {i}: starts past pi/2");
+        assert_eq!(first.t_enter, ray.t_begin, "ray {i}");
+        assert!(first.t_exit > 2.1, "ray {i}: {first:?}");
+    }
+    for kernel in [Kernel::F64x4, Kernel::F64x8] {
+        let packet = csr(&grid, &rays, kernel, 1);
+        assert!(same_bits(&packet, &scalar), "{kernel:?}");
+    }
+    for kernel in [Kernel::F32x8, Kernel::F32x16] {
+        let packet = csr(&grid, &rays, kernel, 1);
+        assert!(packet.errors.is_empty(), "{kernel:?}: {:?}", packet.errors);
+        for (i, ray) in rays.iter().enumerate() {
+            let (a, b) = (scalar.visits_of(i), packet.visits_of(i));
+            let same = compare_f32(&grid, ray, a, b, 4e-6, 1e-5);
+            assert_eq!(same, Ok(None), "{kernel:?}, ray {i}\n{a:?}\n{b:?}");
+        }
+    }
+}
+
 /// Where an f32 walk may differ from the scalar walker's in its voxels (the exceptions of
 /// `Kernel`'s documented f32 bound).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
