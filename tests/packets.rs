@@ -211,7 +211,8 @@ fn lanes_through_a_fans_axis_keep_their_jump_while_other_lanes_cross_its_edges()
     // Lanes whose line meets the azimuthal fan's axis jump by pi there (a pending crossing
     // from their start); in the same packets, lanes that sweep the fan cross its edges
     // first. Three bins give a ring with extra entries (every kernel steps it without the
-    // lazy look-ahead), eleven a ring without (so for sixteen lanes).
+    // lazy look-ahead), eleven a ring without them (without the look-ahead only in
+    // sixteen lanes).
     for bins in [3, 11] {
         let grid = SphericalGrid::builder(Convention::Physics)
             .radial(Edges::uniform(0.0, 4.0, 4))
@@ -246,23 +247,7 @@ fn lanes_through_a_fans_axis_keep_their_jump_while_other_lanes_cross_its_edges()
             // Each sweeping lane changes azimuthal bin before the axis is met at t = 3.
             assert_ne!(bin_at(i, 1.2), bin_at(i, 2.99), "{bins} bins, ray {i}");
         }
-        for kernel in [Kernel::F64x4, Kernel::F64x8] {
-            let packet = csr(&grid, &rays, kernel, 1);
-            assert!(same_bits(&packet, &scalar), "{bins} bins, {kernel:?}");
-        }
-        for kernel in [Kernel::F32x8, Kernel::F32x16] {
-            let packet = csr(&grid, &rays, kernel, 1);
-            assert!(packet.errors.is_empty(), "{kernel:?}: {:?}", packet.errors);
-            for (i, ray) in rays.iter().enumerate() {
-                let (a, b) = (scalar.visits_of(i), packet.visits_of(i));
-                let same = compare_f32(&grid, ray, a, b, 4e-6, 1e-5);
-                assert_eq!(
-                    same,
-                    Ok(None),
-                    "{bins} bins, {kernel:?}, ray {i}\n{a:?}\n{b:?}"
-                );
-            }
-        }
+        assert_packets_walk_as_the_scalar_walker(&format!("{bins} bins"), &grid, &rays, &scalar);
     }
 }
 
@@ -292,17 +277,33 @@ fn packets_starting_within_the_tolerance_before_a_fans_edge_start_across_it() {
         assert_eq!(first.t_enter, ray.t_begin, "ray {i}");
         assert!(first.t_exit > 2.1, "ray {i}: {first:?}");
     }
+    assert_packets_walk_as_the_scalar_walker("edge phi = pi/2", &grid, &rays, &scalar);
+}
+
+/// The `f64` kernels walk `rays` (one batch, full packets) as the scalar walker did
+/// (`scalar`) bit for bit; the `f32` kernels through the same voxels, every time within
+/// `4e-6` of the ray's scale (no ray may differ). `what` names the case in failures.
+fn assert_packets_walk_as_the_scalar_walker(
+    what: &str,
+    grid: &SphericalGrid,
+    rays: &[Ray],
+    scalar: &Csr,
+) {
     for kernel in [Kernel::F64x4, Kernel::F64x8] {
-        let packet = csr(&grid, &rays, kernel, 1);
-        assert!(same_bits(&packet, &scalar), "{kernel:?}");
+        let packet = csr(grid, rays, kernel, 1);
+        assert!(same_bits(&packet, scalar), "{what}, {kernel:?}");
     }
     for kernel in [Kernel::F32x8, Kernel::F32x16] {
-        let packet = csr(&grid, &rays, kernel, 1);
-        assert!(packet.errors.is_empty(), "{kernel:?}: {:?}", packet.errors);
+        let packet = csr(grid, rays, kernel, 1);
+        assert!(
+            packet.errors.is_empty(),
+            "{what}, {kernel:?}: {:?}",
+            packet.errors
+        );
         for (i, ray) in rays.iter().enumerate() {
             let (a, b) = (scalar.visits_of(i), packet.visits_of(i));
-            let same = compare_f32(&grid, ray, a, b, 4e-6, 1e-5);
-            assert_eq!(same, Ok(None), "{kernel:?}, ray {i}\n{a:?}\n{b:?}");
+            let same = compare_f32(grid, ray, a, b, 4e-6, 1e-5);
+            assert_eq!(same, Ok(None), "{what}, {kernel:?}, ray {i}\n{a:?}\n{b:?}");
         }
     }
 }
