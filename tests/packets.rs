@@ -13,7 +13,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use test_support::strategies::{
     GridSpec, RaySpec, config, grid_spec, ray_spec, ray_spec_near_axis,
 };
-use test_support::{Rng, mixed_rays, stiff_rays};
+use test_support::{Rng, mixed_rays, stiff_rays, voxel_at};
 
 fn grids() -> Vec<(&'static str, SphericalGrid)> {
     let b = SphericalGrid::builder;
@@ -229,14 +229,7 @@ fn lanes_through_a_fans_axis_keep_their_jump_while_other_lanes_cross_its_edges()
             .collect();
         let scalar = csr(&grid, &rays, Kernel::Scalar, 1);
         assert!(scalar.errors.is_empty(), "{bins} bins: {:?}", scalar.errors);
-        let bin_at = |i: usize, t: f64| {
-            let visits = scalar.visits_of(i);
-            let v = visits
-                .iter()
-                .find(|v| v.t_enter <= t && t < v.t_exit)
-                .unwrap();
-            v.index.azimuthal
-        };
+        let bin_at = |i: usize, t: f64| voxel_at(scalar.visits_of(i), t).unwrap().azimuthal;
         let (before, after) = (bins / 2, 0);
         for i in (0..rays.len()).filter(|&i| through(i)) {
             // Before the axis phi = pi, after it 0.

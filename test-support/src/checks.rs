@@ -14,6 +14,15 @@ pub fn assert_close(got: f64, want: f64, tol: f64, ctx: &str) {
     );
 }
 
+/// The voxel `visits` is in at time `t` (the visit with `t_enter <= t < t_exit`), `None`
+/// outside every visit.
+pub fn voxel_at(visits: &[Visit], t: f64) -> Option<VoxelIndex> {
+    visits
+        .iter()
+        .find(|v| v.t_enter <= t && t < v.t_exit)
+        .map(|v| v.index)
+}
+
 /// Asserts that two walks have the same voxels and times within `tol`.
 #[track_caller]
 pub fn assert_same_walk(got: &[Visit], want: &[Visit], tol: f64, ctx: &str) {

@@ -260,11 +260,7 @@ fn lines_meeting_a_fan_axis_along_an_edge() {
         let scalar: Vec<Vec<Visit>> = rays.iter().map(|r| grid.walk_vec(r).unwrap()).collect();
         for ((ray, visits), &t) in rays.iter().zip(&scalar).zip(&probes) {
             let want = cl.voxel(ray.origin + ray.direction * t - grid.center());
-            let got = visits
-                .iter()
-                .find(|v| v.t_enter <= t && t < v.t_exit)
-                .map(|v| v.index);
-            assert_eq!(got, want, "{ray:?}: {visits:?}");
+            assert_eq!(voxel_at(visits, t), want, "{ray:?}: {visits:?}");
             check_invariants(grid, ray, visits, &format!("{ray:?}"));
         }
         for &kernel in Kernel::ALL {
@@ -276,12 +272,12 @@ fn lines_meeting_a_fan_axis_along_an_edge() {
                     assert_eq!(got, &want[..], "{kernel:?}: {:?}", rays[i]);
                 } else {
                     let t = probes[i];
-                    let at = |v: &[Visit]| {
-                        v.iter()
-                            .find(|v| v.t_enter <= t && t < v.t_exit)
-                            .map(|v| v.index)
-                    };
-                    assert_eq!(at(got), at(want), "{kernel:?}: {:?}: {got:?}", rays[i]);
+                    assert_eq!(
+                        voxel_at(got, t),
+                        voxel_at(want, t),
+                        "{kernel:?}: {:?}: {got:?}",
+                        rays[i]
+                    );
                 }
             }
         }
