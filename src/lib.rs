@@ -113,8 +113,8 @@ pub use grid::{
     Axis, Convention, Edges, GridBuilder, GridError, MAX_ANGLE, MAX_BINS, SphericalGrid,
 };
 pub use project::{
-    Camera, EmissionAbsorption, Image, Integrator, Max, Mean, Min, ProjectError, Projection,
-    Segment, Step, Sum, Value,
+    Builtin, BuiltinIntegrator, Camera, EmissionAbsorption, Field, Image, Integrator, Max, Mean,
+    Min, ProjectError, Projection, Segment, Step, Sum, UnknownIntegrator, Value,
 };
 pub use ray::{Ray, WalkError};
 pub use seed::{SeedError, seed_grid, walk_spherical_volume};

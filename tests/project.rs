@@ -4,8 +4,8 @@
 
 use glam::DVec3;
 use spherical_traversal::{
-    Camera, Convention, Edges, EmissionAbsorption, Image, Integrator, Kernel, Max, Mean, Min,
-    ProjectError, SphericalGrid, Sum,
+    Builtin, Camera, Convention, Edges, EmissionAbsorption, Field, Image, Integrator, Kernel, Max,
+    Mean, Min, ProjectError, SphericalGrid, Sum, UnknownIntegrator,
 };
 use std::f64::consts::{PI, TAU};
 
@@ -730,5 +730,190 @@ fn bad_cameras_and_fields_are_errors() {
     assert_eq!(
         e.to_string(),
         "field has 7 values, the grid 2x2x2 = 8 voxels"
+    );
+}
+
+/// Every kernel's image of `typed` and of `chosen`, bit for bit the same.
+fn same_images<I: Integrator>(
+    grid: &SphericalGrid,
+    camera: Camera,
+    typed: &I,
+    chosen: &spherical_traversal::BuiltinIntegrator<'_>,
+) {
+    for &k in Kernel::ALL {
+        let projection = grid.projection(camera).kernel(k);
+        let want = projection.render(typed).unwrap();
+        let got = projection.render(chosen).unwrap();
+        same_bits(got.pixels(), want.pixels(), k);
+    }
+}
+
+/// The built-in integrator called `name` over `field`.
+fn by_name<'a>(name: &str, field: Field<'a>) -> spherical_traversal::BuiltinIntegrator<'a> {
+    name.parse::<Builtin>().unwrap().over(field)
+}
+
+#[test]
+fn builtins_chosen_by_name_give_the_typed_integrators_images_bit_for_bit() {
+    let grids = [
+        physics(Edges::log_spaced(0.1, 2.0, 12), 9, 11),
+        seed(Edges::uniform(0.0, 1.0, 10), 12),
+    ];
+    for grid in &grids {
+        let r = grid.r_max();
+        let f64s = noise(grid, 5, -0.5);
+        let f32s: Vec<f32> = f64s.iter().map(|&v| v as f32).collect();
+        let k64 = noise(grid, 6, 0.0);
+        let k32: Vec<f32> = k64.iter().map(|&v| v as f32).collect();
+        for camera in [
+            Camera::orthographic(DVec3::new(0.3, -0.4, 1.0)).size(37, 29),
+            Camera::perspective(
+                grid.center() + DVec3::new(3.0, 2.0, -1.0) * r,
+                grid.center(),
+            )
+            .size(23, 31),
+        ] {
+            same_images(
+                grid,
+                camera,
+                &Sum(&f64s),
+                &by_name("sum", Field::F64(&f64s)),
+            );
+            same_images(
+                grid,
+                camera,
+                &Sum(&f32s),
+                &by_name("sum", Field::F32(&f32s)),
+            );
+            same_images(
+                grid,
+                camera,
+                &Mean(&f32s),
+                &by_name("mean", Field::F32(&f32s)),
+            );
+            same_images(
+                grid,
+                camera,
+                &Max(&f64s),
+                &by_name("max", Field::F64(&f64s)),
+            );
+            same_images(
+                grid,
+                camera,
+                &Min(&f32s),
+                &by_name("min", Field::F32(&f32s)),
+            );
+            for cutoff in [0.0, 0.2] {
+                let typed = EmissionAbsorption::new(&f32s[..], &k64[..]).stop_below(cutoff);
+                let chosen = Builtin::EmissionAbsorption
+                    .over(&f32s[..])
+                    .absorption(&k64[..])
+                    .stop_below(cutoff);
+                same_images(grid, camera, &typed, &chosen);
+                let typed = EmissionAbsorption::new(&f64s[..], &k32[..]).stop_below(cutoff);
+                let chosen = Builtin::EmissionAbsorption
+                    .over(&f64s[..])
+                    .absorption(&k32[..])
+                    .stop_below(cutoff);
+                same_images(grid, camera, &typed, &chosen);
+            }
+            // voxel-sum has no typed twin: each visit's value once, from the materialised
+            // walk (the f64 kernels; the f32 ones may split a stay in two).
+            let [_, np, na] = grid.shape();
+            let (px, py) = camera.pixels();
+            let mut want = Vec::new();
+            for row in 0..py {
+                for col in 0..px {
+                    let ray = camera.ray(grid, row, col).unwrap();
+                    let visits = grid.walk_vec(&ray).unwrap();
+                    want.push(visits.iter().fold(0.0, |acc, v| {
+                        let [i, j, k] = v.index.to_array().map(|i| i as usize);
+                        acc + f64s[(i * np + j) * na + k]
+                    }));
+                }
+            }
+            let voxel_sum = by_name("voxel-sum", Field::F64(&f64s));
+            for (k, image, _) in every_kernel(grid, camera, &voxel_sum) {
+                if k.is_double() {
+                    same_bits(image.pixels(), &want, k);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn builtins_have_names_and_refuse_options_they_do_not_take() {
+    for &b in Builtin::ALL {
+        assert_eq!(b.name().parse::<Builtin>(), Ok(b));
+        assert_eq!(b.to_string(), b.name());
+    }
+    assert_eq!(
+        "column".parse::<Builtin>(),
+        Err(UnknownIntegrator("column".into()))
+    );
+    assert_eq!(
+        UnknownIntegrator("column".into()).to_string(),
+        "unknown integrator 'column' (expected one of: sum, mean, max, min, voxel-sum, \
+         emission-absorption)"
+    );
+    let grid = physics(Edges::uniform(0.0, 1.0, 2), 2, 2);
+    let field = [1.0; 8];
+    let camera = Camera::orthographic(DVec3::Z).size(4, 4);
+    let render = |i: &spherical_traversal::BuiltinIntegrator<'_>| grid.projection(camera).render(i);
+    let ea = Builtin::EmissionAbsorption.over(&field[..]);
+    assert_eq!(render(&ea), Err(ProjectError::MissingAbsorption));
+    assert_eq!(
+        ProjectError::MissingAbsorption.to_string(),
+        "emission-absorption needs an absorption field"
+    );
+    let not_for = |option| ProjectError::NotFor {
+        option,
+        integrator: "max",
+    };
+    let max = Builtin::Max.over(&field[..]);
+    assert_eq!(
+        render(&max.absorption(&field[..])),
+        Err(not_for("absorption"))
+    );
+    assert_eq!(render(&max.stop_below(0.5)), Err(not_for("stop_below")));
+    assert_eq!(
+        not_for("absorption").to_string(),
+        "absorption is only for emission-absorption, not max"
+    );
+    assert_eq!(
+        render(&ea.absorption(&field[..]).stop_below(2.0)),
+        Err(ProjectError::StopBelow(2.0))
+    );
+    // The fields are checked as the typed integrators check theirs.
+    let mut negative = field;
+    negative[3] = -1.0;
+    assert_eq!(
+        render(&ea.absorption(&negative[..])),
+        Err(ProjectError::NegativeValue {
+            name: "absorption",
+            offset: 3
+        })
+    );
+    assert_eq!(
+        render(&Builtin::VoxelSum.over(&field[..7])),
+        Err(ProjectError::FieldLength {
+            name: "field",
+            shape: [2, 2, 2],
+            len: 7
+        })
+    );
+    let mut nan = field;
+    nan[6] = f64::NAN;
+    assert_eq!(
+        render(
+            &Builtin::EmissionAbsorption
+                .over(&nan[..])
+                .absorption(&field[..])
+        ),
+        Err(ProjectError::NonFiniteValue {
+            name: "emission",
+            offset: 6
+        })
     );
 }

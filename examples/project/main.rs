@@ -39,21 +39,10 @@ use glam::DVec3;
 use grid_options::{GridOptions, numbers, vector};
 use indicatif::{ProgressBar, ProgressDrawTarget};
 use spherical_traversal::{
-    Camera, Convention, EmissionAbsorption, Image, Integrator, Kernel, Max, Mean, Min,
-    SphericalGrid, Sum, UnknownKernel, Value,
+    Builtin, Camera, Convention, Image, Integrator, Kernel, SphericalGrid, UnknownKernel,
 };
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
-
-/// What to integrate along each line.
-#[derive(Clone, Copy, PartialEq)]
-enum Kind {
-    Sum,
-    Mean,
-    Max,
-    Min,
-    EmissionAbsorption,
-}
 
 /// A field read from a file or made by a model.
 enum Field {
@@ -67,7 +56,7 @@ struct Options {
     field: Field,
     absorption: Option<Vec<f64>>,
     stop_below: f64,
-    kind: Kind,
+    kind: Builtin,
     camera: Camera,
     kernel: Kernel,
     threads: usize,
@@ -195,11 +184,11 @@ fn parse_args(args: &[String]) -> Result<Options, String> {
         scene::demo_grid()
     };
     let kind = match given.get("--integrator").map(String::as_str) {
-        None | Some("sum") => Kind::Sum,
-        Some("mean") => Kind::Mean,
-        Some("max") => Kind::Max,
-        Some("min") => Kind::Min,
-        Some("emission-absorption") => Kind::EmissionAbsorption,
+        None | Some("sum") => Builtin::Sum,
+        Some("mean") => Builtin::Mean,
+        Some("max") => Builtin::Max,
+        Some("min") => Builtin::Min,
+        Some("emission-absorption") => Builtin::EmissionAbsorption,
         Some(other) => {
             return Err(format!(
                 "--integrator must be sum, max, min, mean or emission-absorption, got '{other}'"
@@ -217,24 +206,24 @@ fn parse_args(args: &[String]) -> Result<Options, String> {
         }
     };
     let absorption = match (given.get("--absorption"), kind) {
-        (Some(_), k) if k != Kind::EmissionAbsorption => {
+        (Some(_), k) if k != Builtin::EmissionAbsorption => {
             return Err("--absorption needs --integrator emission-absorption".into());
         }
         (Some(path), _) => Some(match read_npy(path, grid.shape())? {
             Field::F32(v) => v.into_iter().map(f64::from).collect(),
             Field::F64(v) => v,
         }),
-        (None, Kind::EmissionAbsorption) if given.contains_key("--field") => {
+        (None, Builtin::EmissionAbsorption) if given.contains_key("--field") => {
             return Err("emission-absorption of a --field needs --absorption FILE.npy".into());
         }
-        (None, Kind::EmissionAbsorption) => match &field {
+        (None, Builtin::EmissionAbsorption) => match &field {
             Field::F64(v) => Some(v.iter().map(|f| 0.5 * f).collect()),
             Field::F32(_) => unreachable!("models are f64"),
         },
         (None, _) => None,
     };
     let stop_below = match (given.get("--stop-below"), kind) {
-        (Some(_), k) if k != Kind::EmissionAbsorption => {
+        (Some(_), k) if k != Builtin::EmissionAbsorption => {
             return Err("--stop-below needs --integrator emission-absorption".into());
         }
         (Some(v), _) => v
@@ -329,19 +318,18 @@ fn render_with<I: Integrator>(opts: &Options, integrator: &I) -> Result<Image, S
     image.map_err(|e| e.to_string())
 }
 
-/// Renders `field` with the chosen integrator.
-fn render<V: Value>(opts: &Options, field: &[V]) -> Result<Image, String> {
-    match opts.kind {
-        Kind::Sum => render_with(opts, &Sum(field)),
-        Kind::Mean => render_with(opts, &Mean(field)),
-        Kind::Max => render_with(opts, &Max(field)),
-        Kind::Min => render_with(opts, &Min(field)),
-        Kind::EmissionAbsorption => {
-            let absorption = opts.absorption.as_deref().unwrap_or(&[]);
-            let ea = EmissionAbsorption::new(field, absorption).stop_below(opts.stop_below);
-            render_with(opts, &ea)
-        }
+/// Renders the field with the chosen integrator (one compiled walk for every built-in and
+/// precision).
+fn render(opts: &Options) -> Result<Image, String> {
+    let field = match &opts.field {
+        Field::F32(v) => spherical_traversal::Field::F32(v),
+        Field::F64(v) => spherical_traversal::Field::F64(v),
+    };
+    let mut integrator = opts.kind.over(field).stop_below(opts.stop_below);
+    if let Some(k) = &opts.absorption {
+        integrator = integrator.absorption(&k[..]);
     }
+    render_with(opts, &integrator)
 }
 
 fn main() -> ExitCode {
@@ -355,11 +343,7 @@ fn main() -> ExitCode {
         Err(msg) => return fail(msg),
     };
     let start = Instant::now();
-    let image = match &opts.field {
-        Field::F32(v) => render(&opts, v),
-        Field::F64(v) => render(&opts, v),
-    };
-    let image = match image {
+    let image = match render(&opts) {
         Ok(image) => image,
         Err(msg) => return fail(msg),
     };

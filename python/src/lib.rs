@@ -302,6 +302,16 @@ enum Values<'a> {
     F64(Cow<'a, [f64]>),
 }
 
+impl Values<'_> {
+    /// The values as the library's field.
+    fn as_field(&self) -> st::Field<'_> {
+        match self {
+            Values::F32(c) => st::Field::F32(c),
+            Values::F64(c) => st::Field::F64(c),
+        }
+    }
+}
+
 /// A field array as NumPy gave it: `float32` kept, every other dtype as `float64`.
 enum Field<'py> {
     F32(PyReadonlyArrayDyn<'py, f32>),
@@ -353,41 +363,6 @@ impl<'py> Field<'py> {
     }
 }
 
-/// `sum f` over a line's visits, each visit's value once and without its length (yt's
-/// `method="sum"`); 0 where the line misses the grid. With the `f32` kernels a voxel's
-/// stay may count twice (it can reach an integrator as two touching visits), so the
-/// `f64` ones are the kernels for it.
-struct ValueSum<'a, V>(&'a [V]);
-
-impl<V: st::Value> st::Integrator for ValueSum<'_, V> {
-    type State = f64;
-    fn start(&self) -> f64 {
-        0.0
-    }
-    #[inline(always)]
-    fn visit(&self, acc: &mut f64, segment: &st::Segment) {
-        *acc += self.0[segment.offset].into();
-    }
-    fn finish(&self, acc: &f64) -> f64 {
-        *acc
-    }
-    fn check(&self, grid: &st::SphericalGrid) -> Result<(), st::ProjectError> {
-        // The shape is checked with the array's; the values here.
-        let _ = grid;
-        match self
-            .0
-            .iter()
-            .position(|&v| !Into::<f64>::into(v).is_finite())
-        {
-            Some(offset) => Err(st::ProjectError::NonFiniteValue {
-                name: "field",
-                offset,
-            }),
-            None => Ok(()),
-        }
-    }
-}
-
 /// Renders `integrator` through `projection` with the interpreter released.
 fn render<I: st::Integrator>(
     py: Python<'_>,
@@ -397,22 +372,6 @@ fn render<I: st::Integrator>(
     py.detach(|| projection.render(integrator))
         .map(st::Image::into_pixels)
         .map_err(value_error)
-}
-
-/// `f(&values)` for a field of either precision.
-macro_rules! with_values {
-    ($values:expr, |$v:ident| $body:expr) => {
-        match $values {
-            Values::F32(c) => {
-                let $v: &[f32] = &c;
-                $body
-            }
-            Values::F64(c) => {
-                let $v: &[f64] = &c;
-                $body
-            }
-        }
-    };
 }
 
 #[pymethods]
@@ -666,27 +625,19 @@ impl Grid {
             }
             (_, None) => None,
         };
-        let pixels = with_values!(field.values(), |f| match integrator {
-            "sum" => render(py, &projection, &st::Sum(f))?,
-            "mean" => render(py, &projection, &st::Mean(f))?,
-            "max" => render(py, &projection, &st::Max(f))?,
-            "min" => render(py, &projection, &st::Min(f))?,
-            "voxel-sum" => render(py, &projection, &ValueSum(f))?,
-            "emission-absorption" => {
-                let k = absorption.as_ref().expect("checked above").values();
-                with_values!(k, |k| render(
-                    py,
-                    &projection,
-                    &st::EmissionAbsorption::new(f, k).stop_below(stop_below)
-                )?)
-            }
-            _ => {
-                return Err(value_error(format!(
-                    "unknown integrator {integrator:?}: expected sum, mean, max, min, \
-                     emission-absorption or voxel-sum"
-                )));
-            }
-        });
+        let builtin: st::Builtin = integrator.parse().map_err(|_| {
+            value_error(format!(
+                "unknown integrator {integrator:?}: expected sum, mean, max, min, \
+                 emission-absorption or voxel-sum"
+            ))
+        })?;
+        let values = field.values();
+        let absorption = absorption.as_ref().map(Field::values);
+        let mut chosen = builtin.over(values.as_field()).stop_below(stop_below);
+        if let Some(k) = &absorption {
+            chosen = chosen.absorption(k.as_field());
+        }
+        let pixels = render(py, &projection, &chosen)?;
         Ok(Array2::from_shape_vec((rows, cols), pixels)
             .expect("one value per pixel")
             .into_pyarray(py))

@@ -108,7 +108,7 @@ impl Step<'_> {
 
     /// The lanes' lengths `t_exit - t_enter`, 0 for lanes without a visit in this step.
     #[inline(always)]
-    fn lengths(&self) -> [f64; MAX_LANES] {
+    pub(super) fn lengths(&self) -> [f64; MAX_LANES] {
         let mut out = [0.0; MAX_LANES];
         for (i, dl) in out.iter_mut().enumerate() {
             let length = self.t_exit[i] - self.t_enter[i];
@@ -120,7 +120,7 @@ impl Step<'_> {
     /// The lanes' voxels' offsets into a field ([`Segment::offset`]), 0 for lanes without
     /// a visit in this step.
     #[inline(always)]
-    fn offsets(&self) -> [usize; MAX_LANES] {
+    pub(super) fn offsets(&self) -> [usize; MAX_LANES] {
         let mut out = [0; MAX_LANES];
         for (i, o) in out.iter_mut().enumerate() {
             let [r, p, a] = [0, 1, 2].map(|k| self.bins[k][i] as u32);
@@ -134,7 +134,11 @@ impl Step<'_> {
 /// `field` at each lane's offset (lanes `0..width`; a field's last value for an offset
 /// past its end, which the walkers never pass).
 #[inline(always)]
-fn values<V: Value>(field: &[V], offsets: &[usize; MAX_LANES], width: usize) -> [f64; MAX_LANES] {
+pub(super) fn values<V: Value>(
+    field: &[V],
+    offsets: &[usize; MAX_LANES],
+    width: usize,
+) -> [f64; MAX_LANES] {
     let last = field.len().saturating_sub(1);
     let mut out = [0.0; MAX_LANES];
     for (v, &o) in out.iter_mut().zip(offsets).take(width) {
@@ -146,13 +150,31 @@ fn values<V: Value>(field: &[V], offsets: &[usize; MAX_LANES], width: usize) -> 
 /// `states` as an array of a packet's full width, which the walkers always pass; `None`
 /// for a shorter slice (the built-ins then take the step's segments one by one).
 #[inline(always)]
-fn full<S>(states: &mut [S]) -> Option<&mut [S; MAX_LANES]> {
+pub(super) fn full<S>(states: &mut [S]) -> Option<&mut [S; MAX_LANES]> {
     states.try_into().ok()
+}
+
+/// Replaces the state of every lane that finished a visit in `step` with `next(state,
+/// lane)`; the other lanes keep theirs (branch-free).
+#[inline(always)]
+pub(super) fn update<S: Copy>(
+    states: &mut [S; MAX_LANES],
+    step: &Step<'_>,
+    next: impl Fn(S, usize) -> S,
+) {
+    for (i, state) in states.iter_mut().enumerate().take(step.width) {
+        let after = next(*state, i);
+        *state = if step.keeps(i) { after } else { *state };
+    }
 }
 
 /// The default [`Integrator::visit_step`]: the step's segments one by one.
 #[inline(always)]
-fn one_by_one<I: Integrator + ?Sized>(integrator: &I, states: &mut [I::State], step: &Step<'_>) {
+pub(super) fn one_by_one<I: Integrator + ?Sized>(
+    integrator: &I,
+    states: &mut [I::State],
+    step: &Step<'_>,
+) {
     for lane in step.lanes() {
         integrator.visit(&mut states[lane], &step.segment(lane));
     }
@@ -244,7 +266,7 @@ impl Value for f64 {}
 
 /// Checks that `field` (called `name`) has one finite value per voxel of `grid`, and,
 /// where `non_negative`, none below zero.
-fn check_field<V: Value>(
+pub(super) fn check_field<V: Value>(
     grid: &SphericalGrid,
     name: &'static str,
     field: &[V],
@@ -280,8 +302,37 @@ pub struct Sum<'a, V>(
 
 /// The visit's share of a column.
 #[inline(always)]
-fn column(acc: f64, f: f64, dl: f64) -> f64 {
+pub(super) fn column(acc: f64, f: f64, dl: f64) -> f64 {
     acc + f * dl
+}
+
+/// A visit of length `dl` through a voxel of value `f` added to a mean's `(sum f * dl,
+/// sum dl)`.
+#[inline(always)]
+pub(super) fn mean((acc, len): (f64, f64), f: f64, dl: f64) -> (f64, f64) {
+    (column(acc, f, dl), len + dl)
+}
+
+/// The mean of a line's `(sum f * dl, sum dl)`; NaN where it has no length.
+pub(super) fn mean_of(&(acc, len): &(f64, f64)) -> f64 {
+    if len > 0.0 { acc / len } else { f64::NAN }
+}
+
+/// The running maximum after a visit of value `f`.
+#[inline(always)]
+pub(super) fn larger(best: f64, f: f64) -> f64 {
+    if f > best { f } else { best }
+}
+
+/// The running minimum after a visit of value `f`.
+#[inline(always)]
+pub(super) fn smaller(best: f64, f: f64) -> f64 {
+    if f < best { f } else { best }
+}
+
+/// A running extreme's pixel: NaN while it is still its start (no visit).
+pub(super) fn extreme_of(best: f64, start: f64) -> f64 {
+    if best == start { f64::NAN } else { best }
 }
 
 impl<V: Value> Integrator for Sum<'_, V> {
@@ -304,12 +355,8 @@ impl<V: Value> Integrator for Sum<'_, V> {
         let Some(acc) = full(acc) else {
             return one_by_one(self, acc, step);
         };
-        let (offsets, dl) = (step.offsets(), step.lengths());
-        let f = values(self.0, &offsets, step.width);
-        for i in 0..step.width.min(MAX_LANES) {
-            let next = column(acc[i], f[i], dl[i]);
-            acc[i] = if step.keeps(i) { next } else { acc[i] };
-        }
+        let (f, dl) = (values(self.0, &step.offsets(), step.width), step.lengths());
+        update(acc, step, |acc, i| column(acc, f[i], dl[i]));
     }
 }
 
@@ -327,13 +374,11 @@ impl<V: Value> Integrator for Mean<'_, V> {
         (0.0, 0.0)
     }
     #[inline(always)]
-    fn visit(&self, (acc, len): &mut (f64, f64), s: &Segment) {
-        let dl = s.length();
-        *acc = column(*acc, self.0[s.offset].into(), dl);
-        *len += dl;
+    fn visit(&self, state: &mut (f64, f64), s: &Segment) {
+        *state = mean(*state, self.0[s.offset].into(), s.length());
     }
-    fn finish(&self, &(acc, len): &(f64, f64)) -> f64 {
-        if len > 0.0 { acc / len } else { f64::NAN }
+    fn finish(&self, state: &(f64, f64)) -> f64 {
+        mean_of(state)
     }
     fn check(&self, grid: &SphericalGrid) -> Result<(), ProjectError> {
         check_field(grid, "field", self.0, false)
@@ -343,13 +388,8 @@ impl<V: Value> Integrator for Mean<'_, V> {
         let Some(states) = full(states) else {
             return one_by_one(self, states, step);
         };
-        let (offsets, dl) = (step.offsets(), step.lengths());
-        let f = values(self.0, &offsets, step.width);
-        for i in 0..step.width.min(MAX_LANES) {
-            let (acc, len) = states[i];
-            let next = (column(acc, f[i], dl[i]), len + dl[i]);
-            states[i] = if step.keeps(i) { next } else { states[i] };
-        }
+        let (f, dl) = (values(self.0, &step.offsets(), step.width), step.lengths());
+        update(states, step, |state, i| mean(state, f[i], dl[i]));
     }
 }
 
@@ -380,13 +420,10 @@ macro_rules! extreme {
             }
             #[inline(always)]
             fn visit(&self, best: &mut f64, s: &Segment) {
-                let f: f64 = self.0[s.offset].into();
-                if $beats(f, *best) {
-                    *best = f;
-                }
+                *best = $beats(*best, self.0[s.offset].into());
             }
             fn finish(&self, best: &f64) -> f64 {
-                if *best == $start { f64::NAN } else { *best }
+                extreme_of(*best, $start)
             }
             fn check(&self, grid: &SphericalGrid) -> Result<(), ProjectError> {
                 check_field(grid, "field", self.0, false)
@@ -397,17 +434,14 @@ macro_rules! extreme {
                     return one_by_one(self, best, step);
                 };
                 let f = values(self.0, &step.offsets(), step.width);
-                for i in 0..step.width.min(MAX_LANES) {
-                    let beats = step.keeps(i) & $beats(f[i], best[i]);
-                    best[i] = if beats { f[i] } else { best[i] };
-                }
+                update(best, step, |best, i| $beats(best, f[i]));
             }
         }
     };
 }
 
-extreme!(Max, f64::NEG_INFINITY, |f: f64, best: f64| f > best);
-extreme!(Min, f64::INFINITY, |f: f64, best: f64| f < best);
+extreme!(Max, f64::NEG_INFINITY, larger);
+extreme!(Min, f64::INFINITY, smaller);
 
 /// Emission and absorption, front to back along the view: per visit, with `j` the
 /// emission and `k` the absorption coefficient of the voxel and `dl` the visit's length,
@@ -454,11 +488,40 @@ impl<'a, J, K> EmissionAbsorption<'a, J, K> {
 /// The visit's part in emission-absorption: `(I, T)` after a visit of length `dl` with
 /// emission `j` and absorption `k` (for one lane, `f64`, or eight, `f64x8`).
 #[inline(always)]
-fn absorb<T: Real>(i: T, t: T, j: T, k: T, dl: T) -> (T, T) {
+pub(super) fn absorb<T: Real>(i: T, t: T, j: T, k: T, dl: T) -> (T, T) {
     let x = k * dl;
     let e = exp_m1_nonpositive(-x);
     let emitted = T::select(T::splat(0.0).lt(x), -e / k, dl);
     (i + t * j * emitted, t * (T::splat(1.0) + e))
+}
+
+/// One packet step of emission-absorption: every lane that finished a visit takes in its
+/// emission `j`, absorption `k` and length, eight lanes at a time.
+#[inline(always)]
+pub(super) fn absorb_step(
+    states: &mut [(f64, f64); MAX_LANES],
+    step: &Step<'_>,
+    j: &[f64; MAX_LANES],
+    k: &[f64; MAX_LANES],
+) {
+    let dl = step.lengths();
+    for q in 0..step.width.div_ceil(8).min(MAX_LANES / 8) {
+        let lanes = &mut states[8 * q..8 * q + 8];
+        let octet = |a: &[f64; MAX_LANES]| f64x8::load(&a[8 * q..]);
+        let before = (
+            f64x8::new(std::array::from_fn(|l| lanes[l].0)),
+            f64x8::new(std::array::from_fn(|l| lanes[l].1)),
+        );
+        let after = absorb(before.0, before.1, octet(j), octet(k), octet(&dl));
+        let keep = <f64x8 as Lanes>::mask(step.keep >> (8 * q));
+        let (i, t) = (
+            Real::select(keep, after.0, before.0).to_array(),
+            Real::select(keep, after.1, before.1).to_array(),
+        );
+        for (l, state) in lanes.iter_mut().enumerate() {
+            *state = (i[l], t[l]);
+        }
+    }
 }
 
 impl<J: Value, K: Value> Integrator for EmissionAbsorption<'_, J, K> {
@@ -498,26 +561,10 @@ impl<J: Value, K: Value> Integrator for EmissionAbsorption<'_, J, K> {
         let Some(states) = full(states) else {
             return one_by_one(self, states, step);
         };
-        let (offsets, dl) = (step.offsets(), step.lengths());
+        let offsets = step.offsets();
         let j = values(self.emission, &offsets, step.width);
         let k = values(self.absorption, &offsets, step.width);
-        for q in 0..step.width.div_ceil(8).min(MAX_LANES / 8) {
-            let lanes = &mut states[8 * q..8 * q + 8];
-            let octet = |a: &[f64; MAX_LANES]| f64x8::load(&a[8 * q..]);
-            let before = (
-                f64x8::new(std::array::from_fn(|l| lanes[l].0)),
-                f64x8::new(std::array::from_fn(|l| lanes[l].1)),
-            );
-            let after = absorb(before.0, before.1, octet(&j), octet(&k), octet(&dl));
-            let keep = <f64x8 as Lanes>::mask(step.keep >> (8 * q));
-            let (i, t) = (
-                Real::select(keep, after.0, before.0).to_array(),
-                Real::select(keep, after.1, before.1).to_array(),
-            );
-            for (l, state) in lanes.iter_mut().enumerate() {
-                *state = (i[l], t[l]);
-            }
-        }
+        absorb_step(states, step, &j, &k);
     }
 }
 

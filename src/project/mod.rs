@@ -7,9 +7,11 @@
 //! takes each visit where the walker finishes it: in the scalar walker's visit callback,
 //! in a packet's step for every lane at once (`LaneSink`); no visit is stored.
 
+mod builtin;
 mod camera;
 mod integrate;
 
+pub use builtin::{Builtin, BuiltinIntegrator, Field, UnknownIntegrator};
 pub use camera::Camera;
 pub use integrate::{EmissionAbsorption, Integrator, Max, Mean, Min, Segment, Step, Sum, Value};
 
@@ -114,6 +116,15 @@ pub enum ProjectError {
     /// An emission-absorption transmittance cutoff
     /// ([`EmissionAbsorption::stop_below`](crate::EmissionAbsorption)) is not in `[0, 1]`.
     StopBelow(f64),
+    /// Emission-absorption chosen by name ([`Builtin`]) without an absorption field.
+    MissingAbsorption,
+    /// An option given to a built-in integrator ([`Builtin`]) that does not take it.
+    NotFor {
+        /// The option: `absorption` or `stop_below`.
+        option: &'static str,
+        /// The integrator's name.
+        integrator: &'static str,
+    },
     /// A window ([`Projection::window`]) is empty or reaches past the image.
     Window {
         /// The window's rows.
@@ -171,6 +182,15 @@ impl fmt::Display for ProjectError {
             }
             ProjectError::StopBelow(t) => {
                 write!(f, "transmittance cutoff {t} must lie in [0, 1]")
+            }
+            ProjectError::MissingAbsorption => {
+                write!(f, "emission-absorption needs an absorption field")
+            }
+            ProjectError::NotFor { option, integrator } => {
+                write!(
+                    f,
+                    "{option} is only for emission-absorption, not {integrator}"
+                )
             }
             ProjectError::Window { rows, cols, px, py } => write!(
                 f,
