@@ -12,37 +12,11 @@
 //! `emission-absorption` (the absorption a second random field), X = 512.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use glam::DVec3;
-use spherical_traversal::{
-    Camera, Convention, Edges, EmissionAbsorption, Integrator, Kernel, Ray, SphericalGrid, Sum,
-};
-use std::f64::consts::TAU;
+use spherical_traversal::{EmissionAbsorption, Integrator, Kernel, Ray, SphericalGrid, Sum};
+use spherical_traversal_bench::{RADIUS, camera, grid, random_field, rays};
 use std::hint::black_box;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
-
-const RADIUS: f64 = 100_000.0;
-
-fn grid(sections: usize) -> SphericalGrid {
-    SphericalGrid::builder(Convention::Seed)
-        .radial(Edges::uniform(0.0, RADIUS, sections))
-        .polar(Edges::uniform(0.0, TAU, sections))
-        .azimuthal(Edges::uniform(0.0, TAU, sections))
-        .build()
-        .expect("benchmark grid is valid")
-}
-
-fn rays(per_side: usize) -> Vec<Ray> {
-    let s = 2000.0 / per_side as f64;
-    let mut out = Vec::with_capacity(per_side * per_side);
-    for i in 0..per_side {
-        for j in 0..per_side {
-            let origin = DVec3::new(-1000.0 + i as f64 * s, -1000.0 + j as f64 * s, -100_001.0);
-            out.push(Ray::new(origin, DVec3::Z));
-        }
-    }
-    out
-}
 
 /// A visit counter on a cache line of its own.
 #[repr(align(128))]
@@ -99,24 +73,6 @@ fn packets(c: &mut Criterion) {
         }
     }
     group.finish();
-}
-
-/// The camera whose pixels' lines are the seed rays of [`rays`] (in another order).
-fn camera(per_side: usize) -> Camera {
-    // Pixel centres lie at (k + 1/2 - X/2) s across a 2000-wide image plane; the seed
-    // rays at -1000 + i s: shifted by half a pixel (right is -x, up is +y).
-    let s = 2000.0 / per_side as f64;
-    Camera::orthographic(DVec3::Z)
-        .look_at(DVec3::new(-s / 2.0, -s / 2.0, 0.0))
-        .extent(2000.0, 2000.0)
-        .size(per_side, per_side)
-}
-
-/// A reproducible random field in `[lo, lo + 1]` (rounded to f32), one value per voxel.
-fn random_field(grid: &SphericalGrid, seed: u64, lo: f32) -> Vec<f32> {
-    let n: usize = grid.shape().iter().product();
-    let mut rng = test_support::Rng(seed);
-    (0..n).map(|_| lo + rng.unit() as f32).collect()
 }
 
 fn project(c: &mut Criterion) {

@@ -23,9 +23,11 @@ pub fn example_binary(name: &str, cargo: &str, manifest_dir: &str) -> PathBuf {
     static BUILT: Mutex<Vec<String>> = Mutex::new(Vec::new());
     let mut built = BUILT.lock().unwrap_or_else(|e| e.into_inner());
     if !built.iter().any(|b| b == name) {
-        // The profile is the directory's name (`debug` is `dev`).
+        // The test's own profile, so that the example links the library the test was
+        // built with instead of building it again: `cargo test` builds with `test`
+        // (directory `debug`); other profiles are their directory's name.
         let profile = match profile_dir.file_name().and_then(|n| n.to_str()) {
-            Some("debug") | None => "dev",
+            Some("debug") | None => "test",
             Some(other) => other,
         };
         let status = Command::new(cargo)

@@ -1,0 +1,50 @@
+//! The seed document's benchmark workload (`packets.rs` measures it): the grid, its rays,
+//! the camera whose pixels' lines are those rays, and random fields.
+
+use glam::DVec3;
+use spherical_traversal::{Camera, Convention, Edges, Ray, SphericalGrid};
+use std::f64::consts::TAU;
+
+/// The sphere's radius.
+pub const RADIUS: f64 = 100_000.0;
+
+/// The seed grid of `sections` bins on every axis.
+pub fn grid(sections: usize) -> SphericalGrid {
+    SphericalGrid::builder(Convention::Seed)
+        .radial(Edges::uniform(0.0, RADIUS, sections))
+        .polar(Edges::uniform(0.0, TAU, sections))
+        .azimuthal(Edges::uniform(0.0, TAU, sections))
+        .build()
+        .expect("benchmark grid is valid")
+}
+
+/// The `per_side x per_side` rays along +z.
+pub fn rays(per_side: usize) -> Vec<Ray> {
+    let s = 2000.0 / per_side as f64;
+    let mut out = Vec::with_capacity(per_side * per_side);
+    for i in 0..per_side {
+        for j in 0..per_side {
+            let origin = DVec3::new(-1000.0 + i as f64 * s, -1000.0 + j as f64 * s, -100_001.0);
+            out.push(Ray::new(origin, DVec3::Z));
+        }
+    }
+    out
+}
+
+/// The camera whose pixels' lines are the seed rays of [`rays`] (in another order).
+pub fn camera(per_side: usize) -> Camera {
+    // Pixel centres lie at (k + 1/2 - X/2) s across a 2000-wide image plane; the seed
+    // rays at -1000 + i s: shifted by half a pixel (right is -x, up is +y).
+    let s = 2000.0 / per_side as f64;
+    Camera::orthographic(DVec3::Z)
+        .look_at(DVec3::new(-s / 2.0, -s / 2.0, 0.0))
+        .extent(2000.0, 2000.0)
+        .size(per_side, per_side)
+}
+
+/// A reproducible random field in `[lo, lo + 1]` (rounded to f32), one value per voxel.
+pub fn random_field(grid: &SphericalGrid, seed: u64, lo: f32) -> Vec<f32> {
+    let n: usize = grid.shape().iter().product();
+    let mut rng = test_support::Rng(seed);
+    (0..n).map(|_| lo + rng.unit() as f32).collect()
+}

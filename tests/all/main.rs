@@ -1,0 +1,18 @@
+//! The integration tests, one module per concern, in one test binary: the library,
+//! `test-support` and the generic code they instantiate are compiled and linked once.
+//!
+//! Run one module with a filter: `cargo test --test all -- packets::`.
+
+mod bad_input;
+mod batch;
+mod chord;
+mod cli;
+mod layers;
+mod oracle;
+mod packets;
+mod project;
+mod project_cli;
+mod scenes;
+mod seed_examples;
+mod seed_workload;
+mod stiff;
