@@ -6,10 +6,10 @@
 //! message, and the interpreter is released while rays are walked.
 
 use glam::DVec3;
-use numpy::ndarray::{Array2, ArrayView1, ArrayView2, ShapeBuilder};
+use numpy::ndarray::{Array2, ArrayView1, ArrayView2, CowArray, Dimension, ShapeBuilder};
 use numpy::{
-    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayLike1, PyArrayLikeDyn,
-    PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods,
+    AllowTypeChange, IntoPyArray, PyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayLike1,
+    PyArrayLikeDyn, PyArrayMethods, PyReadonlyArray, PyReadonlyArrayDyn, PyUntypedArrayMethods,
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -23,9 +23,28 @@ fn value_error(error: impl Display) -> PyErr {
     PyValueError::new_err(error.to_string())
 }
 
+/// `array`'s elements: a view where NumPy aligned them for their type, else an aligned
+/// copy. A Rust view of misaligned elements is undefined behaviour, and NumPy arrays can be
+/// misaligned (arrays unpickled from a buffer, as Dask's workers receive them, or views of
+/// bytes at an odd offset).
+fn elements<'a, T, D>(array: &'a PyReadonlyArray<'_, T, D>) -> PyResult<CowArray<'a, T, D>>
+where
+    T: numpy::Element + Clone,
+    D: Dimension,
+{
+    if array.is_aligned() {
+        return Ok(CowArray::from(array.as_array()));
+    }
+    let copy = array
+        .as_any()
+        .call_method0("copy")?
+        .cast_into::<PyArray<T, D>>()?;
+    Ok(CowArray::from(copy.readonly().as_array().to_owned()))
+}
+
 /// A 3-vector argument called `name`.
 fn vec3(name: &str, value: &PyArrayLike1<'_, f64, AllowTypeChange>) -> PyResult<DVec3> {
-    let v = value.as_array();
+    let v = elements(value)?;
     if v.len() != 3 {
         return Err(value_error(format!(
             "{name} must have 3 elements, got {}",
@@ -190,7 +209,7 @@ fn edges(name: &str, axis: &Bound<'_, PyAny>) -> PyResult<st::Edges> {
             "{name} must be a 1-D sequence of edges or a tuple (lo, hi, n)"
         ))
     })?;
-    Ok(st::Edges::explicit(e.as_array().to_vec()))
+    Ok(st::Edges::explicit(elements(&e)?.to_vec()))
 }
 
 /// `edges` as Python gave them: `(lo, hi, n)` or a list of edges.
@@ -246,8 +265,9 @@ fn rays(
     t_begin: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
     t_end: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
 ) -> PyResult<Vec<st::Ray>> {
-    let (o, d) = (origins.as_array(), directions.as_array());
-    let (tb, te) = (t_begin.as_array(), t_end.as_array());
+    let (o, d) = (elements(origins)?, elements(directions)?);
+    let (tb, te) = (elements(t_begin)?, elements(t_end)?);
+    let (o, d, tb, te) = (o.view(), d.view(), tb.view(), te.view());
     let vectors =
         |name: &str, a: &numpy::ndarray::ArrayViewD<'_, f64>| -> PyResult<Option<usize>> {
             match a.shape() {
@@ -349,17 +369,20 @@ impl<'py> Field<'py> {
     }
 
     /// The values in C order.
-    fn values(&self) -> Values<'_> {
-        fn c_order<'a, T: numpy::Element + Copy>(a: &'a PyReadonlyArrayDyn<'_, T>) -> Cow<'a, [T]> {
-            match a.as_slice() {
+    fn values(&self) -> PyResult<Values<'_>> {
+        fn c_order<'a, T: numpy::Element + Copy>(
+            a: &'a PyReadonlyArrayDyn<'_, T>,
+        ) -> PyResult<Cow<'a, [T]>> {
+            Ok(match a.as_slice() {
+                // as_slice checks the alignment too.
                 Ok(s) if a.is_c_contiguous() => Cow::Borrowed(s),
-                _ => Cow::Owned(a.as_array().iter().copied().collect()),
-            }
+                _ => Cow::Owned(elements(a)?.iter().copied().collect()),
+            })
         }
-        match self {
-            Field::F32(a) => Values::F32(c_order(a)),
-            Field::F64(a) => Values::F64(c_order(a)),
-        }
+        Ok(match self {
+            Field::F32(a) => Values::F32(c_order(a)?),
+            Field::F64(a) => Values::F64(c_order(a)?),
+        })
     }
 }
 
@@ -631,8 +654,8 @@ impl Grid {
                  emission-absorption or voxel-sum"
             ))
         })?;
-        let values = field.values();
-        let absorption = absorption.as_ref().map(Field::values);
+        let values = field.values()?;
+        let absorption = absorption.as_ref().map(Field::values).transpose()?;
         let mut chosen = builtin.over(values.as_field()).stop_below(stop_below);
         if let Some(k) = &absorption {
             chosen = chosen.absorption(k.as_field());

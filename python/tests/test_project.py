@@ -89,7 +89,12 @@ def test_fields_of_any_layout_and_float32():
     want = grid.project(field, size=(16, 16))
     fortran = np.asfortranarray(field)
     transposed = np.ascontiguousarray(field.transpose(2, 1, 0)).transpose(2, 1, 0)
-    for f in (fortran, transposed, field.tolist()):
+    # Elements one byte past an aligned address, as arrays unpickled from a buffer can be.
+    raw = np.zeros(field.nbytes + 1, dtype=np.uint8)[1:]
+    misaligned = np.frombuffer(raw, dtype=field.dtype).reshape(field.shape)
+    misaligned[...] = field
+    assert not misaligned.flags.aligned
+    for f in (fortran, transposed, field.tolist(), misaligned):
         assert np.array_equal(grid.project(f, size=(16, 16)), want)
     # A float32 field is used as float32: the same numbers as float64 give the same image.
     f32 = field.astype(np.float32)

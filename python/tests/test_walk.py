@@ -90,6 +90,29 @@ def test_inputs_of_any_dtype_and_layout_give_the_same_walks():
     assert all(np.array_equal(a, b) for a, b in zip(got[:4], want[:4]))
 
 
+def misaligned(a):
+    """A copy of `a` whose elements start one byte past an aligned address (as arrays
+    unpickled from a buffer can)."""
+    a = np.ascontiguousarray(a)
+    raw = np.zeros(a.nbytes + 1, dtype=np.uint8)[1:]
+    out = np.frombuffer(raw, dtype=a.dtype).reshape(a.shape)
+    out[...] = a
+    assert not out.flags.aligned
+    return out
+
+
+def test_misaligned_arrays_give_the_same_walks_and_grids():
+    grid = physics_grid()
+    origins, directions = random_rays(64)
+    want = grid.walk_many(origins, directions)
+    got = grid.walk_many(misaligned(origins), misaligned(directions), misaligned(np.zeros(64)))
+    assert all(np.array_equal(a, b) for a, b in zip(got[:4], want[:4]))
+    one = grid.walk(misaligned(origins[3]), misaligned(directions[3]))
+    assert all(np.array_equal(a, b) for a, b in zip(one, grid.walk(origins[3], directions[3])))
+    copy = st.SphericalGrid(misaligned(grid.radial_edges), (0.0, np.pi, 9), (0.0, 2 * np.pi, 16))
+    assert np.array_equal(copy.radial_edges, grid.radial_edges)
+
+
 def test_one_vector_and_per_ray_times_broadcast():
     grid = physics_grid()
     origins, _ = random_rays(20)
