@@ -293,7 +293,7 @@ impl<'g> Batch<'g> {
         }
         // Already in ray order: rayon's `fold` gives each accumulator a contiguous run of
         // chunks, walked in order, and `collect` keeps the runs in order
-        // (`tests/batch.rs` checks the order with errors spread over many chunks).
+        // (`tests/all/batch.rs` checks the order with errors spread over many chunks).
         let errors: Vec<(usize, WalkError)> =
             parts.iter_mut().flat_map(|p| p.1.drain(..)).collect();
         (parts.into_iter().map(|p| p.0).collect(), errors)

@@ -7,7 +7,7 @@
 //!
 //! The general families report no crossing on such an axis either (fans skip edges that
 //! change no bin, cones never cross the poles, and neither jumps from a bin to itself), so
-//! the walks are the same, bit for bit (`tests/scenes.rs`).
+//! the walks are the same, bit for bit (`tests/all/scenes.rs`).
 
 use super::{Family, LaneFamily};
 use crate::simd::Lanes;

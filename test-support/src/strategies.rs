@@ -1,4 +1,4 @@
-//! Random grids and rays for the property suites (`tests/oracle.rs`, `tests/packets.rs`),
+//! Random grids and rays for the property suites (`tests/all/oracle.rs`, `tests/all/packets.rs`),
 //! as proptest strategies over specs that print reproducibly.
 use crate::{Rng, oracle as reference};
 use glam::DVec3;
@@ -302,7 +302,7 @@ pub enum TimeRange {
 }
 
 /// Random rays: from inside, near or far, aimed at the grid (most), grazing a shell, or
-/// anywhere, any speed and range. `tests/oracle.rs` (`random_cases_are_a_useful_mix`)
+/// anywhere, any speed and range. `tests/all/oracle.rs` (`random_cases_are_a_useful_mix`)
 /// bounds the mix.
 pub fn ray_spec() -> impl Strategy<Value = RaySpec> {
     let aim = prop_oneof![

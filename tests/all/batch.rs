@@ -119,7 +119,7 @@ fn assert_csr_matches(csr: &Csr, expected: &[Walked], ctx: &str) {
 /// The f32 kernels give the same visits, bit for bit, for any thread count (the rays of a
 /// packet, and so its hand-over to the scalar walker, depend on the chunks, not on the
 /// threads), and the scalar walker's errors. (Their bound against the scalar walker is
-/// `tests/packets.rs`'s; here some ray must differ from it, which shows that the f32
+/// `tests/all/packets.rs`'s; here some ray must differ from it, which shows that the f32
 /// kernel ran.)
 #[test]
 fn single_precision_kernels_do_not_depend_on_threads() {
