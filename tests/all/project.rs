@@ -765,6 +765,10 @@ fn builtins_chosen_by_name_give_the_typed_integrators_images_bit_for_bit() {
         let f32s: Vec<f32> = f64s.iter().map(|&v| v as f32).collect();
         let k64 = noise(grid, 6, 0.0);
         let k32: Vec<f32> = k64.iter().map(|&v| v as f32).collect();
+        // The f32 values as f64s (exactly): typed integrators over them give the images
+        // of f32 fields, with the f64 instantiations the other tests make.
+        let widen = |v: &[f32]| -> Vec<f64> { v.iter().map(|&x| x.into()).collect() };
+        let (f32s_wide, k32_wide) = (widen(&f32s), widen(&k32));
         for camera in [
             Camera::orthographic(DVec3::new(0.3, -0.4, 1.0)).size(37, 29),
             Camera::perspective(
@@ -788,7 +792,7 @@ fn builtins_chosen_by_name_give_the_typed_integrators_images_bit_for_bit() {
             same_images(
                 grid,
                 camera,
-                &Mean(&f32s),
+                &Mean(&f32s_wide),
                 &by_name("mean", Field::F32(&f32s)),
             );
             same_images(
@@ -800,7 +804,7 @@ fn builtins_chosen_by_name_give_the_typed_integrators_images_bit_for_bit() {
             same_images(
                 grid,
                 camera,
-                &Min(&f32s),
+                &Min(&f32s_wide),
                 &by_name("min", Field::F32(&f32s)),
             );
             for cutoff in [0.0, 0.2] {
@@ -810,7 +814,7 @@ fn builtins_chosen_by_name_give_the_typed_integrators_images_bit_for_bit() {
                     .absorption(&k64[..])
                     .stop_below(cutoff);
                 same_images(grid, camera, &typed, &chosen);
-                let typed = EmissionAbsorption::new(&f64s[..], &k32[..]).stop_below(cutoff);
+                let typed = EmissionAbsorption::new(&f64s[..], &k32_wide[..]).stop_below(cutoff);
                 let chosen = Builtin::EmissionAbsorption
                     .over(&f64s[..])
                     .absorption(&k32[..])

@@ -1,4 +1,4 @@
-//! The seed benchmark's workload (see `benches/packets.rs`, crate `spherical-traversal-bench`): every ray's visit count equals
+//! The seed benchmark's workload (see `tools/benches/packets.rs`): every ray's visit count equals
 //! the analytic count, the 128x64 total equals the seed implementation's 2,584,832, and a
 //! sample of the walks (every 61st ray) equals the double-double reference walk in voxels
 //! and times.

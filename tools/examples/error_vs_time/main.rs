@@ -3,7 +3,7 @@
 //! image.
 //!
 //! ```text
-//! cargo run --release --example error_vs_time -- [--scale S] [--repeats N] [--out DIR] [--font TTF]
+//! cargo run --release -p spherical-traversal-tools --example error_vs_time -- [--scale S] [--repeats N] [--out DIR] [--font TTF]
 //! ```
 //! Writes `DIR/error-vs-time.md` (a table) and `DIR/error-vs-time.png` (run time against
 //! the largest relative time error, one panel per scene); `DIR` defaults to `docs`.
@@ -258,7 +258,7 @@ fn table(scenes: &[Scene], rows: &[Row], cpu: &str) -> String {
     let _ = writeln!(s, "# Error against run time\n");
     let _ = writeln!(
         s,
-        "Written by `cargo run --release --example error_vs_time` (its doc comment defines \
+        "Written by `cargo run --release -p spherical-traversal-tools --example error_vs_time` (its doc comment defines \
          every column); CPU: {cpu}; one thread; times are the best of the runs. Time \
          differences are relative to each ray's time scale `r_max / |d| + |t_closest|`, \
          over the rays whose voxel sequence is the scalar walker's; pixel differences are \

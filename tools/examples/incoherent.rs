@@ -3,7 +3,7 @@
 //! (the opposite of the seed benchmark, whose parallel rays finish together).
 //!
 //! ```text
-//! cargo run --release --example incoherent -- [RAYS [SECTIONS [REPEATS]]]
+//! cargo run --release -p spherical-traversal-tools --example incoherent -- [RAYS [SECTIONS [REPEATS]]]
 //! ```
 //! Defaults: 200 000 rays, 64 sections per axis, best of 3 runs. The grid is the seed
 //! benchmark's (seed convention, radius 1e5). Rays start on a sphere of twice the radius

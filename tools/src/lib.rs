@@ -1,4 +1,4 @@
-//! The seed document's benchmark workload (`packets.rs` measures it): the grid, its rays,
+//! The seed document's benchmark workload (`tools/benches/packets.rs` measures it): the grid, its rays,
 //! the camera whose pixels' lines are those rays, and random fields.
 
 use glam::DVec3;

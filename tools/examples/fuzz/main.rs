@@ -1,7 +1,7 @@
 //! A randomised stress test of the whole library, for long runs beyond the property tests.
 //!
 //! ```text
-//! cargo run --release --example fuzz -- [SEED [SECONDS]]
+//! cargo run --release -p spherical-traversal-tools --example fuzz -- [SEED [SECONDS]]
 //! ```
 //!
 //! For `SECONDS` (default 60) it builds random grids (`random.rs`: both conventions, every

@@ -2,12 +2,12 @@
 //! walker: prints the voxels visited and the time taken (one thread).
 //!
 //! ```text
-//! cargo run --release --example seed_workload -- [RAYS_PER_SIDE [SECTIONS [KERNEL [physics]]]]
+//! cargo run --release -p spherical-traversal-tools --example seed_workload -- [RAYS_PER_SIDE [SECTIONS [KERNEL [physics]]]]
 //! ```
 //! Without arguments it runs all six rows of the seed's table. With `physics`, the same
 //! rays walk a physics-convention grid of the same size (theta cones over `[0, pi]`, phi
 //! planes over `[0, 2 pi]`), which exercises the cone family. The criterion benchmark
-//! (`cargo bench -p spherical-traversal-bench --bench packets`) measures the same workload properly; this example is
+//! (`cargo bench -p spherical-traversal-tools --bench packets`) measures the same workload properly; this example is
 //! for counts and quick profiling.
 
 use glam::DVec3;

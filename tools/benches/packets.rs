@@ -13,7 +13,7 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use spherical_traversal::{EmissionAbsorption, Integrator, Kernel, Ray, SphericalGrid, Sum};
-use spherical_traversal_bench::{RADIUS, camera, grid, random_field, rays};
+use spherical_traversal_tools::{RADIUS, camera, grid, random_field, rays};
 use std::hint::black_box;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
@@ -155,7 +155,7 @@ fn image_sum<I: Integrator>(
 }
 
 // No HTML plots: the tables in docs/ report the figures, and the plotters that draws them
-// is built with `ab_glyph` text for `examples/error_vs_time`, which has no font registered
+// is built with `ab_glyph` text for `tools/examples/error_vs_time`, which has no font registered
 // here.
 criterion_group! {
     name = benches;

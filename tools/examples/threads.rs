@@ -5,7 +5,7 @@
 //! of each.
 //!
 //! ```text
-//! cargo run --release --example threads -- [KERNEL]
+//! cargo run --release -p spherical-traversal-tools --example threads -- [KERNEL]
 //! ```
 
 use glam::DVec3;

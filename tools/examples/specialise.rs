@@ -3,7 +3,7 @@
 //! machine), one thread.
 //!
 //! ```text
-//! cargo run --release --example specialise -- [PAIRS]
+//! cargo run --release -p spherical-traversal-tools --example specialise -- [PAIRS]
 //! ```
 //! Default 11 pairs; prints a Markdown table of the median times and their ratio.
 //! Scenes (the seed benchmark's sphere, radius 1e5, 128 shells):
