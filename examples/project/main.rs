@@ -39,7 +39,7 @@ use glam::DVec3;
 use grid_options::{GridOptions, numbers, vector};
 use indicatif::{ProgressBar, ProgressDrawTarget};
 use spherical_traversal::{
-    Builtin, Camera, Convention, Image, Integrator, Kernel, SphericalGrid, UnknownKernel,
+    Builtin, Camera, Convention, Image, Kernel, SphericalGrid, UnknownKernel,
 };
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
@@ -294,32 +294,8 @@ fn parse_args(args: &[String]) -> Result<Options, String> {
     })
 }
 
-/// Renders with `integrator`, with a progress bar on standard error once the render has
-/// taken more than a second.
-fn render_with<I: Integrator>(opts: &Options, integrator: &I) -> Result<Image, String> {
-    let start = Instant::now();
-    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
-    let shown = std::sync::Once::new();
-    let image = opts
-        .grid
-        .projection(opts.camera)
-        .kernel(opts.kernel)
-        .threads(opts.threads)
-        .render_with_progress(integrator, |done, total| {
-            if start.elapsed() > Duration::from_secs(1) {
-                shown.call_once(|| {
-                    bar.set_length(total as u64);
-                    bar.set_draw_target(ProgressDrawTarget::stderr());
-                });
-            }
-            bar.set_position(done as u64);
-        });
-    bar.finish_and_clear();
-    image.map_err(|e| e.to_string())
-}
-
-/// Renders the field with the chosen integrator (one compiled walk for every built-in and
-/// precision).
+/// Renders the field with the chosen integrator (walkers compiled in the library), with a
+/// progress bar on standard error once the render has taken more than a second.
 fn render(opts: &Options) -> Result<Image, String> {
     let field = match &opts.field {
         Field::F32(v) => spherical_traversal::Field::F32(v),
@@ -329,7 +305,26 @@ fn render(opts: &Options) -> Result<Image, String> {
     if let Some(k) = &opts.absorption {
         integrator = integrator.absorption(&k[..]);
     }
-    render_with(opts, &integrator)
+    let start = Instant::now();
+    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
+    let shown = std::sync::Once::new();
+    let progress = |done: usize, total: usize| {
+        if start.elapsed() > Duration::from_secs(1) {
+            shown.call_once(|| {
+                bar.set_length(total as u64);
+                bar.set_draw_target(ProgressDrawTarget::stderr());
+            });
+        }
+        bar.set_position(done as u64);
+    };
+    let image = opts
+        .grid
+        .projection(opts.camera)
+        .kernel(opts.kernel)
+        .threads(opts.threads)
+        .render_builtin_with_progress(&integrator, &progress);
+    bar.finish_and_clear();
+    image.map_err(|e| e.to_string())
 }
 
 fn main() -> ExitCode {

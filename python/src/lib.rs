@@ -387,12 +387,12 @@ impl<'py> Field<'py> {
 }
 
 /// Renders `integrator` through `projection` with the interpreter released.
-fn render<I: st::Integrator>(
+fn render(
     py: Python<'_>,
     projection: &st::Projection<'_>,
-    integrator: &I,
+    integrator: &st::BuiltinIntegrator<'_>,
 ) -> PyResult<Vec<f64>> {
-    py.detach(|| projection.render(integrator))
+    py.detach(|| projection.render_builtin(integrator))
         .map(st::Image::into_pixels)
         .map_err(value_error)
 }

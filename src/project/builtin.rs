@@ -1,15 +1,20 @@
-//! The built-in integrators chosen at run time, by name: one integrator type for all of
-//! them, so a program that offers every built-in (the command line, the Python binding)
-//! compiles the walkers' loops once, not once per integrator and field precision.
+//! The built-in integrators chosen at run time, by name, rendered here: a program that
+//! offers every built-in (the command line, the Python binding) links walkers' loops
+//! compiled once, in this crate, instead of compiling them once per integrator and field
+//! precision itself.
 //!
-//! Its arithmetic is the typed integrators' (`integrate.rs`), called through the same
-//! functions, so its pixels are theirs bit for bit.
+//! The built-ins fall into four shapes, each one integrator type with the choices within
+//! it made without a branch per visit (a weight, a comparison) and the field's precision
+//! a predictable branch: `Column` (sum, voxel-sum), `MeanOf`, `Extreme` (max, min) and
+//! `Absorbing` (emission-absorption). Their arithmetic is the typed integrators'
+//! (`integrate.rs`), called through the same functions, so their pixels are those of
+//! [`Sum`](crate::Sum), [`Mean`](crate::Mean), ... bit for bit.
 
-use super::ProjectError;
 use super::integrate::{
     Integrator, Segment, Step, Value, absorb, absorb_step, check_field, column, extreme_of, full,
     larger, mean, mean_of, one_by_one, smaller, update, values,
 };
+use super::{Image, ProjectError, Projection};
 use crate::grid::SphericalGrid;
 use crate::simd::MAX_LANES;
 use std::fmt;
@@ -170,10 +175,9 @@ impl Field<'_> {
     }
 }
 
-/// A built-in integrator over its fields, chosen at run time ([`Builtin::over`]): the same
-/// pixels as the typed integrator ([`Sum`](crate::Sum), ...) bit for bit, through one
-/// compiled walk for every built-in and precision (at the cost of a predictable branch per
-/// visit).
+/// A built-in integrator over its fields, chosen at run time ([`Builtin::over`]), rendered
+/// with [`Projection::render_builtin`]: the same pixels as the typed integrator
+/// ([`Sum`](crate::Sum), ...) bit for bit, with the walkers' loops compiled in this crate.
 ///
 /// ```
 /// use spherical_traversal::{Builtin, Camera, Convention, Edges, SphericalGrid};
@@ -186,7 +190,7 @@ impl Field<'_> {
 /// let integrator: Builtin = "max".parse()?;
 /// let image = grid
 ///     .projection(Camera::orthographic(DVec3::Z).size(8, 8))
-///     .render(&integrator.over(&field[..]))?;
+///     .render_builtin(&integrator.over(&field[..]))?;
 /// assert_eq!(image.get(4, 4), 1.0);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
@@ -223,107 +227,218 @@ impl<'a> BuiltinIntegrator<'a> {
         self.builtin
     }
 
-    /// The absorption field, known to be there for emission-absorption once
-    /// [`Integrator::check`] passed.
-    #[inline(always)]
-    fn absorption_field(&self) -> Field<'a> {
-        self.absorption.unwrap_or(self.field)
+    /// Renders through `projection` with the integrator of this built-in's shape, after
+    /// checking that its options fit it (the fields are checked by that integrator).
+    pub(super) fn render_in(
+        &self,
+        projection: &Projection<'_>,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<Image, ProjectError> {
+        let ea = self.builtin == Builtin::EmissionAbsorption;
+        let not_for = |option| ProjectError::NotFor {
+            option,
+            integrator: self.builtin.name(),
+        };
+        if !ea && self.absorption.is_some() {
+            return Err(not_for("absorption"));
+        }
+        if !ea && self.stop_below != 0.0 {
+            return Err(not_for("stop_below"));
+        }
+        let field = self.field;
+        match self.builtin {
+            Builtin::Sum | Builtin::VoxelSum => {
+                let by_length = self.builtin == Builtin::Sum;
+                projection.render_with_progress(&Column { field, by_length }, progress)
+            }
+            Builtin::Mean => projection.render_with_progress(&MeanOf { field }, progress),
+            Builtin::Max | Builtin::Min => {
+                let max = self.builtin == Builtin::Max;
+                projection.render_with_progress(&Extreme { field, max }, progress)
+            }
+            Builtin::EmissionAbsorption => {
+                let absorbing = Absorbing {
+                    emission: field,
+                    absorption: self.absorption.ok_or(ProjectError::MissingAbsorption)?,
+                    stop_below: self.stop_below,
+                };
+                projection.render_with_progress(&absorbing, progress)
+            }
+        }
     }
 }
 
-impl Integrator for BuiltinIntegrator<'_> {
-    /// The typed integrator's state in the first place (and a mean's length or
-    /// emission-absorption's transmittance in the second).
-    type State = (f64, f64);
+/// Sum (`sum f dl`) and voxel-sum (`sum f`, a weight of 1: `f * 1` is `f` exactly): the
+/// column `sum f w` with the visit's weight `w`.
+struct Column<'a> {
+    field: Field<'a>,
+    /// Whether a visit's weight is its length (sum) or 1 (voxel-sum).
+    by_length: bool,
+}
 
-    fn start(&self) -> (f64, f64) {
-        match self.builtin {
-            Builtin::Sum | Builtin::Mean | Builtin::VoxelSum => (0.0, 0.0),
-            Builtin::Max => (f64::NEG_INFINITY, 0.0),
-            Builtin::Min => (f64::INFINITY, 0.0),
-            Builtin::EmissionAbsorption => (0.0, 1.0),
-        }
+impl Column<'_> {
+    /// A visit's weight.
+    #[inline(always)]
+    fn weight(&self, dl: f64) -> f64 {
+        if self.by_length { dl } else { 1.0 }
     }
+}
 
+impl Integrator for Column<'_> {
+    type State = f64;
+    fn start(&self) -> f64 {
+        0.0
+    }
+    #[inline(always)]
+    fn visit(&self, acc: &mut f64, s: &Segment) {
+        *acc = column(*acc, self.field.at(s.offset), self.weight(s.length()));
+    }
+    fn finish(&self, acc: &f64) -> f64 {
+        *acc
+    }
+    fn check(&self, grid: &SphericalGrid) -> Result<(), ProjectError> {
+        self.field.check(grid, "field", false)
+    }
+    #[inline(always)]
+    fn visit_step(&self, acc: &mut [f64], step: &Step<'_>) {
+        let Some(acc) = full(acc) else {
+            return one_by_one(self, acc, step);
+        };
+        let (f, dl) = (
+            self.field.step_values(&step.offsets(), step.width),
+            step.lengths(),
+        );
+        update(acc, step, |acc, i| column(acc, f[i], self.weight(dl[i])));
+    }
+}
+
+/// The length-weighted mean, `sum f dl / sum dl`.
+struct MeanOf<'a> {
+    field: Field<'a>,
+}
+
+impl Integrator for MeanOf<'_> {
+    /// `(sum f dl, sum dl)`.
+    type State = (f64, f64);
+    fn start(&self) -> (f64, f64) {
+        (0.0, 0.0)
+    }
     #[inline(always)]
     fn visit(&self, state: &mut (f64, f64), s: &Segment) {
-        let f = self.field.at(s.offset);
-        *state = match self.builtin {
-            Builtin::Sum => (column(state.0, f, s.length()), state.1),
-            Builtin::Mean => mean(*state, f, s.length()),
-            Builtin::Max => (larger(state.0, f), state.1),
-            Builtin::Min => (smaller(state.0, f), state.1),
-            Builtin::VoxelSum => (state.0 + f, state.1),
-            Builtin::EmissionAbsorption => {
-                let k = self.absorption_field().at(s.offset);
-                absorb(state.0, state.1, f, k, s.length())
-            }
-        };
+        *state = mean(*state, self.field.at(s.offset), s.length());
     }
-
     fn finish(&self, state: &(f64, f64)) -> f64 {
-        match self.builtin {
-            Builtin::Mean => mean_of(state),
-            Builtin::Max => extreme_of(state.0, f64::NEG_INFINITY),
-            Builtin::Min => extreme_of(state.0, f64::INFINITY),
-            Builtin::Sum | Builtin::VoxelSum | Builtin::EmissionAbsorption => state.0,
-        }
+        mean_of(state)
+    }
+    fn check(&self, grid: &SphericalGrid) -> Result<(), ProjectError> {
+        self.field.check(grid, "field", false)
+    }
+    #[inline(always)]
+    fn visit_step(&self, states: &mut [(f64, f64)], step: &Step<'_>) {
+        let Some(states) = full(states) else {
+            return one_by_one(self, states, step);
+        };
+        let (f, dl) = (
+            self.field.step_values(&step.offsets(), step.width),
+            step.lengths(),
+        );
+        update(states, step, |state, i| mean(state, f[i], dl[i]));
+    }
+}
+
+/// Max and min: the running extreme.
+struct Extreme<'a> {
+    field: Field<'a>,
+    /// Whether it is the maximum.
+    max: bool,
+}
+
+impl Extreme<'_> {
+    /// The extreme after a visit of value `f`.
+    #[inline(always)]
+    fn next(&self, best: f64, f: f64) -> f64 {
+        let (hi, lo) = (larger(best, f), smaller(best, f));
+        if self.max { hi } else { lo }
     }
 
+    /// The state before the first visit, an infinity no finite value reaches.
+    fn start(&self) -> f64 {
+        if self.max {
+            f64::NEG_INFINITY
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+impl Integrator for Extreme<'_> {
+    type State = f64;
+    fn start(&self) -> f64 {
+        Extreme::start(self)
+    }
+    #[inline(always)]
+    fn visit(&self, best: &mut f64, s: &Segment) {
+        *best = self.next(*best, self.field.at(s.offset));
+    }
+    fn finish(&self, best: &f64) -> f64 {
+        extreme_of(*best, Extreme::start(self))
+    }
     fn check(&self, grid: &SphericalGrid) -> Result<(), ProjectError> {
-        let ea = self.builtin == Builtin::EmissionAbsorption;
-        if ea && self.absorption.is_none() {
-            return Err(ProjectError::MissingAbsorption);
-        }
-        if !ea && self.absorption.is_some() {
-            return Err(ProjectError::NotFor {
-                option: "absorption",
-                integrator: self.builtin.name(),
-            });
-        }
-        if !ea && self.stop_below != 0.0 {
-            return Err(ProjectError::NotFor {
-                option: "stop_below",
-                integrator: self.builtin.name(),
-            });
-        }
+        self.field.check(grid, "field", false)
+    }
+    #[inline(always)]
+    fn visit_step(&self, best: &mut [f64], step: &Step<'_>) {
+        let Some(best) = full(best) else {
+            return one_by_one(self, best, step);
+        };
+        let f = self.field.step_values(&step.offsets(), step.width);
+        update(best, step, |best, i| self.next(best, f[i]));
+    }
+}
+
+/// Emission-absorption over fields of either precision.
+struct Absorbing<'a> {
+    emission: Field<'a>,
+    absorption: Field<'a>,
+    stop_below: f64,
+}
+
+impl Integrator for Absorbing<'_> {
+    /// `(I, T)`, as [`EmissionAbsorption`](crate::EmissionAbsorption)'s.
+    type State = (f64, f64);
+    fn start(&self) -> (f64, f64) {
+        (0.0, 1.0)
+    }
+    #[inline(always)]
+    fn visit(&self, state: &mut (f64, f64), s: &Segment) {
+        let (j, k) = (self.emission.at(s.offset), self.absorption.at(s.offset));
+        *state = absorb(state.0, state.1, j, k, s.length());
+    }
+    fn finish(&self, state: &(f64, f64)) -> f64 {
+        state.0
+    }
+    fn check(&self, grid: &SphericalGrid) -> Result<(), ProjectError> {
         if !(0.0..=1.0).contains(&self.stop_below) {
             return Err(ProjectError::StopBelow(self.stop_below));
         }
-        let name = if ea { "emission" } else { "field" };
-        self.field.check(grid, name, false)?;
-        match self.absorption {
-            Some(k) => k.check(grid, "absorption", true),
-            None => Ok(()),
-        }
+        self.emission.check(grid, "emission", false)?;
+        self.absorption.check(grid, "absorption", true)
     }
-
     #[inline(always)]
     fn done(&self, state: &(f64, f64)) -> bool {
         state.1 < self.stop_below
     }
-
     fn stops(&self) -> bool {
-        self.builtin == Builtin::EmissionAbsorption && self.stop_below > 0.0
+        self.stop_below > 0.0
     }
-
     #[inline(always)]
     fn visit_step(&self, states: &mut [(f64, f64)], step: &Step<'_>) {
         let Some(states) = full(states) else {
             return one_by_one(self, states, step);
         };
         let offsets = step.offsets();
-        let (f, dl) = (self.field.step_values(&offsets, step.width), step.lengths());
-        match self.builtin {
-            Builtin::Sum => update(states, step, |(acc, b), i| (column(acc, f[i], dl[i]), b)),
-            Builtin::Mean => update(states, step, |state, i| mean(state, f[i], dl[i])),
-            Builtin::Max => update(states, step, |(best, b), i| (larger(best, f[i]), b)),
-            Builtin::Min => update(states, step, |(best, b), i| (smaller(best, f[i]), b)),
-            Builtin::VoxelSum => update(states, step, |(acc, b), i| (acc + f[i], b)),
-            Builtin::EmissionAbsorption => {
-                let k = self.absorption_field().step_values(&offsets, step.width);
-                absorb_step(states, step, &f, &k);
-            }
-        }
+        let j = self.emission.step_values(&offsets, step.width);
+        let k = self.absorption.step_values(&offsets, step.width);
+        absorb_step(states, step, &j, &k);
     }
 }

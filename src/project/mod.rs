@@ -289,6 +289,26 @@ impl Projection<'_> {
         self.render_with_progress(integrator, |_, _| {})
     }
 
+    /// Renders a built-in integrator chosen at run time ([`Builtin::over`]): its typed
+    /// integrator's image bit for bit, through walkers' loops compiled in this crate (a
+    /// caller offering every built-in compiles none of its own).
+    pub fn render_builtin(
+        &self,
+        integrator: &BuiltinIntegrator<'_>,
+    ) -> Result<Image, ProjectError> {
+        integrator.render_in(self, &|_, _| {})
+    }
+
+    /// [`Projection::render_builtin`] with [`Projection::render_with_progress`]'s
+    /// `progress`.
+    pub fn render_builtin_with_progress(
+        &self,
+        integrator: &BuiltinIntegrator<'_>,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<Image, ProjectError> {
+        integrator.render_in(self, progress)
+    }
+
     /// [`Projection::render`], calling `progress(done, total)` from the rendering threads
     /// each time one more of the image's `total` tiles (16 x 16 pixels) is done.
     pub fn render_with_progress<I: Integrator>(

@@ -743,7 +743,7 @@ fn same_images<I: Integrator>(
     for &k in Kernel::ALL {
         let projection = grid.projection(camera).kernel(k);
         let want = projection.render(typed).unwrap();
-        let got = projection.render(chosen).unwrap();
+        let got = projection.render_builtin(chosen).unwrap();
         same_bits(got.pixels(), want.pixels(), k);
     }
 }
@@ -837,10 +837,10 @@ fn builtins_chosen_by_name_give_the_typed_integrators_images_bit_for_bit() {
                 }
             }
             let voxel_sum = by_name("voxel-sum", Field::F64(&f64s));
-            for (k, image, _) in every_kernel(grid, camera, &voxel_sum) {
-                if k.is_double() {
-                    same_bits(image.pixels(), &want, k);
-                }
+            for &k in Kernel::ALL.iter().filter(|k| k.is_double()) {
+                let projection = grid.projection(camera).kernel(k);
+                let image = projection.render_builtin(&voxel_sum).unwrap();
+                same_bits(image.pixels(), &want, k);
             }
         }
     }
@@ -864,7 +864,8 @@ fn builtins_have_names_and_refuse_options_they_do_not_take() {
     let grid = physics(Edges::uniform(0.0, 1.0, 2), 2, 2);
     let field = [1.0; 8];
     let camera = Camera::orthographic(DVec3::Z).size(4, 4);
-    let render = |i: &spherical_traversal::BuiltinIntegrator<'_>| grid.projection(camera).render(i);
+    let render =
+        |i: &spherical_traversal::BuiltinIntegrator<'_>| grid.projection(camera).render_builtin(i);
     let ea = Builtin::EmissionAbsorption.over(&field[..]);
     assert_eq!(render(&ea), Err(ProjectError::MissingAbsorption));
     assert_eq!(
