@@ -1,6 +1,6 @@
 //! A second, independent reference walker ("oracle") for the property tests, written for
-//! clarity and speed of many cases rather than for the last digit: plain `f64`, the ray's
-//! own time throughout (the exact reference walk, `reference.rs`, works in double-double
+//! clarity and speed of many cases rather than for the last digit: `f64` (but for the fan
+//! planes' crossings), the ray's own time throughout (the exact reference walk, `reference.rs`, works in double-double
 //! for the fixed and stiff cases).
 //!
 //! It shares nothing with the library's walker except the public grid accessors and the
@@ -27,9 +27,12 @@
 //! Step 4 is only right for rays that do not lie in a boundary surface; the property tests
 //! use generic rays. The only numerical care taken: discriminants are written in forms
 //! without catastrophic cancellation (Lagrange's identity for spheres, an expanded form for
-//! cones, whose naive discriminant loses nearly flat and narrow cones), and quadratic roots
-//! are taken in the stable form.
+//! cones, whose naive discriminant loses nearly flat and narrow cones), quadratic roots
+//! are taken in the stable form, a fan plane's crossing is taken in double-double from the
+//! origin's exact offset (its offset and rate cancel for lines starting near the plane or
+//! running nearly along it), and a full circle's last fan edge is not a second plane.
 
+use crate::exact::{DD, two_sum};
 use glam::{DVec2, DVec3};
 use spherical_traversal::{Convention, Ray, SphericalGrid, Visit, VoxelIndex};
 use std::f64::consts::{FRAC_PI_2, TAU};
@@ -42,6 +45,8 @@ pub fn walk(grid: &SphericalGrid, ray: &Ray) -> Vec<Visit> {
         .time_tolerance(ray)
         .expect("the oracle needs a valid ray");
     let q = ray.origin - grid.center();
+    // What rounding `q` left out, for the fans' planes (see `fan_times`).
+    let q_lo = DVec3::from_array([0, 1, 2].map(|k| two_sum(ray.origin[k], -grid.center()[k]).1));
     let d = ray.direction;
     let r_max = *grid.radial_edges().last().unwrap();
 
@@ -56,7 +61,7 @@ pub fn walk(grid: &SphericalGrid, ray: &Ray) -> Vec<Visit> {
     }
 
     // Steps 1 and 2.
-    let mut times: Vec<f64> = candidate_times(grid, q, d)
+    let mut times: Vec<f64> = candidate_times(grid, q, q_lo, d)
         .into_iter()
         .filter(|&t| t > t_begin && t < t_end)
         .collect();
@@ -135,9 +140,10 @@ pub fn sphere_roots(q: DVec3, d: DVec3, r: f64) -> Option<(f64, f64)> {
     Some(((-b - half) / a, (-b + half) / a))
 }
 
-/// Every root of every boundary surface along `q + t d` (relative to the centre), plus the
-/// closest approaches to the centre and to the fan axes. Unsorted, any sign of `t`.
-pub fn candidate_times(grid: &SphericalGrid, q: DVec3, d: DVec3) -> Vec<f64> {
+/// Every root of every boundary surface along `q + t d` (relative to the centre; `q + q_lo`
+/// the origin's offset from the centre exactly), plus the closest approaches to the centre
+/// and to the fan axes. Unsorted, any sign of `t`.
+pub fn candidate_times(grid: &SphericalGrid, q: DVec3, q_lo: DVec3, d: DVec3) -> Vec<f64> {
     let mut times = Vec::new();
 
     // Spheres, and the closest approach to the centre (where theta and all fan angles
@@ -154,12 +160,12 @@ pub fn candidate_times(grid: &SphericalGrid, q: DVec3, d: DVec3) -> Vec<f64> {
 
     match grid.convention() {
         Convention::Seed => {
-            fan_times(grid.polar_edges(), xy(q), xy(d), &mut times);
-            fan_times(grid.azimuthal_edges(), xz(q), xz(d), &mut times);
+            fan_times(grid.polar_edges(), [xy(q), xy(q_lo)], xy(d), &mut times);
+            fan_times(grid.azimuthal_edges(), [xz(q), xz(q_lo)], xz(d), &mut times);
         }
         Convention::Physics => {
             cone_times(grid.polar_edges(), q, d, &mut times);
-            fan_times(grid.azimuthal_edges(), xy(q), xy(d), &mut times);
+            fan_times(grid.azimuthal_edges(), [xy(q), xy(q_lo)], xy(d), &mut times);
         }
     }
     times.retain(|t| t.is_finite());
@@ -177,14 +183,30 @@ fn xz(v: DVec3) -> DVec2 {
 }
 
 /// Crossings of the planes (through the fan's axis) of every edge, and the closest
-/// approach to the axis, for the projected line `q + t d`.
-fn fan_times(edges: &[f64], q: DVec2, d: DVec2, times: &mut Vec<f64>) {
-    for &angle in edges {
-        // The edge's line through the origin has normal (-sin a, cos a).
-        let normal = DVec2::new(-angle.sin(), angle.cos());
-        let rate = normal.dot(d);
-        if rate != 0.0 {
-            times.push(-normal.dot(q) / rate);
+/// approach to the axis, for the projected line `q + t d` (`q = q_hi + q_lo` exactly).
+fn fan_times(edges: &[f64], [q, q_lo]: [DVec2; 2], d: DVec2, times: &mut Vec<f64>) {
+    // A full circle's last edge is its first: its plane is not computed again from an
+    // angle 2 pi away (whose sine and cosine round differently, a second plane a few ulps
+    // off the first).
+    let distinct = match edges {
+        [lo, .., hi] if is_full_circle(*lo, *hi) => &edges[..edges.len() - 1],
+        _ => edges,
+    };
+    for &angle in distinct {
+        // The edge's line through the origin has normal (-sin a, cos a). The line's offset
+        // from it, `normal . q`, cancels where the line starts near the plane (and then even
+        // the rounding of `q` shows), and its rate, `normal . d`, where the line runs nearly
+        // along it: both are taken in double-double (from `q` exactly), the time rounded
+        // once.
+        let (nx, ny) = (DD::new(-angle.sin()), DD::new(angle.cos()));
+        let rate = nx * DD::new(d.x) + ny * DD::new(d.y);
+        if rate.hi != 0.0 {
+            let exact = |k: usize| DD {
+                hi: q[k],
+                lo: q_lo[k],
+            };
+            let offset = nx * exact(0) + ny * exact(1);
+            times.push(-(offset / rate).f());
         }
     }
     let dd = d.dot(d);

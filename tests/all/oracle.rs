@@ -447,6 +447,46 @@ fn nearly_flat_cone_is_crossed() {
     compare(&grid, &ray).unwrap();
 }
 
+/// Regression: a line starting 3e-7 rad from the plane of a full circle's two fan edges
+/// (phi = -2.43, the same as its last edge 3.85, and 0.71), found by the near-pole
+/// property. The plane's crossing, with the first edge's sine and cosine, is
+/// 0.05469766418599916 (exact rational arithmetic); the walker's was 2.7e-13 from it. The
+/// oracle's was 9.7e-12 off, outside the comparison's 4e-12 for this ray: its plain dot
+/// product cancelled, and the last edge's sine and cosine, rounded from an angle 2 pi away,
+/// made a second plane whose crossing was 5.4e-12 earlier.
+#[test]
+fn a_line_starting_near_a_fan_plane_is_compared_accurately() {
+    let grid = SphericalGrid::builder(Convention::Physics)
+        .center(DVec3::new(
+            0.2548017695204002,
+            -0.6481362982357217,
+            1.5190267263419492,
+        ))
+        .radial(Edges::uniform(0.0, 0.1572313974636031, 1))
+        .polar(Edges::explicit([1.348808710971244e-7, 1.5574881187106517]))
+        .azimuthal(Edges::explicit([
+            -2.4328451188530007,
+            0.7087475347367924,
+            3.8503401883265855,
+        ]))
+        .build()
+        .unwrap();
+    let ray = Ray::with_range(
+        DVec3::new(0.19903636499653837, -0.6959469191496577, 1.552104913986469),
+        DVec3::new(0.8272614389258754, 0.7092547401263216, 1.686504309553412),
+        0.025404350552489165,
+        0.16849162943350793,
+    );
+    let exact = 0.05469766418599916;
+    let oracle = reference::walk(&grid, &ray);
+    assert!(
+        (oracle[0].t_exit - exact).abs() < 1e-15,
+        "{}",
+        show(&oracle)
+    );
+    compare(&grid, &ray).unwrap();
+}
+
 /// Regression: a narrow theta cone around the north pole, `theta = 1e-7` (the grid is
 /// everything outside it), crossed by a ray parallel to x at height `z = 0.5` and `4.5e-8`
 /// from the z axis: it leaves the grid at `0.5 - h` and comes back at `0.5 + h`,
