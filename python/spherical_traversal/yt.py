@@ -53,6 +53,51 @@ def _orientation(normal_vector, north_vector):
     return normal, north / np.linalg.norm(north)
 
 
+def _edges(block, axes):
+    """The block's cell edges on each of ``axes`` (yt's ``(r, theta, phi)``): uniform from its
+    extent and cell count, or from its ``cell_widths`` where yt stretches its cells (the
+    stream frontend's ``cell_widths=`` and Athena++'s non-uniform meshes). Checked against
+    the cell centres and widths yt itself gives every cell: a block whose cells are not
+    what these edges say raises ``ValueError`` instead of being projected on an assumption.
+    Uniform axes are ``(lo, hi, n)`` tuples, stretched ones arrays of edges."""
+    lo, hi = block.LeftEdge.d, block.RightEdge.d
+    shape = tuple(int(n) for n in block.ActiveDimensions)
+    widths = getattr(block, "cell_widths", None)
+    out = []
+    for k, axis in enumerate(axes):
+        extent = float(hi[k] - lo[k])
+        tol = 1e-10 * max(abs(float(lo[k])), abs(float(hi[k])), extent)
+        if widths is None:
+            edges = np.linspace(lo[k], hi[k], shape[k] + 1)
+            out.append((float(lo[k]), float(hi[k]), shape[k]))
+        else:
+            w = np.asarray(widths[k], dtype=np.float64)
+            if w.shape != (shape[k],) or not np.all(w > 0):
+                raise ValueError(
+                    f"block {block.id}: its {axis} cell widths {w.shape} do not give "
+                    f"{shape[k]} cells of positive width"
+                )
+            edges = float(lo[k]) + np.concatenate([[0.0], np.cumsum(w)])
+            if abs(edges[-1] - hi[k]) > tol:
+                raise ValueError(
+                    f"block {block.id}: its {axis} cell widths add up to "
+                    f"{edges[-1] - lo[k]!r}, its extent is {extent!r}"
+                )
+            edges[0], edges[-1] = lo[k], hi[k]
+            out.append(edges)
+        centres = 0.5 * (edges[:-1] + edges[1:])
+        line = [np.newaxis] * 3
+        line[k] = slice(None)
+        for name, want in ((axis, centres), (f"d{axis}", np.diff(edges))):
+            got = np.asarray(block["index", name].d, dtype=np.float64)
+            if got.shape != shape or np.max(np.abs(got - want[tuple(line)])) > tol:
+                raise ValueError(
+                    f"block {block.id}: yt's {name} of its cells is not that of cells "
+                    f"between its edges on {axis} (a layout this helper does not understand)"
+                )
+    return out
+
+
 def _blocks(data_source):
     """``(grid, mask)`` for every block: ``mask`` is False where a finer block covers a cell."""
     source = data_source.all_data() if hasattr(data_source, "all_data") else data_source
@@ -120,11 +165,7 @@ def off_axis_projection(
     total = weights = None
     units = None
     for block, mask in blocks:
-        lo, hi = block.LeftEdge.d, block.RightEdge.d
-        shape = tuple(int(n) for n in block.ActiveDimensions)
-        grid = SphericalGrid(
-            *[(float(lo[k]), float(hi[k]), shape[k]) for k in range(3)], convention="physics"
-        )
+        grid = SphericalGrid(*_edges(block, ("r", "theta", "phi")), convention="physics")
         values = block[item]
         units = values.units
         field = np.asarray(values.d, dtype=np.float64)

@@ -150,3 +150,92 @@ def test_bad_arguments_raise_value_error():
     cartesian = yt.load_uniform_grid({"density": (np.ones((4, 4, 4)), "g/cm**3")}, (4, 4, 4))
     with pytest.raises(ValueError, match="not spherical"):
         off_axis_projection(cartesian, [0.5] * 3, [0, 0, 1], 1.0, 8, DENSITY)
+
+
+def stretched(density, edges, nprocs=1):
+    """A stream dataset on cells between ``edges`` (r, theta, phi), from ``cell_widths``."""
+    shape = density.shape
+    bbox = np.array([[e[0], e[-1]] for e in edges])
+    return yt.load_uniform_grid(
+        {"density": (density, "g/cm**3")}, shape, bbox=bbox, geometry="spherical",
+        length_unit="cm", nprocs=nprocs, cell_widths=[np.diff(e) for e in edges],
+    )
+
+
+def test_log_spaced_shells_project_to_their_columns():
+    # Log-spaced shells (the usual grid of winds and discs), each holding its mean of 1/r^2.
+    radial = np.geomspace(0.1, 1.0, 65)
+    a, b = radial[:-1], radial[1:]
+    shell = 3 * (b - a) / (b**3 - a**3)
+    density = np.broadcast_to(shell[:, None, None], (64, 32, 48)).copy()
+    edges = [radial, np.linspace(0, np.pi, 33), np.linspace(0, 2 * np.pi, 49)]
+    image = off_axis_projection(stretched(density, edges), [0, 0, 0], [0, 0, 1], 2.0, 129,
+                                DENSITY)
+    # Through the centre: each shell twice, along its thickness.
+    assert abs(image.d[64, 64] - np.sum(2 * shell * (b - a))) <= 1e-12 * image.d[64, 64]
+    # Everywhere: the sum over shells of the value times the chord through the shell.
+    bs = impact(129, 2.0)
+    want = sum(s * (chord(hi, bs) - chord(lo, bs)) for s, lo, hi in zip(shell, a, b))
+    assert np.allclose(image.d, want, rtol=1e-12, atol=1e-14)
+
+
+def test_stretched_shells_and_polar_cells_project_to_their_columns():
+    # The northern hemisphere of a hollow ball, on stretched shells and polar cells whose
+    # equator edge is not where uniform cells would put it (4 cells above it, 2 below).
+    radial = np.geomspace(0.1, 1.0, 9)
+    polar = np.array([0.0, 0.4, 0.8, 1.2, np.pi / 2, 2.4, np.pi])
+    density = np.zeros((8, 6, 4))
+    density[:, :4, :] = 1.0
+    edges = [radial, polar, np.linspace(0, 2 * np.pi, 5)]
+    image = off_axis_projection(stretched(density, edges), [0, 0, 0], [1, 0, 0], 2.2, 24,
+                                DENSITY, north_vector=[0, 0, 1])
+    u = (np.arange(24) + 0.5 - 12) * (2.2 / 24)
+    bs = impact(24, 2.2)
+    want = (chord(1.0, bs) - chord(0.1, bs)) * (u[None, :] > 0)  # [east, north]
+    assert np.allclose(image.d, want, rtol=0, atol=1e-12)
+
+
+def test_blocks_with_different_stretchings_give_the_single_blocks_image():
+    rng = np.random.default_rng(3)
+    density = rng.uniform(0.5, 1.5, (16, 8, 8))
+    polar = np.concatenate([np.linspace(0, 1.0, 5), np.geomspace(1.2, np.pi, 4)])
+    edges = [np.geomspace(0.1, 1.0, 17), polar, np.linspace(0, 2 * np.pi, 9)]
+    one = off_axis_projection(stretched(density, edges), [0, 0, 0], [1, 2, 3], 2.2, 24, DENSITY)
+    many_ds = stretched(density, edges, nprocs=4)
+    widths = {tuple(np.round(g.cell_widths[0], 12)) for g in many_ds.index.grids}
+    assert len(many_ds.index.grids) == 4 and len(widths) == 2
+    many = off_axis_projection(many_ds, [0, 0, 0], [1, 2, 3], 2.2, 24, DENSITY)
+    assert (one.d > 0).any() and np.allclose(many.d, one.d, rtol=1e-13, atol=1e-14)
+
+
+def test_blocks_whose_cells_are_not_what_their_edges_say_are_refused():
+    from spherical_traversal.yt import _edges
+
+    ds = stretched(np.ones((4, 4, 4)), [np.geomspace(0.1, 1, 5), np.linspace(0, np.pi, 5),
+                                        np.linspace(0, 2 * np.pi, 5)])
+    block = ds.index.grids[0]
+    _edges(block, ("r", "theta", "phi"))  # understood
+
+    class Shifted:
+        """The block, but yt reports its theta centres a little off (a layout not read)."""
+
+        def __init__(self, block):
+            self.block = block
+
+        def __getattr__(self, name):
+            return getattr(self.block, name)
+
+        def __getitem__(self, key):
+            values = self.block[key]
+            return values * (1 + 1e-6) if key == ("index", "theta") else values
+
+    with pytest.raises(ValueError, match="theta of its cells"):
+        _edges(Shifted(block), ("r", "theta", "phi"))
+
+    class Unstretched(Shifted):
+        """The block, but without the cell widths it was made with."""
+
+        cell_widths = None
+
+    with pytest.raises(ValueError, match="r of its cells"):
+        _edges(Unstretched(block), ("r", "theta", "phi"))
