@@ -98,6 +98,73 @@ def _edges(block, axes):
     return out
 
 
+_AXES = ("r", "theta", "phi")
+
+
+def _edge_array(axis):
+    """An axis of ``_edges`` as an array of edges."""
+    if isinstance(axis, tuple):
+        lo, hi, n = axis
+        return np.linspace(lo, hi, n + 1)
+    return np.asarray(axis)
+
+
+def _pieces(blocks):
+    """``(edges, values, mask)`` for each grid to project: ``values(name)`` gives the field
+    ``name`` on it as ``(array, units)``. One piece per block; or, where the blocks cover none
+    of each other's cells and tile a product of edges (a dataset split into blocks, as
+    ``nprocs=`` splits it), one piece for them all, so that a line lying in a plane between
+    two blocks (each block's top edge is closed) is walked once, not once per block."""
+    pieces = [(_edges(block, _AXES), block, mask) for block, mask in blocks]
+    if len(pieces) > 1 and all(np.all(mask) for _, _, mask in pieces):
+        tiled = _tiled(pieces)
+        if tiled is not None:
+            return [tiled]
+
+    def values_of(block):
+        def values(name):
+            values = block[name]
+            return np.asarray(values.d, dtype=np.float64), values.units
+
+        return values
+
+    return [(edges, values_of(block), mask) for edges, block, mask in pieces]
+
+
+def _tiled(pieces):
+    """The blocks of ``pieces`` as one piece, if their edges tile a product of edges (every
+    block's edges a run of the union's on each axis, every cell of the product in exactly
+    one block); else None."""
+    arrays = [[_edge_array(axis) for axis in edges] for edges, _, _ in pieces]
+    union = [np.unique(np.concatenate([a[k] for a in arrays])) for k in range(3)]
+    boxes = []
+    for a in arrays:
+        box = []
+        for k in range(3):
+            start = int(np.searchsorted(union[k], a[k][0]))
+            stop = start + len(a[k]) - 1
+            if stop >= len(union[k]) or not np.array_equal(union[k][start:stop + 1], a[k]):
+                return None
+            box.append(slice(start, stop))
+        boxes.append(tuple(box))
+    shape = tuple(len(u) - 1 for u in union)
+    cover = np.zeros(shape, dtype=np.int64)
+    for box in boxes:
+        cover[box] += 1
+    if not np.all(cover == 1):
+        return None
+
+    def values(name):
+        out = np.empty(shape)
+        units = None
+        for box, (_, block, _) in zip(boxes, pieces):
+            v = block[name]
+            out[box], units = v.d, v.units
+        return out, units
+
+    return list(union), values, np.ones(shape, dtype=bool)
+
+
 def _blocks(data_source):
     """``(grid, mask)`` for every block: ``mask`` is False where a finer block covers a cell."""
     source = data_source.all_data() if hasattr(data_source, "all_data") else data_source
@@ -164,11 +231,9 @@ def off_axis_projection(
     integrator = {"integrate": "sum", "sum": "voxel-sum", "mip": "max"}[method]
     total = weights = None
     units = None
-    for block, mask in blocks:
-        grid = SphericalGrid(*_edges(block, ("r", "theta", "phi")), convention="physics")
-        values = block[item]
-        units = values.units
-        field = np.asarray(values.d, dtype=np.float64)
+    for edges, values, mask in _pieces(blocks):
+        grid = SphericalGrid(*edges, convention="physics")
+        field, units = values(item)
         if method == "mip":
             # Covered cells never win: they take the block's smallest value.
             field = np.where(mask, field, field.min())
@@ -176,7 +241,7 @@ def off_axis_projection(
             total = image if total is None else np.fmax(total, image)
             continue
         if weight is not None:
-            w = np.asarray(block[weight].d, dtype=np.float64) * mask
+            w = values(weight)[0] * mask
             field = field * w
             image_w = grid.project(w, integrator="sum", **camera)
             weights = image_w if weights is None else weights + image_w

@@ -239,3 +239,17 @@ def test_blocks_whose_cells_are_not_what_their_edges_say_are_refused():
 
     with pytest.raises(ValueError, match="r of its cells"):
         _edges(Unstretched(block), ("r", "theta", "phi"))
+
+
+@pytest.mark.parametrize("stretch", [False, True])
+def test_lines_in_a_plane_between_blocks_count_once(stretch):
+    # Four blocks (two shells, two azimuthal halves), viewed along the axis with an odd
+    # image: its middle row lies in the plane phi = 0 / pi between the halves, and its
+    # middle pixel on the axis, in every block's edge.
+    radial = np.geomspace(0.1, 1.0, 17) if stretch else np.linspace(0.1, 1.0, 17)
+    edges = [radial, np.linspace(0, np.pi, 9), np.linspace(0, 2 * np.pi, 9)]
+    ds = stretched(np.ones((16, 8, 8)), edges, nprocs=4)
+    assert len(ds.index.grids) == 4
+    image = off_axis_projection(ds, [0, 0, 0], [0, 0, 1], 2.2, 23, DENSITY)
+    bs = impact(23, 2.2)
+    assert np.allclose(image.d, chord(1.0, bs) - chord(0.1, bs), rtol=0, atol=1e-12)
