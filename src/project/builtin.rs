@@ -11,8 +11,8 @@
 //! [`Sum`](crate::Sum), [`Mean`](crate::Mean), ... bit for bit.
 
 use super::integrate::{
-    Integrator, Segment, Step, Value, absorb, absorb_step, check_field, column, extreme_of, full,
-    larger, mean, mean_of, one_by_one, smaller, update, values,
+    Integrator, Segment, Step, absorb, absorb_step, check_field, column, extreme_of, full, larger,
+    mean, mean_of, one_by_one, smaller, update, values,
 };
 use super::{Image, ProjectError, Projection};
 use crate::grid::SphericalGrid;
@@ -160,17 +160,9 @@ impl Field<'_> {
         name: &'static str,
         non_negative: bool,
     ) -> Result<(), ProjectError> {
-        fn checked<V: Value>(
-            grid: &SphericalGrid,
-            name: &'static str,
-            values: &[V],
-            non_negative: bool,
-        ) -> Result<(), ProjectError> {
-            check_field(grid, name, values, non_negative)
-        }
         match self {
-            Field::F32(v) => checked(grid, name, v, non_negative),
-            Field::F64(v) => checked(grid, name, v, non_negative),
+            Field::F32(v) => check_field(grid, name, v, non_negative),
+            Field::F64(v) => check_field(grid, name, v, non_negative),
         }
     }
 }
@@ -360,8 +352,11 @@ impl Extreme<'_> {
         let (hi, lo) = (larger(best, f), smaller(best, f));
         if self.max { hi } else { lo }
     }
+}
 
-    /// The state before the first visit, an infinity no finite value reaches.
+impl Integrator for Extreme<'_> {
+    type State = f64;
+    /// An infinity no finite value reaches.
     fn start(&self) -> f64 {
         if self.max {
             f64::NEG_INFINITY
@@ -369,19 +364,12 @@ impl Extreme<'_> {
             f64::INFINITY
         }
     }
-}
-
-impl Integrator for Extreme<'_> {
-    type State = f64;
-    fn start(&self) -> f64 {
-        Extreme::start(self)
-    }
     #[inline(always)]
     fn visit(&self, best: &mut f64, s: &Segment) {
         *best = self.next(*best, self.field.at(s.offset));
     }
     fn finish(&self, best: &f64) -> f64 {
-        extreme_of(*best, Extreme::start(self))
+        extreme_of(*best, self.start())
     }
     fn check(&self, grid: &SphericalGrid) -> Result<(), ProjectError> {
         self.field.check(grid, "field", false)
