@@ -54,13 +54,7 @@ fn main() {
         .build()
         .expect("valid grid");
     let rays = rays(n);
-    for kernel in [
-        Kernel::Scalar,
-        Kernel::F64x4,
-        Kernel::F32x8,
-        Kernel::F64x8,
-        Kernel::F32x16,
-    ] {
+    for &kernel in Kernel::CONCRETE {
         let mut best = f64::INFINITY;
         let mut voxels = 0;
         for _ in 0..repeats {

@@ -10,8 +10,8 @@
 //! (`cargo bench -p spherical-traversal-tools --bench packets`) measures the same workload properly; this example is
 //! for counts and quick profiling.
 
-use glam::DVec3;
-use spherical_traversal::{Convention, Edges, Kernel, Ray, SphericalGrid};
+use spherical_traversal::{Convention, Edges, Kernel, SphericalGrid};
+use spherical_traversal_tools::{RADIUS, grid, rays};
 use std::f64::consts::{PI, TAU};
 use std::hint::black_box;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -32,26 +32,18 @@ fn main() {
     let sides: Vec<usize> = args.first().map_or(vec![128, 256, 512], |&x| vec![x]);
     let sections: Vec<usize> = args.get(1).map_or(vec![64, 128], |&y| vec![y]);
     for &y in &sections {
-        let (convention, polar) = if physics {
-            (Convention::Physics, Edges::uniform(0.0, PI, y))
+        let grid = if physics {
+            SphericalGrid::builder(Convention::Physics)
+                .radial(Edges::uniform(0.0, RADIUS, y))
+                .polar(Edges::uniform(0.0, PI, y))
+                .azimuthal(Edges::uniform(0.0, TAU, y))
+                .build()
+                .expect("valid grid")
         } else {
-            (Convention::Seed, Edges::uniform(0.0, TAU, y))
+            grid(y)
         };
-        let grid = SphericalGrid::builder(convention)
-            .radial(Edges::uniform(0.0, 100_000.0, y))
-            .polar(polar)
-            .azimuthal(Edges::uniform(0.0, TAU, y))
-            .build()
-            .expect("valid grid");
         for &x in &sides {
-            let s = 2000.0 / x as f64;
-            let mut rays = Vec::with_capacity(x * x);
-            for i in 0..x {
-                for j in 0..x {
-                    let o = DVec3::new(-1000.0 + i as f64 * s, -1000.0 + j as f64 * s, -100_001.0);
-                    rays.push(Ray::new(o, DVec3::Z));
-                }
-            }
+            let rays = rays(x);
             let total = AtomicUsize::new(0);
             let start = Instant::now();
             grid.batch()
