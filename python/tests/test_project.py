@@ -83,18 +83,13 @@ def test_every_kernel_against_the_reference():
     assert np.array_equal(grid.project(field, threads=1, **kwargs), want)
 
 
-def test_fields_of_any_layout_and_float32():
+def test_fields_of_any_layout_and_float32(misaligned):
     grid = hollow_grid()
     field = random_field(grid, 2)
     want = grid.project(field, size=(16, 16))
     fortran = np.asfortranarray(field)
     transposed = np.ascontiguousarray(field.transpose(2, 1, 0)).transpose(2, 1, 0)
-    # Elements one byte past an aligned address, as arrays unpickled from a buffer can be.
-    raw = np.zeros(field.nbytes + 1, dtype=np.uint8)[1:]
-    misaligned = np.frombuffer(raw, dtype=field.dtype).reshape(field.shape)
-    misaligned[...] = field
-    assert not misaligned.flags.aligned
-    for f in (fortran, transposed, field.tolist(), misaligned):
+    for f in (fortran, transposed, field.tolist(), misaligned(field)):
         assert np.array_equal(grid.project(f, size=(16, 16)), want)
     # A float32 field is used as float32: the same numbers as float64 give the same image.
     f32 = field.astype(np.float32)

@@ -90,18 +90,7 @@ def test_inputs_of_any_dtype_and_layout_give_the_same_walks():
     assert all(np.array_equal(a, b) for a, b in zip(got[:4], want[:4]))
 
 
-def misaligned(a):
-    """A copy of `a` whose elements start one byte past an aligned address (as arrays
-    unpickled from a buffer can)."""
-    a = np.ascontiguousarray(a)
-    raw = np.zeros(a.nbytes + 1, dtype=np.uint8)[1:]
-    out = np.frombuffer(raw, dtype=a.dtype).reshape(a.shape)
-    out[...] = a
-    assert not out.flags.aligned
-    return out
-
-
-def test_misaligned_arrays_give_the_same_walks_and_grids():
+def test_misaligned_arrays_give_the_same_walks_and_grids(misaligned):
     grid = physics_grid()
     origins, directions = random_rays(64)
     want = grid.walk_many(origins, directions)
