@@ -1,34 +1,24 @@
-"""Off-axis projections of yt datasets with spherical geometry.
+"""Off-axis projections and straight sightlines of yt datasets with spherical cells.
 
-yt's own plots raise ``NotImplementedError`` for spherical data, and its
-``yt.off_axis_projection`` treats ``(r, theta, phi)`` as ``(x, y, z)``: a unit ball of
-density 1 projects to about 1 at its centre, where the column is 2. This module's
-``off_axis_projection`` has yt's name and arguments and walks the spherical cells
-themselves, block by block.
+yt's own plots raise ``NotImplementedError`` for spherical data, its
+``yt.off_axis_projection`` treats ``(r, theta, phi)`` as ``(x, y, z)`` (a unit ball of
+density 1 projects to about 1 at its centre, where the column is 2), and its ``ds.ray``
+walks a straight line in ``(r, theta, phi)``, an arc in space. This module's
+``off_axis_projection`` and ``ray`` have yt's names and arguments and walk the spherical
+cells themselves, block by block: datasets with ``spherical``, ``geographic`` and
+``internal_geographic`` geometry.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from . import SphericalGrid
+from . import _yt_blocks as read
+from ._yt_blocks import code_length
 
-__all__ = ["off_axis_projection"]
+__all__ = ["Ray", "off_axis_projection", "ray"]
 
 _METHODS = ("integrate", "sum", "mip")
-
-
-def _code_length(ds, value, name):
-    """``value`` (numbers in code units, ``(number, unit)``, or an array with units) in code
-    length, as float64."""
-    if isinstance(value, tuple) and len(value) == 2 and isinstance(value[1], str):
-        value = ds.quan(value[0], value[1])
-    if hasattr(value, "units"):
-        return np.asarray(value.to("code_length").d, dtype=np.float64)
-    out = np.asarray(value, dtype=np.float64)
-    if not np.all(np.isfinite(out)):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return out
 
 
 def _orientation(normal_vector, north_vector):
@@ -53,122 +43,11 @@ def _orientation(normal_vector, north_vector):
     return normal, north / np.linalg.norm(north)
 
 
-def _edges(block, axes):
-    """The block's cell edges on each of ``axes`` (yt's ``(r, theta, phi)``): uniform from its
-    extent and cell count, or from its ``cell_widths`` where yt stretches its cells (the
-    stream frontend's ``cell_widths=`` and Athena++'s non-uniform meshes). Checked against
-    the cell centres and widths yt itself gives every cell: a block whose cells are not
-    what these edges say raises ``ValueError`` instead of being projected on an assumption.
-    Uniform axes are ``(lo, hi, n)`` tuples, stretched ones arrays of edges."""
-    lo, hi = block.LeftEdge.d, block.RightEdge.d
-    shape = tuple(int(n) for n in block.ActiveDimensions)
-    widths = getattr(block, "cell_widths", None)
-    out = []
-    for k, axis in enumerate(axes):
-        extent = float(hi[k] - lo[k])
-        tol = 1e-10 * max(abs(float(lo[k])), abs(float(hi[k])), extent)
-        if widths is None:
-            edges = np.linspace(lo[k], hi[k], shape[k] + 1)
-            out.append((float(lo[k]), float(hi[k]), shape[k]))
-        else:
-            w = np.asarray(widths[k], dtype=np.float64)
-            if w.shape != (shape[k],) or not np.all(w > 0):
-                raise ValueError(
-                    f"block {block.id}: its {axis} cell widths {w.shape} do not give "
-                    f"{shape[k]} cells of positive width"
-                )
-            edges = float(lo[k]) + np.concatenate([[0.0], np.cumsum(w)])
-            if abs(edges[-1] - hi[k]) > tol:
-                raise ValueError(
-                    f"block {block.id}: its {axis} cell widths add up to "
-                    f"{edges[-1] - lo[k]!r}, its extent is {extent!r}"
-                )
-            edges[0], edges[-1] = lo[k], hi[k]
-            out.append(edges)
-        centres = 0.5 * (edges[:-1] + edges[1:])
-        line = [np.newaxis] * 3
-        line[k] = slice(None)
-        for name, want in ((axis, centres), (f"d{axis}", np.diff(edges))):
-            got = np.asarray(block["index", name].d, dtype=np.float64)
-            if got.shape != shape or np.max(np.abs(got - want[tuple(line)])) > tol:
-                raise ValueError(
-                    f"block {block.id}: yt's {name} of its cells is not that of cells "
-                    f"between its edges on {axis} (a layout this helper does not understand)"
-                )
-    return out
-
-
-_AXES = ("r", "theta", "phi")
-
-
-def _edge_array(axis):
-    """An axis of ``_edges`` as an array of edges."""
-    if isinstance(axis, tuple):
-        lo, hi, n = axis
-        return np.linspace(lo, hi, n + 1)
-    return np.asarray(axis)
-
-
-def _pieces(blocks):
-    """``(edges, values, mask)`` for each grid to project: ``values(name)`` gives the field
-    ``name`` on it as ``(array, units)``. One piece per block; or, where the blocks cover none
-    of each other's cells and tile a product of edges (a dataset split into blocks, as
-    ``nprocs=`` splits it), one piece for them all, so that a line lying in a plane between
-    two blocks (each block's top edge is closed) is walked once, not once per block."""
-    pieces = [(_edges(block, _AXES), block, mask) for block, mask in blocks]
-    if len(pieces) > 1 and all(np.all(mask) for _, _, mask in pieces):
-        tiled = _tiled(pieces)
-        if tiled is not None:
-            return [tiled]
-
-    def values_of(block):
-        def values(name):
-            values = block[name]
-            return np.asarray(values.d, dtype=np.float64), values.units
-
-        return values
-
-    return [(edges, values_of(block), mask) for edges, block, mask in pieces]
-
-
-def _tiled(pieces):
-    """The blocks of ``pieces`` as one piece, if their edges tile a product of edges (every
-    block's edges a run of the union's on each axis, every cell of the product in exactly
-    one block); else None."""
-    arrays = [[_edge_array(axis) for axis in edges] for edges, _, _ in pieces]
-    union = [np.unique(np.concatenate([a[k] for a in arrays])) for k in range(3)]
-    boxes = []
-    for a in arrays:
-        box = []
-        for k in range(3):
-            start = int(np.searchsorted(union[k], a[k][0]))
-            stop = start + len(a[k]) - 1
-            if stop >= len(union[k]) or not np.array_equal(union[k][start:stop + 1], a[k]):
-                return None
-            box.append(slice(start, stop))
-        boxes.append(tuple(box))
-    shape = tuple(len(u) - 1 for u in union)
-    cover = np.zeros(shape, dtype=np.int64)
-    for box in boxes:
-        cover[box] += 1
-    if not np.all(cover == 1):
-        return None
-
-    def values(name):
-        out = np.empty(shape)
-        units = None
-        for box, (_, block, _) in zip(boxes, pieces):
-            v = block[name]
-            out[box], units = v.d, v.units
-        return out, units
-
-    return list(union), values, np.ones(shape, dtype=bool)
-
-
-def _blocks(data_source):
-    """``(grid, mask)`` for every block: ``mask`` is False where a finer block covers a cell."""
-    source = data_source.all_data() if hasattr(data_source, "all_data") else data_source
-    return source.ds, list(source.blocks)
+def _dataset(data_source):
+    """The dataset, its blocks as pieces to walk, and the layout they were read with."""
+    ds, source, blocks = read.blocks(data_source)
+    layout = read.Layout(ds, source)
+    return ds, read.pieces(blocks, layout)
 
 
 def off_axis_projection(
@@ -184,17 +63,17 @@ def off_axis_projection(
     kernel="auto",
     threads=None,
 ):
-    """Projects ``item`` of a spherical yt dataset along ``normal_vector``: yt's
+    """Projects ``item`` of a yt dataset with spherical cells along ``normal_vector``: yt's
     ``off_axis_projection``, walking the dataset's spherical cells.
 
-    ``data_source`` is a dataset (or a data object of one) with ``geometry="spherical"``
-    and yt's axis order ``(r, theta, phi)``, made of one block or many (each a sector of
-    shells, possibly with a hollow core; cells covered by finer blocks are left out).
-    ``center`` is the image's centre in Cartesian coordinates (code length, or an array
-    with units), ``width`` the image's width (a number, ``(number, unit)``, or up to three
-    values: width, height and a depth that is ignored, every line being integrated through
-    the whole dataset), ``resolution`` an int or ``(nx, ny)``, ``north_vector`` the image's
-    up (default: yt's choice).
+    ``data_source`` is a dataset (or a data object of one) with ``spherical``,
+    ``geographic`` or ``internal_geographic`` geometry (any axis order), made of one block
+    or many (each a sector of shells, possibly with a hollow core; cells covered by finer
+    blocks are left out). ``center`` is the image's centre in Cartesian coordinates (code
+    length, or an array with units), ``width`` the image's width (a number, ``(number,
+    unit)``, or up to three values: width, height and a depth that is ignored, every line
+    being integrated through the whole dataset), ``resolution`` an int or ``(nx, ny)``,
+    ``north_vector`` the image's up (default: yt's choice).
 
     ``method``: ``"integrate"`` (the column ``sum f dl``, in the field's units times length;
     with ``weight``, ``sum f w dl / sum w dl``), ``"sum"`` (the values of the cells each line
@@ -205,19 +84,15 @@ def off_axis_projection(
     """
     from yt.data_objects.image_array import ImageArray
 
-    ds, blocks = _blocks(data_source)
-    if str(ds.geometry) != "spherical":
-        raise ValueError(f"the dataset's geometry is {ds.geometry!s}, not spherical")
-    if tuple(ds.coordinates.axis_order) != ("r", "theta", "phi"):
-        raise ValueError(f"axis order {ds.coordinates.axis_order} is not (r, theta, phi)")
+    ds, pieces = _dataset(data_source)
     if method not in _METHODS:
         raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
     if weight is not None and method != "integrate":
         raise ValueError("a weight is only for method='integrate'")
-    center = _code_length(ds, center, "center")
+    center = code_length(ds, center, "center")
     if center.shape != (3,):
         raise ValueError(f"center must be a 3-vector, got {center!r}")
-    width = np.atleast_1d(_code_length(ds, width, "width"))
+    width = np.atleast_1d(code_length(ds, width, "width"))
     if width.shape not in ((1,), (2,), (3,)):
         raise ValueError(f"width must be a number or up to three numbers, got {width!r}")
     extent = (float(width[0]), float(width[1] if len(width) > 1 else width[0]))
@@ -231,9 +106,9 @@ def off_axis_projection(
     integrator = {"integrate": "sum", "sum": "voxel-sum", "mip": "max"}[method]
     total = weights = None
     units = None
-    for edges, values, mask in _pieces(blocks):
-        grid = SphericalGrid(*edges, convention="physics")
-        field, units = values(item)
+    for piece in pieces:
+        grid, mask = piece.grid(), piece.mask
+        field, units = piece.values(item)
         if method == "mip":
             # Covered cells never win: they take the block's smallest value.
             field = np.where(mask, field, field.min())
@@ -241,7 +116,7 @@ def off_axis_projection(
             total = image if total is None else np.fmax(total, image)
             continue
         if weight is not None:
-            w = values(weight)[0] * mask
+            w = piece.values(weight)[0] * mask
             field = field * w
             image_w = grid.project(w, integrator="sum", **camera)
             weights = image_w if weights is None else weights + image_w
@@ -257,3 +132,120 @@ def off_axis_projection(
     return ImageArray(
         image, units=image.units, registry=ds.unit_registry, info={"imtype": "rendering"}
     )
+
+
+class Ray:
+    """The cells a straight segment passes in a yt dataset with spherical cells, in order
+    along it: what yt's ``ds.ray`` gives, for the straight line.
+
+    ``ray[field]`` is the field's value in each cell (any field yt has on the blocks,
+    ``("index", "r")`` and the other cell coordinates included), ``ray["t"]`` where the
+    segment enters each cell and ``ray["dts"]`` the fraction of the segment inside it (both
+    as fractions of the segment, from 0 at ``start_point`` to 1 at ``end_point``), so that
+    ``(ray[field] * ray["dts"]).sum() * ray.length`` is the field's column along the
+    segment. ``len(ray)`` is the number of cells.
+    """
+
+    def __init__(self, ds, start, end, pieces, cells):
+        self.ds = ds
+        self.start_point = ds.arr(start, "code_length")
+        """The segment's start, Cartesian, in code length."""
+        self.end_point = ds.arr(end, "code_length")
+        """Its end."""
+        self.vec = self.end_point - self.start_point
+        """``end_point - start_point``."""
+        self.length = ds.quan(float(np.linalg.norm(end - start)), "code_length")
+        """The segment's length, in code length."""
+        t_enter = np.concatenate([t for _, t, _ in cells])
+        order = np.argsort(t_enter, kind="stable")
+        self._t_enter = t_enter[order]
+        self._t_exit = np.concatenate([t for _, _, t in cells])[order]
+        rank = np.empty_like(order)
+        rank[order] = np.arange(len(order))
+        bounds = np.cumsum([0] + [len(t) for _, t, _ in cells])
+        # For each piece: where its cells go along the ray, and their indices on its grid.
+        self._cells = [
+            (piece, rank[lo:hi], tuple(index.astype(np.intp).T))
+            for piece, (index, _, _), lo, hi in zip(pieces, cells, bounds[:-1], bounds[1:])
+        ]
+        self._fields = {}
+
+    def __len__(self):
+        return len(self._t_enter)
+
+    def __getitem__(self, key):
+        if key == "t":
+            return self.ds.arr(self._t_enter.copy(), "dimensionless")
+        if key == "dts":
+            return self.ds.arr(self._t_exit - self._t_enter, "dimensionless")
+        if key not in self._fields:
+            out, units = np.empty(len(self)), "dimensionless"
+            for piece, rows, index in self._cells:
+                if len(rows):
+                    values, units = piece.values(key)
+                    out[rows] = values[index]
+            self._fields[key] = self.ds.arr(out, units)
+        return self._fields[key]
+
+    def __repr__(self):
+        return (f"Ray({self.start_point!r} -> {self.end_point!r}, {len(self)} cells, "
+                f"length {self.length!r})")
+
+
+def _covered(starts, ends, a, b):
+    """How much of each ``[a, b]`` the disjoint sorted intervals ``[starts, ends]`` cover."""
+    if len(starts) == 0:
+        return np.zeros_like(a)
+    before = np.concatenate([[0.0], np.cumsum(ends - starts)])
+
+    def up_to(x):
+        i = np.searchsorted(starts, x, side="right") - 1
+        inside = np.clip(x - starts[np.maximum(i, 0)], 0.0, (ends - starts)[np.maximum(i, 0)])
+        return np.where(i < 0, 0.0, before[np.maximum(i, 0)] + inside)
+
+    return up_to(b) - up_to(a)
+
+
+def ray(data_source, start_point, end_point):
+    """The cells of the straight segment from ``start_point`` to ``end_point`` (Cartesian,
+    code length or arrays with units) in a yt dataset with spherical cells, in order along
+    it, as a ``Ray`` (yt's ``ds.ray``, whose segment is a line in ``(r, theta, phi)``).
+
+    Datasets and refusals are ``off_axis_projection``'s. Where blocks overlap, each stretch
+    of the segment takes the finest cell covering it (cells covered by finer blocks are left
+    out); a stretch in a boundary shared by two blocks (the segment lying in it) takes the
+    cell of one of them, finer first. Stretches of no length (the segment touching a cell)
+    are left out; parts outside the dataset have no cells.
+    """
+    ds, pieces = _dataset(data_source)
+    start = code_length(ds, start_point, "start_point")
+    end = code_length(ds, end_point, "end_point")
+    if start.shape != (3,) or end.shape != (3,):
+        raise ValueError(f"start_point and end_point must be 3-vectors, got "
+                         f"{start_point!r} and {end_point!r}")
+    if np.array_equal(start, end):
+        raise ValueError(f"start_point and end_point are the same point, {start_point!r}")
+    found = []
+    for piece in pieces:
+        walk = piece.grid().walk(start, end - start, 0.0, 1.0)
+        keep = piece.mask[tuple(walk.index.T)] & (walk.t_exit > walk.t_enter)
+        found.append((walk.index[keep], walk.t_enter[keep], walk.t_exit[keep]))
+    return Ray(ds, start, end, pieces, _finest(found, [piece.level for piece in pieces]))
+
+
+def _finest(found, levels):
+    """``found`` (each piece's ``(index, t_enter, t_exit)``) without the cells whose stretch
+    is more than half covered by cells of pieces before them, finer pieces first: where two
+    pieces' cells cover one stretch (the segment lying in a boundary between them), one is
+    kept."""
+    starts, ends = np.empty(0), np.empty(0)
+    out = list(found)
+    for p in sorted(range(len(found)), key=lambda p: -levels[p]):
+        index, t_enter, t_exit = found[p]
+        fresh = _covered(starts, ends, t_enter, t_exit) < 0.5 * (t_exit - t_enter)
+        out[p] = (index[fresh], t_enter[fresh], t_exit[fresh])
+        starts = np.concatenate([starts, t_enter[fresh]])
+        ends = np.concatenate([ends, t_exit[fresh]])
+        order = np.argsort(starts, kind="stable")
+        starts, ends = starts[order], ends[order]
+    return out

@@ -36,3 +36,10 @@ def test_yt_projection_writes_a_png(tmp_path):
 def test_dask_tiles_equal_the_single_call():
     pytest.importorskip("distributed")
     assert "equal bit for bit" in run("dask_tiles.py")
+
+
+def test_yt_sightline_gives_the_exact_column():
+    pytest.importorskip("yt")
+    lines = run("yt_sightline.py").splitlines()
+    difference = float(lines[-1].split()[-1])
+    assert "column density" in lines[-3] and difference < 1e-12

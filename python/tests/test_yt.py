@@ -6,28 +6,9 @@ import pytest
 
 yt = pytest.importorskip("yt")
 from spherical_traversal.yt import off_axis_projection  # noqa: E402
-
-yt.set_log_level(50)
-BBOX = np.array([[0.0, 1.0], [0.0, np.pi], [0.0, 2 * np.pi]])
-SHAPE = (16, 8, 16)
-DENSITY = ("gas", "density")
-
-
-def chord(r, b):
-    return 2 * np.sqrt(np.maximum(r * r - b * b, 0.0))
-
-
-def impact(n, width):
-    """Distances of an n x n image's pixel centres from its centre (width across)."""
-    u = (np.arange(n) + 0.5 - n / 2) * (width / n)
-    return np.hypot(u[:, None], u[None, :])
-
-
-def uniform_ball(length_unit="cm", bbox=BBOX, density=None):
-    data = {"density": (np.ones(SHAPE) if density is None else density, "g/cm**3")}
-    return yt.load_uniform_grid(
-        data, SHAPE, bbox=bbox, geometry="spherical", length_unit=length_unit
-    )
+from yt_datasets import (  # noqa: E402
+    BBOX, DENSITY, SHAPE, blocks, chord, impact, stretched, uniform_ball,
+)
 
 
 def test_a_unit_ball_where_yts_own_projection_is_wrong():
@@ -81,26 +62,6 @@ def test_a_hollow_core_and_the_other_methods():
     assert np.all(np.isnan(weighted.d[b > 1.0]))
 
 
-def blocks(splits, density, bbox=BBOX):
-    """The dataset of ``density`` on SHAPE cut into ``splits`` pieces per axis, level 0."""
-    edges = [np.linspace(lo, hi, n + 1) for (lo, hi), n in zip(bbox, SHAPE)]
-    cuts = [np.linspace(0, n, s + 1).astype(int) for n, s in zip(SHAPE, splits)]
-    grids = []
-    for i in range(splits[0]):
-        for j in range(splits[1]):
-            for k in range(splits[2]):
-                lo = [cuts[0][i], cuts[1][j], cuts[2][k]]
-                hi = [cuts[0][i + 1], cuts[1][j + 1], cuts[2][k + 1]]
-                grids.append(dict(
-                    left_edge=[edges[a][lo[a]] for a in range(3)],
-                    right_edge=[edges[a][hi[a]] for a in range(3)],
-                    level=0,
-                    dimensions=[hi[a] - lo[a] for a in range(3)],
-                    density=(density[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]], "g/cm**3"),
-                ))
-    return yt.load_amr_grids(grids, SHAPE, bbox=bbox, geometry="spherical", length_unit="cm")
-
-
 @pytest.mark.parametrize("core", [0.0, 0.3])
 @pytest.mark.parametrize("method", ["integrate", "sum", "mip"])
 def test_blocks_give_the_single_grids_image(method, core):
@@ -148,18 +109,15 @@ def test_bad_arguments_raise_value_error():
     with pytest.raises(ValueError, match="normal_vector"):
         off_axis_projection(ds, [0, 0, 0], [0, 0, 0], 2.0, 8, DENSITY)
     cartesian = yt.load_uniform_grid({"density": (np.ones((4, 4, 4)), "g/cm**3")}, (4, 4, 4))
-    with pytest.raises(ValueError, match="not spherical"):
+    with pytest.raises(ValueError, match="geometry is cartesian"):
         off_axis_projection(cartesian, [0.5] * 3, [0, 0, 1], 1.0, 8, DENSITY)
-
-
-def stretched(density, edges, nprocs=1):
-    """A stream dataset on cells between ``edges`` (r, theta, phi), from ``cell_widths``."""
-    shape = density.shape
-    bbox = np.array([[e[0], e[-1]] for e in edges])
-    return yt.load_uniform_grid(
-        {"density": (density, "g/cm**3")}, shape, bbox=bbox, geometry="spherical",
-        length_unit="cm", nprocs=nprocs, cell_widths=[np.diff(e) for e in edges],
-    )
+    # An unstructured mesh of one hexahedral cell, in spherical coordinates.
+    corners = np.array([[r, t, p] for p in (0, 2 * np.pi) for r, t in
+                        ((0, 0), (1, 0), (1, np.pi), (0, np.pi))])
+    mesh = yt.load_hexahedral_mesh({"density": np.ones((1, 1, 1))}, np.arange(8)[None],
+                                   corners, bbox=BBOX, geometry="spherical")
+    with pytest.raises(ValueError, match="StreamHexahedralMesh, not grid patches"):
+        off_axis_projection(mesh, [0, 0, 0], [0, 0, 1], 2.0, 8, DENSITY)
 
 
 def test_log_spaced_shells_project_to_their_columns():
@@ -209,18 +167,23 @@ def test_blocks_with_different_stretchings_give_the_single_blocks_image():
 
 
 def test_blocks_whose_cells_are_not_what_their_edges_say_are_refused():
-    from spherical_traversal.yt import _edges
+    from spherical_traversal._yt_blocks import Layout, edges
 
     ds = stretched(np.ones((4, 4, 4)), [np.geomspace(0.1, 1, 5), np.linspace(0, np.pi, 5),
                                         np.linspace(0, 2 * np.pi, 5)])
     block = ds.index.grids[0]
-    _edges(block, ("r", "theta", "phi"))  # understood
+    layout = Layout(ds, ds.all_data())
+    edges(block, layout)  # understood
 
     class Shifted:
         """The block, but yt reports its theta centres a little off (a layout not read)."""
 
         def __init__(self, block):
             self.block = block
+
+        @property
+        def __class__(self):  # passes for a grid patch, as the block is
+            return type(self.block)
 
         def __getattr__(self, name):
             return getattr(self.block, name)
@@ -230,7 +193,7 @@ def test_blocks_whose_cells_are_not_what_their_edges_say_are_refused():
             return values * (1 + 1e-6) if key == ("index", "theta") else values
 
     with pytest.raises(ValueError, match="theta of its cells"):
-        _edges(Shifted(block), ("r", "theta", "phi"))
+        edges(Shifted(block), layout)
 
     class Unstretched(Shifted):
         """The block, but without the cell widths it was made with."""
@@ -238,7 +201,7 @@ def test_blocks_whose_cells_are_not_what_their_edges_say_are_refused():
         cell_widths = None
 
     with pytest.raises(ValueError, match="r of its cells"):
-        _edges(Unstretched(block), ("r", "theta", "phi"))
+        edges(Unstretched(block), layout)
 
 
 @pytest.mark.parametrize("stretch", [False, True])
@@ -253,3 +216,106 @@ def test_lines_in_a_plane_between_blocks_count_once(stretch):
     image = off_axis_projection(ds, [0, 0, 0], [0, 0, 1], 2.2, 23, DENSITY)
     bs = impact(23, 2.2)
     assert np.allclose(image.d, chord(1.0, bs) - chord(0.1, bs), rtol=0, atol=1e-12)
+
+
+def centres(lo, hi, n):
+    return lo + (np.arange(n) + 0.5) * ((hi - lo) / n)
+
+
+def atmosphere(density, surface_height=(1.0, "cm"), **keywords):
+    """A geographic dataset: latitude, longitude and altitude 0 to 1 cm above a surface."""
+    ds = yt.load_uniform_grid(
+        {"density": (density, "g/cm**3")}, density.shape,
+        bbox=np.array([[-90.0, 90.0], [-180.0, 180.0], [0.0, 1.0]]), geometry="geographic",
+        length_unit="cm", **keywords,
+    )
+    if surface_height is not None:
+        ds.surface_height = ds.quan(*surface_height)
+    return ds
+
+
+def test_a_geographic_atmosphere_projects_to_its_columns():
+    # Altitude 0 to 1 above a surface of radius 1: the shell 1 < r < 2. Density 1, plus 1
+    # north of the equator, plus 2 at longitudes 0 to 90 degrees (x > 0, y > 0).
+    latitude, longitude = centres(-90, 90, 8), centres(-180, 180, 16)
+    density = (1.0 + (latitude > 0)[:, None, None] + 2.0 * ((longitude > 0) & (longitude < 90))
+               [None, :, None] + np.zeros((8, 16, 4)))
+    image = off_axis_projection(atmosphere(density), [0, 0, 0], [1, 0, 0], 4.4, 20, DENSITY,
+                                north_vector=[0, 0, 1])
+    # Lines along +x: east = north x normal = +y (the first index), north = +z. Each line
+    # is north of the equator or south of it all along, and half of it has x > 0.
+    u = (np.arange(20) + 0.5 - 10) * 0.22
+    b = impact(20, 4.4)
+    shell = chord(2.0, b) - chord(1.0, b)
+    assert np.allclose(image.d, shell * (1.0 + (u[None, :] > 0) + (u[:, None] > 0)), rtol=0,
+                       atol=1e-12)
+
+
+def test_an_internal_geographic_mantle_in_another_axis_order():
+    # Depth 0 to 1 below an outer radius of 2, stored as (longitude, latitude, depth) with
+    # the upper half of the depths (1.5 < r < 2) at density 1 and the lower half at 5.
+    depth = centres(0.0, 1.0, 4)
+    density = np.broadcast_to(np.where(depth < 0.5, 1.0, 5.0), (16, 8, 4)).copy()
+    ds = yt.load_uniform_grid(
+        {"density": (density, "g/cm**3")}, density.shape,
+        bbox=np.array([[-180.0, 180.0], [-90.0, 90.0], [0.0, 1.0]]),
+        geometry="internal_geographic", axis_order=("longitude", "latitude", "depth"),
+        length_unit="cm",
+    )
+    ds.outer_radius = ds.quan(2.0, "cm")
+    image = off_axis_projection(ds, [0, 0, 0], [1, 0.5, 0.2], 4.4, 20, DENSITY)
+    b = impact(20, 4.4)
+    want = (chord(2.0, b) - chord(1.5, b)) + 5.0 * (chord(1.5, b) - chord(1.0, b))
+    assert np.allclose(image.d, want, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("geometry", ["geographic", "internal_geographic"])
+def test_geographic_cells_are_where_yt_puts_them(geometry):
+    # The grids' cell centres, against yt's own r, theta and phi of every cell.
+    from spherical_traversal._yt_blocks import Layout, pieces
+
+    ds = yt.load_uniform_grid(
+        {"density": (np.ones((6, 8, 5)), "g/cm**3")}, (6, 8, 5),
+        bbox=np.array([[-60.0, 90.0], [-180.0, 90.0], [0.5, 3.0]]), geometry=geometry,
+        length_unit="km", cell_widths=[np.full(6, 25.0), np.full(8, 33.75),
+                                       np.diff(np.geomspace(0.5, 3.0, 6))],
+    )
+    ds.surface_height = ds.outer_radius = ds.quan(6.0, "km")
+    layout = Layout(ds, ds.all_data())
+    (piece,) = pieces(list(ds.all_data().blocks), layout)
+    grid = piece.grid()
+    mids = [0.5 * (e[1:] + e[:-1]) for e in
+            (grid.radial_edges, grid.polar_edges, grid.azimuthal_edges)]
+    block = ds.index.grids[0]
+    for k, name in enumerate(["r", "theta", "phi"]):
+        want = layout.to_grid(block["index", name].d)
+        line = [np.newaxis] * 3
+        line[k] = slice(None)
+        got = np.broadcast_to(mids[k][tuple(line)], want.shape)
+        if name == "phi":
+            got = np.mod(got, 2 * np.pi)  # yt's phi of a negative longitude is 360 up
+        assert np.allclose(got, want, rtol=0, atol=1e-12), name
+
+
+def test_geographic_datasets_without_their_radius_are_refused():
+    density = np.ones((8, 16, 4))
+    with pytest.raises(ValueError, match="ds.surface_height"):
+        off_axis_projection(atmosphere(density, None), [0, 0, 0], [0, 0, 1], 4.4, 8, DENSITY)
+    ds = atmosphere(density, None)
+    ds.surface_height = 1.0
+    with pytest.raises(ValueError, match="length with units"):
+        off_axis_projection(ds, [0, 0, 0], [0, 0, 1], 4.4, 8, DENSITY)
+    ad = atmosphere(density).all_data()
+    ad.set_field_parameter("surface_height", ad.ds.quan(2.0, "cm"))
+    with pytest.raises(ValueError, match="field parameter surface_height"):
+        off_axis_projection(ad, [0, 0, 0], [0, 0, 1], 4.4, 8, DENSITY)
+    with pytest.raises(ValueError, match="below the centre"):
+        off_axis_projection(atmosphere(density, (-0.5, "cm")), [0, 0, 0], [0, 0, 1], 4.4, 8,
+                            DENSITY)
+    mantle = yt.load_uniform_grid(
+        {"density": (density, "g/cm**3")}, density.shape,
+        bbox=np.array([[-90.0, 90.0], [-180.0, 180.0], [0.0, 1.0]]),
+        geometry="internal_geographic", length_unit="cm",
+    )
+    with pytest.raises(ValueError, match="ds.outer_radius"):
+        off_axis_projection(mantle, [0, 0, 0], [0, 0, 1], 4.4, 8, DENSITY)
