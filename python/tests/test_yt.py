@@ -175,8 +175,8 @@ def test_blocks_whose_cells_are_not_what_their_edges_say_are_refused():
     layout = Layout(ds, ds.all_data())
     edges(block, layout)  # understood
 
-    class Shifted:
-        """The block, but yt reports its theta centres a little off (a layout not read)."""
+    class Wrapped:
+        """The block, as a grid patch, with some of what it says changed below."""
 
         def __init__(self, block):
             self.block = block
@@ -189,19 +189,37 @@ def test_blocks_whose_cells_are_not_what_their_edges_say_are_refused():
             return getattr(self.block, name)
 
         def __getitem__(self, key):
+            return self.block[key]
+
+    class Shifted(Wrapped):
+        """yt reports the block's theta centres a little off (a layout not read)."""
+
+        def __getitem__(self, key):
             values = self.block[key]
             return values * (1 + 1e-6) if key == ("index", "theta") else values
 
     with pytest.raises(ValueError, match="theta of its cells"):
         edges(Shifted(block), layout)
 
-    class Unstretched(Shifted):
+    class Unstretched(Wrapped):
         """The block, but without the cell widths it was made with."""
 
         cell_widths = None
 
     with pytest.raises(ValueError, match="r of its cells"):
         edges(Unstretched(block), layout)
+
+    class Widths(Wrapped):
+        """The block, with other cell widths on r."""
+
+        def __init__(self, block, radial):
+            super().__init__(block)
+            self.cell_widths = [radial] + list(block.cell_widths[1:])
+
+    with pytest.raises(ValueError, match="r cell widths .* do not give 4 cells"):
+        edges(Widths(block, np.full(3, 0.3)), layout)
+    with pytest.raises(ValueError, match="r cell widths add up to"):
+        edges(Widths(block, np.full(4, 0.2)), layout)
 
 
 @pytest.mark.parametrize("stretch", [False, True])
