@@ -9,11 +9,17 @@
 //! Projections of the same lines (an orthographic camera along +z whose pixels' lines are
 //! the seed rays) integrate a random `f32` field inside the walkers' loops, storing no
 //! visit: `project/{integrator}/{kernel}/{threads}/{X}x{Y}` for `sum` and
-//! `emission-absorption` (the absorption a second random field), X = 512.
+//! `emission-absorption` (the absorption a second random field), X = 512. Rows
+//! `project/{integrator}/{kernel}/{threads}/disc-512x128` render a whole image instead:
+//! 512 x 512 orthographic lines along the oblique view (0.35, 1, -0.5) across a physics grid
+//! of 128 log-spaced shells (a hollow core of a hundredth of the radius) x 128 x 128.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use spherical_traversal::Camera;
 use spherical_traversal::{EmissionAbsorption, Integrator, Kernel, Ray, SphericalGrid, Sum};
-use spherical_traversal_tools::{RADIUS, camera, grid, random_field, rays};
+use spherical_traversal_tools::{
+    DISC_RADIUS, RADIUS, camera, disc_camera, disc_grid, grid, random_field, rays,
+};
 use std::hint::black_box;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
@@ -86,38 +92,62 @@ fn project(c: &mut Criterion) {
         let voxels = walk_all(&grid, &rays(per_side), Kernel::Scalar, 1);
         // The camera's lines are the seed rays: they visit as many voxels.
         assert_eq!(
-            image_sum(&grid, per_side, Kernel::Scalar, 0, &Count),
+            image_sum(&grid, &camera(per_side), Kernel::Scalar, 0, &Count),
             voxels as f64
         );
-        group.throughput(Throughput::Elements(voxels as u64));
-        let density = random_field(&grid, 1, 0.0);
-        // Absorption per world unit: about one e-fold across the sphere.
-        let kappa: Vec<f32> = random_field(&grid, 2, 0.0)
-            .iter()
-            .map(|k| k / RADIUS as f32)
-            .collect();
-        let ea = EmissionAbsorption::new(&density[..], &kappa[..]);
-        let mut bench = |name: &str, integrator: &dyn Fn(Kernel, usize) -> f64| {
-            for &kernel in Kernel::CONCRETE {
-                for (label, threads) in [("1t", 1), ("all", 0)] {
-                    group.bench_function(
-                        BenchmarkId::new(
-                            format!("{name}/{}/{label}", kernel.name()),
-                            format!("{per_side}x{sections}"),
-                        ),
-                        |b| b.iter(|| integrator(kernel, threads)),
-                    );
-                }
-            }
-        };
-        bench("sum", &|k, t| {
-            image_sum(&grid, per_side, k, t, &Sum(&density[..]))
-        });
-        bench("emission-absorption", &|k, t| {
-            image_sum(&grid, per_side, k, t, &ea)
-        });
+        bench_scene(
+            &mut group,
+            &grid,
+            &camera(per_side),
+            RADIUS,
+            &format!("{per_side}x{sections}"),
+        );
     }
+    bench_scene(
+        &mut group,
+        &disc_grid(),
+        &disc_camera(per_side),
+        DISC_RADIUS,
+        &format!("disc-{per_side}x128"),
+    );
     group.finish();
+}
+
+/// The `sum` and `emission-absorption` rows of one scene (a random density, and an
+/// absorption of about one e-fold across a sphere of `radius`), every kernel, one thread
+/// and all; throughput in visits.
+fn bench_scene(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    grid: &SphericalGrid,
+    camera: &Camera,
+    radius: f64,
+    scene: &str,
+) {
+    let visits = image_sum(grid, camera, Kernel::Scalar, 0, &Count);
+    println!("project/*/*/*/{scene}: {visits} voxels visited");
+    group.throughput(Throughput::Elements(visits as u64));
+    let density = random_field(grid, 1, 0.0);
+    let kappa: Vec<f32> = random_field(grid, 2, 0.0)
+        .iter()
+        .map(|k| k / radius as f32)
+        .collect();
+    let ea = EmissionAbsorption::new(&density[..], &kappa[..]);
+    let mut bench = |name: &str, integrator: &dyn Fn(Kernel, usize) -> f64| {
+        for &kernel in Kernel::CONCRETE {
+            for (label, threads) in [("1t", 1), ("all", 0)] {
+                group.bench_function(
+                    BenchmarkId::new(format!("{name}/{}/{label}", kernel.name()), scene),
+                    |b| b.iter(|| integrator(kernel, threads)),
+                );
+            }
+        }
+    };
+    bench("sum", &|k, t| {
+        image_sum(grid, camera, k, t, &Sum(&density[..]))
+    });
+    bench("emission-absorption", &|k, t| {
+        image_sum(grid, camera, k, t, &ea)
+    });
 }
 
 /// Counts every line's visits.
@@ -140,13 +170,13 @@ impl Integrator for Count {
 /// away).
 fn image_sum<I: Integrator>(
     grid: &SphericalGrid,
-    per_side: usize,
+    camera: &Camera,
     kernel: Kernel,
     threads: usize,
     integrator: &I,
 ) -> f64 {
     let image = grid
-        .projection(camera(per_side))
+        .projection(*camera)
         .kernel(kernel)
         .threads(threads)
         .render(integrator)

@@ -48,3 +48,25 @@ pub fn random_field(grid: &SphericalGrid, seed: u64, lo: f32) -> Vec<f32> {
     let mut rng = test_support::Rng(seed);
     (0..n).map(|_| lo + rng.unit() as f32).collect()
 }
+
+/// The disc workload's sphere radius (its grid's outer edge).
+pub const DISC_RADIUS: f64 = 1.0;
+
+/// The disc workload's grid: physics convention, 128 log-spaced shells from `DISC_RADIUS /
+/// 100` to `DISC_RADIUS` (a hollow core), 128 polar and 128 azimuthal sections.
+pub fn disc_grid() -> SphericalGrid {
+    SphericalGrid::builder(Convention::Physics)
+        .radial(Edges::log_spaced(DISC_RADIUS / 100.0, DISC_RADIUS, 128))
+        .polar(Edges::uniform(0.0, std::f64::consts::PI, 128))
+        .azimuthal(Edges::uniform(0.0, TAU, 128))
+        .build()
+        .expect("disc grid is valid")
+}
+
+/// The disc workload's camera: `per_side x per_side` orthographic lines along the oblique
+/// view `(0.35, 1, -0.5)`, the image spanning the whole sphere.
+pub fn disc_camera(per_side: usize) -> Camera {
+    Camera::orthographic(DVec3::new(0.35, 1.0, -0.5))
+        .extent(2.0 * DISC_RADIUS, 2.0 * DISC_RADIUS)
+        .size(per_side, per_side)
+}
