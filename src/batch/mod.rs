@@ -2,6 +2,8 @@
 //! streaming sampler, multi-threaded with rayon (see [`Batch`]).
 
 mod kernel;
+// Huge-page advice for result arrays; the reason for its `unsafe` is in the module.
+mod pages;
 mod rays;
 
 pub use kernel::{Kernel, UnknownKernel};
@@ -36,9 +38,6 @@ impl Csr {
         &self.visits[self.offsets[i]..self.offsets[i + 1]]
     }
 }
-
-/// One chunk's visits, per-ray visit counts and errors.
-type ChunkOutput = (Vec<Visit>, Vec<usize>, Vec<(usize, WalkError)>);
 
 /// Rays per chunk: enough to amortise scheduling, small enough to balance two cores even
 /// on a few thousand rays.
@@ -197,37 +196,83 @@ impl<'g> Batch<'g> {
         }
     }
 
-    /// Walks every ray and returns the visits in CSR form.
+    /// Walks every ray and returns the visits in CSR form ([`Batch::walk_csr_into`] into a
+    /// new [`Csr`]).
     pub fn walk_csr(&self, rays: &(impl Rays + ?Sized)) -> Csr {
+        let mut out = Csr::default();
+        self.walk_csr_into(rays, &mut out);
+        out
+    }
+
+    /// Walks every ray into `out` in CSR form, replacing what it held and reusing its
+    /// arrays' memory where they are large enough (a host walking batch after batch keeps
+    /// one `Csr`: fresh memory costs the system a page fault and the zeroing of every page
+    /// it hands over, for large batches as much as the walk).
+    ///
+    /// In two passes over the rays: the first counts each ray's visits, the second walks
+    /// them again and writes each chunk's visits straight into its stretch of the one
+    /// visit array, in parallel. Walking twice costs less than holding the visits
+    /// elsewhere first: buffers of their own per chunk, then copied, doubled the fresh
+    /// memory a batch touches. A fresh visit array asks the system for huge pages.
+    pub fn walk_csr_into(&self, rays: &(impl Rays + ?Sized), out: &mut Csr) {
         let n = rays.len();
-        let chunk_out = |start: usize| {
-            let end = (start + self.chunk).min(n);
-            let mut sink = CsrSink((Vec::new(), Vec::with_capacity(end - start), Vec::new()));
-            self.walk_range(rays, start..end, &mut sink);
-            sink.0
-        };
         let starts: Vec<usize> = (0..n).step_by(self.chunk).collect();
-        let parts: Vec<ChunkOutput> = if self.is_parallel() {
-            self.run(|| starts.par_iter().map(|&s| chunk_out(s)).collect())
+        let range = |start: usize| start..(start + self.chunk).min(n);
+        let count = |start: usize| {
+            let mut sink = CountSink(Vec::with_capacity(range(start).len()), Vec::new());
+            self.walk_range(rays, range(start), &mut sink);
+            sink
+        };
+        let counted: Vec<CountSink> = if self.is_parallel() {
+            self.run(|| starts.par_iter().map(|&s| count(s)).collect())
         } else {
-            starts.iter().map(|&s| chunk_out(s)).collect()
+            starts.iter().map(|&s| count(s)).collect()
         };
-        let total = parts.iter().map(|p| p.0.len()).sum();
-        let mut csr = Csr {
-            offsets: Vec::with_capacity(n + 1),
-            visits: Vec::with_capacity(total),
-            errors: Vec::new(),
-        };
-        csr.offsets.push(0);
-        for (visits, counts, errors) in parts {
-            for c in counts {
-                let last = *csr.offsets.last().unwrap_or(&0);
-                csr.offsets.push(last + c);
+        let Csr {
+            offsets,
+            visits,
+            errors,
+        } = out;
+        offsets.clear();
+        offsets.reserve(n + 1);
+        offsets.push(0);
+        errors.clear();
+        for CountSink(counts, chunk_errors) in &counted {
+            for &c in counts {
+                let last = *offsets.last().unwrap_or(&0);
+                offsets.push(last + c);
             }
-            csr.visits.extend_from_slice(&visits);
-            csr.errors.extend(errors);
+            errors.extend_from_slice(chunk_errors);
         }
-        csr
+        let total = offsets[n];
+        if visits.len() >= total {
+            // Every kept entry is written again below.
+            visits.truncate(total);
+        } else if visits.capacity() >= total {
+            visits.resize(total, bytemuck::Zeroable::zeroed());
+        } else {
+            // Allocated zeroed: the system hands over fresh pages zeroed, so the array is
+            // written once, by the walks.
+            *visits = bytemuck::zeroed_vec(total);
+            pages::prefer_huge_pages(visits);
+        }
+        let mut places = Vec::with_capacity(starts.len());
+        let mut rest = &mut visits[..];
+        for &start in &starts {
+            let r = range(start);
+            let (place, after) = rest.split_at_mut(offsets[r.end] - offsets[r.start]);
+            places.push((start, place));
+            rest = after;
+        }
+        let write = |(start, place): (usize, &mut [Visit])| {
+            let mut sink = PlaceSink(place);
+            self.walk_range(rays, range(start), &mut sink);
+        };
+        if self.is_parallel() {
+            self.run(|| places.into_par_iter().for_each(write));
+        } else {
+            places.into_iter().for_each(write);
+        }
     }
 
     /// Walks every ray and calls `per_ray(i, visits)` with ray `i`'s visits (or its error),
@@ -335,19 +380,31 @@ trait Sink {
 }
 
 /// Collects one chunk's CSR rows.
-struct CsrSink(ChunkOutput);
+/// Counts each ray's visits (0 for an invalid ray) and keeps the errors.
+struct CountSink(Vec<usize>, Vec<(usize, WalkError)>);
 
-impl Sink for CsrSink {
+impl Sink for CountSink {
     fn ray(&mut self, ray: usize, result: Result<&[Visit], WalkError>) {
         match result {
-            Ok(visits) => {
-                self.0.1.push(visits.len());
-                self.0.0.extend_from_slice(visits);
-            }
+            Ok(visits) => self.0.push(visits.len()),
             Err(e) => {
-                self.0.1.push(0);
-                self.0.2.push((ray, e));
+                self.0.push(0);
+                self.1.push((ray, e));
             }
+        }
+    }
+}
+
+/// Writes each ray's visits after the last one's into its place, sized by a
+/// [`CountSink`] of the same rays (the walk is deterministic: the same visits).
+struct PlaceSink<'a>(&'a mut [Visit]);
+
+impl Sink for PlaceSink<'_> {
+    fn ray(&mut self, _ray: usize, result: Result<&[Visit], WalkError>) {
+        if let Ok(visits) = result {
+            let (here, rest) = std::mem::take(&mut self.0).split_at_mut(visits.len());
+            here.copy_from_slice(visits);
+            self.0 = rest;
         }
     }
 }

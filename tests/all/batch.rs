@@ -199,6 +199,22 @@ fn csr_equals_one_by_one_for_any_threads_and_chunks() {
 }
 
 #[test]
+fn a_reused_csr_holds_the_new_batch_alone() {
+    // Into one Csr, batch after batch: larger (its arrays grow), smaller (they are cut
+    // down, old visits beyond the new ones gone), then larger within what it holds.
+    let grid = &grids()[0];
+    let (many, few) = (rays(1200, 0x5eed), rays(300, 0xfeed));
+    let mut reused = Csr::default();
+    for (batch, threads) in [(&many[..], 2), (&few[..], 1), (&many[..700], 0)] {
+        let b = grid.batch().threads(threads).chunk(64);
+        b.walk_csr_into(batch, &mut reused);
+        assert_eq!(reused, b.walk_csr(batch), "{} rays", batch.len());
+        assert_csr_matches(&reused, &one_by_one(grid, batch), "reused");
+    }
+    assert!(reused.visits.capacity() >= reused.visits.len());
+}
+
+#[test]
 fn structure_of_arrays_input_equals_ray_slices() {
     let grid = &grids()[0];
     let rays = rays(700, 42);

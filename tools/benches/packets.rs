@@ -6,6 +6,10 @@
 //! every voxel index and time written to memory. Ids: `packets/{kernel}/{threads}/{X}x{Y}`
 //! (`1t` = one thread, `all` = every core), throughput in visited voxels.
 //!
+//! `csr/{kernel}/{threads}/512x64` returns the same walk as one CSR batch
+//! (`Batch::walk_csr`), every visit in one array; `csr/{kernel}/{threads}/into/512x64`
+//! into a reused one (`Batch::walk_csr_into`).
+//!
 //! Projections of the same lines (an orthographic camera along +z whose pixels' lines are
 //! the seed rays) integrate a random `f32` field inside the walkers' loops, storing no
 //! visit: `project/{integrator}/{kernel}/{threads}/{X}x{Y}` for `sum` and
@@ -76,6 +80,49 @@ fn packets(c: &mut Criterion) {
                     );
                 }
             }
+        }
+    }
+    group.finish();
+}
+
+/// `csr/{kernel}/{threads}/512x64`: the same walk as `packets/.../512x64` returned as one
+/// CSR batch (`Batch::walk_csr`: every visit in one array, ray after ray);
+/// `csr/{kernel}/{threads}/into/512x64` into one `Csr` reused from call to call
+/// (`Batch::walk_csr_into`).
+fn csr(c: &mut Criterion) {
+    let mut group = c.benchmark_group("csr");
+    group.sample_size(10);
+    group.warm_up_time(Duration::from_secs(1));
+    group.measurement_time(Duration::from_secs(8));
+    let (per_side, sections) = (512, 64);
+    let grid = grid(sections);
+    let rays = rays(per_side);
+    let voxels = walk_all(&grid, &rays, Kernel::Scalar, 1);
+    group.throughput(Throughput::Elements(voxels as u64));
+    for &kernel in Kernel::CONCRETE {
+        for (label, threads) in [("1t", 1), ("all", 0)] {
+            let batch = grid.batch().kernel(kernel).threads(threads);
+            assert_eq!(batch.walk_csr(&rays[..]).visits.len(), voxels);
+            group.bench_function(
+                BenchmarkId::new(
+                    format!("{}/{label}", kernel.name()),
+                    format!("{per_side}x{sections}"),
+                ),
+                |b| b.iter(|| black_box(batch.walk_csr(&rays[..])).visits.len()),
+            );
+            let mut reused = batch.walk_csr(&rays[..]);
+            group.bench_function(
+                BenchmarkId::new(
+                    format!("{}/{label}/into", kernel.name()),
+                    format!("{per_side}x{sections}"),
+                ),
+                |b| {
+                    b.iter(|| {
+                        batch.walk_csr_into(&rays[..], &mut reused);
+                        black_box(&reused).visits.len()
+                    })
+                },
+            );
         }
     }
     group.finish();
@@ -190,6 +237,6 @@ fn image_sum<I: Integrator>(
 criterion_group! {
     name = benches;
     config = Criterion::default().without_plots();
-    targets = packets, project
+    targets = packets, csr, project
 }
 criterion_main!(benches);
