@@ -1,8 +1,10 @@
 //! The kernels a batch can run, by name.
 
 use crate::grid::SphericalGrid;
+use crate::simd::Lanes;
 use std::fmt;
 use std::str::FromStr;
+use wide::{f32x8, f32x16, f64x4, f64x8};
 
 /// Which walker a batch runs.
 ///
@@ -102,6 +104,31 @@ impl Kernel {
     /// walker bit for bit).
     pub fn is_double(self) -> bool {
         !matches!(self.resolve(), Kernel::F32x8 | Kernel::F32x16)
+    }
+}
+
+/// What a walk does for each kind of kernel: the scalar walker, or packets in lanes of
+/// `L` ([`Kernel::dispatch`], the one place that maps kernels to lane types).
+pub(crate) trait ForKernel {
+    /// What the walk returns.
+    type Output;
+    /// With the scalar walker.
+    fn scalar(self) -> Self::Output;
+    /// With packets of `L::WIDTH` rays in lanes of `L`.
+    fn packets<L: Lanes>(self) -> Self::Output;
+}
+
+impl Kernel {
+    /// Runs `walk` with this kernel (`Auto` resolved for the build).
+    #[inline(always)]
+    pub(crate) fn dispatch<F: ForKernel>(self, walk: F) -> F::Output {
+        match self.resolve() {
+            Kernel::F64x4 => walk.packets::<f64x4>(),
+            Kernel::F32x8 => walk.packets::<f32x8>(),
+            Kernel::F64x8 => walk.packets::<f64x8>(),
+            Kernel::F32x16 => walk.packets::<f32x16>(),
+            Kernel::Scalar | Kernel::Auto => walk.scalar(),
+        }
     }
 }
 

@@ -6,6 +6,7 @@ mod kernel;
 mod pages;
 mod rays;
 
+pub(crate) use kernel::ForKernel;
 pub use kernel::{Kernel, UnknownKernel};
 pub use rays::{LengthMismatch, Rays, RaysSoa};
 
@@ -17,7 +18,6 @@ use crate::voxel::{Visit, VoxelIndex};
 use glam::DVec3;
 use rayon::prelude::*;
 use std::cell::RefCell;
-use wide::{f32x8, f32x16, f64x4, f64x8};
 
 /// Visits of many rays in compressed sparse rows: the visits of ray `i` are
 /// `visits[offsets[i]..offsets[i + 1]]`. A ray that fails has no visits and an entry in
@@ -157,20 +157,37 @@ impl<'g> Batch<'g> {
         out: &mut Scratch,
         sink: &mut impl Sink,
     ) {
-        match self.resolved_kernel() {
-            Kernel::F64x4 => self.walk_packets::<f64x4>(rays, range, &mut out.lanes, sink),
-            Kernel::F32x8 => self.walk_packets::<f32x8>(rays, range, &mut out.lanes, sink),
-            Kernel::F64x8 => self.walk_packets::<f64x8>(rays, range, &mut out.lanes, sink),
-            Kernel::F32x16 => self.walk_packets::<f32x16>(rays, range, &mut out.lanes, sink),
-            Kernel::Scalar | Kernel::Auto => {
-                let buf = &mut out.scalar;
-                for i in range {
+        /// One range of rays of a batch, walked with the batch's kernel.
+        struct WalkRange<'a, R: ?Sized, S> {
+            batch: &'a Batch<'a>,
+            rays: &'a R,
+            range: std::ops::Range<usize>,
+            out: &'a mut Scratch,
+            sink: &'a mut S,
+        }
+        impl<R: Rays + ?Sized, S: Sink> ForKernel for WalkRange<'_, R, S> {
+            type Output = ();
+            fn scalar(self) {
+                let buf = &mut self.out.scalar;
+                for i in self.range {
                     buf.clear();
-                    let r = self.grid.walk(&rays.ray(i), |v| buf.push(v));
-                    sink.ray(i, r.map(|()| &buf[..]));
+                    let r = self.batch.grid.walk(&self.rays.ray(i), |v| buf.push(v));
+                    self.sink.ray(i, r.map(|()| &buf[..]));
                 }
             }
+            fn packets<L: Lanes>(self) {
+                let out = &mut self.out.lanes;
+                self.batch
+                    .walk_packets::<L>(self.rays, self.range, out, self.sink);
+            }
         }
+        self.resolved_kernel().dispatch(WalkRange {
+            batch: self,
+            rays,
+            range,
+            out,
+            sink,
+        });
     }
 
     fn walk_packets<L: Lanes>(

@@ -36,5 +36,5 @@ mod sink;
 mod walker;
 
 pub(crate) use output::LaneVisits;
-pub(crate) use sink::LaneSink;
+pub(crate) use sink::{LaneSink, PacketStep};
 pub(crate) use walker::walk_packet;

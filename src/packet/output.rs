@@ -5,7 +5,7 @@
 //! needs no branch per lane; a single lane appends with [`LaneVisits::push`]. Each such step needs one free slot per lane: [`LaneVisits::make_room`] grows the
 //! buffer when the lanes could be full. The buffer is reused from packet to packet.
 
-use super::sink::LaneSink;
+use super::sink::{LaneSink, PacketStep};
 use crate::simd::MAX_LANES;
 use crate::voxel::Visit;
 
@@ -221,14 +221,14 @@ impl LaneSink for LaneVisits {
         LaneVisits::push(self, lane, visit)
     }
     #[inline(always)]
-    fn put_step(
-        &mut self,
-        width: usize,
-        keep: u32,
-        bins: &[[i32; MAX_LANES]; 3],
-        t_enter: &[f64; MAX_LANES],
-        t_exit: &[f64; MAX_LANES],
-    ) {
+    fn put_step(&mut self, step: &PacketStep<'_>) {
+        let PacketStep {
+            width,
+            keep,
+            bins,
+            t_enter,
+            t_exit,
+        } = *step;
         LaneVisits::put_step(self, width, keep, bins, t_enter, t_exit)
     }
     #[inline(always)]

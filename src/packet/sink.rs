@@ -6,6 +6,18 @@
 use crate::simd::MAX_LANES;
 use crate::voxel::Visit;
 
+/// One step of a packet's first `width` lanes: lane `i` has finished its visit of voxel
+/// `bins[..][i]` from `t_enter[i]` to `t_exit[i]` where bit `i` of `keep` is set; the
+/// other lanes' entries mean nothing (their voxels may lie outside the grid).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PacketStep<'a> {
+    pub width: usize,
+    pub keep: u32,
+    pub bins: &'a [[i32; MAX_LANES]; 3],
+    pub t_enter: &'a [f64; MAX_LANES],
+    pub t_exit: &'a [f64; MAX_LANES],
+}
+
 /// Receives the visits of the lanes of one packet, in order per lane.
 pub(crate) trait LaneSink {
     /// Starts a packet: every lane has no visits yet.
@@ -19,17 +31,8 @@ pub(crate) trait LaneSink {
     /// Lane `lane` alone has finished `visit`.
     fn push(&mut self, lane: usize, visit: Visit);
 
-    /// One step of the first `width` lanes: lane `i` has finished its visit of voxel
-    /// `bins[..][i]` from `t_enter[i]` to `t_exit[i]` where bit `i` of `keep` is set;
-    /// the other lanes' entries mean nothing (their voxels may lie outside the grid).
-    fn put_step(
-        &mut self,
-        width: usize,
-        keep: u32,
-        bins: &[[i32; MAX_LANES]; 3],
-        t_enter: &[f64; MAX_LANES],
-        t_exit: &[f64; MAX_LANES],
-    );
+    /// One step of the packet's lanes.
+    fn put_step(&mut self, step: &PacketStep<'_>);
 
     /// Whether the walk of some lane may end before its last visit ([`LaneSink::done`]);
     /// the default, for sinks that take every visit: never.

@@ -17,7 +17,7 @@
 //! are converted to ray time in `f64`.
 
 use super::single::{Held, handed_over, hold, join};
-use super::sink::LaneSink;
+use super::sink::{LaneSink, PacketStep};
 use crate::families::LaneFamily;
 use crate::families::cones::Cone;
 use crate::families::fans::Fan;
@@ -269,13 +269,13 @@ fn run<L: Lanes, S: LaneFamily<L>, P: LaneFamily<L>, A: LaneFamily<L>, O: LaneSi
         // Every lane writes a slot; the lanes that changed voxel, were inside it and spent
         // time in it keep theirs.
         out.make_room();
-        out.put_step(
-            L::WIDTH,
-            changed & lanes.inside & later,
-            &cur_arr,
-            &lanes.t_enter,
-            &t_e,
-        );
+        out.put_step(&PacketStep {
+            width: L::WIDTH,
+            keep: changed & lanes.inside & later,
+            bins: &cur_arr,
+            t_enter: &lanes.t_enter,
+            t_exit: &t_e,
+        });
         update_where(&mut lanes.t_enter, &t_e, changed, L::WIDTH);
         let now_inside = inside(rb, pb, ab);
         lanes.inside = (lanes.inside & !changed) | (now_inside & changed);
@@ -453,16 +453,9 @@ mod tests {
             self.late += usize::from(self.done(lane));
             self.visits.push(lane, visit);
         }
-        fn put_step(
-            &mut self,
-            width: usize,
-            keep: u32,
-            bins: &[[i32; MAX_LANES]; 3],
-            t_enter: &[f64; MAX_LANES],
-            t_exit: &[f64; MAX_LANES],
-        ) {
-            self.late += lanes_of(keep).filter(|&i| self.done(i)).count();
-            self.visits.put_step(width, keep, bins, t_enter, t_exit);
+        fn put_step(&mut self, step: &PacketStep<'_>) {
+            self.late += lanes_of(step.keep).filter(|&i| self.done(i)).count();
+            LaneSink::put_step(&mut self.visits, step);
         }
         fn stops(&self) -> bool {
             true

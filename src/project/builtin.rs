@@ -297,7 +297,7 @@ impl Integrator for Column<'_> {
             return one_by_one(self, acc, step);
         };
         let (f, dl) = (
-            self.field.step_values(&step.offsets(), step.width),
+            self.field.step_values(&step.offsets(), step.lanes.width),
             step.lengths(),
         );
         update(acc, step, |acc, i| column(acc, f[i], self.weight(dl[i])));
@@ -331,7 +331,7 @@ impl Integrator for MeanOf<'_> {
             return one_by_one(self, states, step);
         };
         let (f, dl) = (
-            self.field.step_values(&step.offsets(), step.width),
+            self.field.step_values(&step.offsets(), step.lanes.width),
             step.lengths(),
         );
         update(states, step, |state, i| mean(state, f[i], dl[i]));
@@ -379,7 +379,7 @@ impl Integrator for Extreme<'_> {
         let Some(best) = full(best) else {
             return one_by_one(self, best, step);
         };
-        let f = self.field.step_values(&step.offsets(), step.width);
+        let f = self.field.step_values(&step.offsets(), step.lanes.width);
         update(best, step, |best, i| self.next(best, f[i]));
     }
 }
@@ -425,8 +425,8 @@ impl Integrator for Absorbing<'_> {
             return one_by_one(self, states, step);
         };
         let offsets = step.offsets();
-        let j = self.emission.step_values(&offsets, step.width);
-        let k = self.absorption.step_values(&offsets, step.width);
+        let j = self.emission.step_values(&offsets, step.lanes.width);
+        let k = self.absorption.step_values(&offsets, step.lanes.width);
         absorb_step(states, step, &j, &k);
     }
 }

@@ -7,6 +7,7 @@
 
 use super::ProjectError;
 use crate::grid::SphericalGrid;
+use crate::packet::PacketStep;
 use crate::simd::{Lanes, MAX_LANES, Real, exp_m1_nonpositive};
 use crate::voxel::{Visit, VoxelIndex};
 use wide::f64x8;
@@ -68,41 +69,37 @@ impl Strides {
 /// [`Integrator::visit_step`]; the default takes the step's segments one by one.
 #[derive(Clone, Copy, Debug)]
 pub struct Step<'a> {
-    pub(crate) width: usize,
-    pub(crate) keep: u32,
-    pub(crate) bins: &'a [[i32; MAX_LANES]; 3],
-    pub(crate) t_enter: &'a [f64; MAX_LANES],
-    pub(crate) t_exit: &'a [f64; MAX_LANES],
+    pub(crate) lanes: PacketStep<'a>,
     pub(crate) strides: Strides,
 }
 
 impl Step<'_> {
     /// The packet's width: lanes `0..width` may have visits in this step.
     pub fn width(&self) -> usize {
-        self.width
+        self.lanes.width
     }
 
     /// The lanes that finished a visit in this step, in increasing order.
     pub fn lanes(&self) -> impl Iterator<Item = usize> + '_ {
-        (0..self.width).filter(|&i| self.keeps(i))
+        (0..self.lanes.width).filter(|&i| self.keeps(i))
     }
 
     /// Whether lane `lane` finished a visit in this step.
     #[inline(always)]
     pub fn keeps(&self, lane: usize) -> bool {
-        (self.keep >> lane) & 1 != 0
+        (self.lanes.keep >> lane) & 1 != 0
     }
 
     /// Lane `lane`'s visit of this step (meaningful only where [`Step::keeps`]).
     #[inline(always)]
     pub fn segment(&self, lane: usize) -> Segment {
-        let b = self.bins;
+        let b = self.lanes.bins;
         let (r, p, a) = (b[0][lane] as u32, b[1][lane] as u32, b[2][lane] as u32);
         Segment {
             index: VoxelIndex::new(r, p, a),
             offset: self.strides.offset(r, p, a),
-            t_enter: self.t_enter[lane],
-            t_exit: self.t_exit[lane],
+            t_enter: self.lanes.t_enter[lane],
+            t_exit: self.lanes.t_exit[lane],
         }
     }
 
@@ -111,7 +108,7 @@ impl Step<'_> {
     pub(super) fn lengths(&self) -> [f64; MAX_LANES] {
         let mut out = [0.0; MAX_LANES];
         for (i, dl) in out.iter_mut().enumerate() {
-            let length = self.t_exit[i] - self.t_enter[i];
+            let length = self.lanes.t_exit[i] - self.lanes.t_enter[i];
             *dl = if self.keeps(i) { length } else { 0.0 };
         }
         out
@@ -123,7 +120,7 @@ impl Step<'_> {
     pub(super) fn offsets(&self) -> [usize; MAX_LANES] {
         let mut out = [0; MAX_LANES];
         for (i, o) in out.iter_mut().enumerate() {
-            let [r, p, a] = [0, 1, 2].map(|k| self.bins[k][i] as u32);
+            let [r, p, a] = [0, 1, 2].map(|k| self.lanes.bins[k][i] as u32);
             let offset = self.strides.offset(r, p, a);
             *o = if self.keeps(i) { offset } else { 0 };
         }
@@ -162,7 +159,7 @@ pub(super) fn update<S: Copy>(
     step: &Step<'_>,
     next: impl Fn(S, usize) -> S,
 ) {
-    for (i, state) in states.iter_mut().enumerate().take(step.width) {
+    for (i, state) in states.iter_mut().enumerate().take(step.lanes.width) {
         let after = next(*state, i);
         *state = if step.keeps(i) { after } else { *state };
     }
@@ -355,7 +352,10 @@ impl<V: Value> Integrator for Sum<'_, V> {
         let Some(acc) = full(acc) else {
             return one_by_one(self, acc, step);
         };
-        let (f, dl) = (values(self.0, &step.offsets(), step.width), step.lengths());
+        let (f, dl) = (
+            values(self.0, &step.offsets(), step.lanes.width),
+            step.lengths(),
+        );
         update(acc, step, |acc, i| column(acc, f[i], dl[i]));
     }
 }
@@ -388,7 +388,10 @@ impl<V: Value> Integrator for Mean<'_, V> {
         let Some(states) = full(states) else {
             return one_by_one(self, states, step);
         };
-        let (f, dl) = (values(self.0, &step.offsets(), step.width), step.lengths());
+        let (f, dl) = (
+            values(self.0, &step.offsets(), step.lanes.width),
+            step.lengths(),
+        );
         update(states, step, |state, i| mean(state, f[i], dl[i]));
     }
 }
@@ -433,7 +436,7 @@ macro_rules! extreme {
                 let Some(best) = full(best) else {
                     return one_by_one(self, best, step);
                 };
-                let f = values(self.0, &step.offsets(), step.width);
+                let f = values(self.0, &step.offsets(), step.lanes.width);
                 update(best, step, |best, i| $beats(best, f[i]));
             }
         }
@@ -505,7 +508,7 @@ pub(super) fn absorb_step(
     k: &[f64; MAX_LANES],
 ) {
     let dl = step.lengths();
-    for q in 0..step.width.div_ceil(8).min(MAX_LANES / 8) {
+    for q in 0..step.lanes.width.div_ceil(8).min(MAX_LANES / 8) {
         let lanes = &mut states[8 * q..8 * q + 8];
         let octet = |a: &[f64; MAX_LANES]| f64x8::load(&a[8 * q..]);
         let before = (
@@ -513,7 +516,7 @@ pub(super) fn absorb_step(
             f64x8::new(std::array::from_fn(|l| lanes[l].1)),
         );
         let after = absorb(before.0, before.1, octet(j), octet(k), octet(&dl));
-        let keep = <f64x8 as Lanes>::mask(step.keep >> (8 * q));
+        let keep = <f64x8 as Lanes>::mask(step.lanes.keep >> (8 * q));
         let (i, t) = (
             Real::select(keep, after.0, before.0).to_array(),
             Real::select(keep, after.1, before.1).to_array(),
@@ -562,8 +565,8 @@ impl<J: Value, K: Value> Integrator for EmissionAbsorption<'_, J, K> {
             return one_by_one(self, states, step);
         };
         let offsets = step.offsets();
-        let j = values(self.emission, &offsets, step.width);
-        let k = values(self.absorption, &offsets, step.width);
+        let j = values(self.emission, &offsets, step.lanes.width);
+        let k = values(self.absorption, &offsets, step.lanes.width);
         absorb_step(states, step, &j, &k);
     }
 }
@@ -586,11 +589,13 @@ mod tests {
         t_enter[..4].copy_from_slice(&[0.0, 1.0, 5.0, 2.0]);
         t_exit[..4].copy_from_slice(&[0.5, 3.0, 6.0, 2.25]);
         let step = Step {
-            width: 4,
-            keep: 0b1011,
-            bins: &bins,
-            t_enter: &t_enter,
-            t_exit: &t_exit,
+            lanes: PacketStep {
+                width: 4,
+                keep: 0b1011,
+                bins: &bins,
+                t_enter: &t_enter,
+                t_exit: &t_exit,
+            },
             strides: Strides(3, 3),
         };
         let field = [1.0, 2.0, 4.0, 8.0, 16.0, 32.0];

@@ -15,9 +15,9 @@ pub use builtin::{Builtin, BuiltinIntegrator, Field, UnknownIntegrator};
 pub use camera::Camera;
 pub use integrate::{EmissionAbsorption, Integrator, Max, Mean, Min, Segment, Step, Sum, Value};
 
-use crate::batch::{Batch, Kernel};
+use crate::batch::{Batch, ForKernel, Kernel};
 use crate::grid::SphericalGrid;
-use crate::packet::{LaneSink, walk_packet};
+use crate::packet::{LaneSink, PacketStep, walk_packet};
 use crate::ray::{Ray, WalkError};
 use crate::simd::{Lanes, MAX_LANES};
 use crate::voxel::Visit;
@@ -28,7 +28,6 @@ use rayon::prelude::*;
 use std::fmt;
 use std::ops::Range;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use wide::{f32x8, f32x16, f64x4, f64x8};
 
 /// An image, row 0 at the top: `PY` rows of `PX` pixels.
 #[derive(Clone, Debug, PartialEq)]
@@ -377,13 +376,44 @@ impl Projection<'_> {
     fn tile<I: Integrator>(&self, lines: &PixelLines, integrator: &I, tile: &Tile) -> TileOutput {
         let grid = self.batch.grid();
         let mut out = (vec![0.0; tile.w * tile.h], None);
-        match self.batch.resolved_kernel() {
-            Kernel::F64x4 => tile.packets::<f64x4, I>(grid, lines, integrator, &mut out),
-            Kernel::F32x8 => tile.packets::<f32x8, I>(grid, lines, integrator, &mut out),
-            Kernel::F64x8 => tile.packets::<f64x8, I>(grid, lines, integrator, &mut out),
-            Kernel::F32x16 => tile.packets::<f32x16, I>(grid, lines, integrator, &mut out),
-            Kernel::Scalar | Kernel::Auto => tile.scalar(grid, lines, integrator, &mut out),
+        /// One tile of a projection, walked with the batch's kernel.
+        struct TileWalk<'a, I> {
+            tile: &'a Tile,
+            grid: &'a SphericalGrid,
+            lines: &'a PixelLines,
+            integrator: &'a I,
+            out: &'a mut TileOutput,
         }
+        impl<I: Integrator> ForKernel for TileWalk<'_, I> {
+            type Output = ();
+            fn scalar(self) {
+                let TileWalk {
+                    tile,
+                    grid,
+                    lines,
+                    integrator,
+                    out,
+                } = self;
+                tile.scalar(grid, lines, integrator, out)
+            }
+            fn packets<L: Lanes>(self) {
+                let TileWalk {
+                    tile,
+                    grid,
+                    lines,
+                    integrator,
+                    out,
+                } = self;
+                tile.packets::<L, I>(grid, lines, integrator, out)
+            }
+        }
+        self.batch.resolved_kernel().dispatch(TileWalk {
+            tile,
+            grid,
+            lines,
+            integrator,
+            out: &mut out,
+        });
         out
     }
 }
@@ -501,20 +531,9 @@ impl<I: Integrator> LaneSink for Fused<'_, I> {
     }
 
     #[inline(always)]
-    fn put_step(
-        &mut self,
-        width: usize,
-        keep: u32,
-        bins: &[[i32; MAX_LANES]; 3],
-        t_enter: &[f64; MAX_LANES],
-        t_exit: &[f64; MAX_LANES],
-    ) {
+    fn put_step(&mut self, step: &PacketStep<'_>) {
         let step = Step {
-            width,
-            keep,
-            bins,
-            t_enter,
-            t_exit,
+            lanes: *step,
             strides: self.strides,
         };
         self.integrator.visit_step(&mut self.states, &step);
