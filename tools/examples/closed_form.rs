@@ -12,121 +12,139 @@
 //!     cargo run --release -p spherical-traversal-tools --example closed_form -- [REPEATS]
 //!
 //! `KERNEL=name` renders with that kernel (default `scalar`); `NO_MERGE=1` builds the runs
-//! alone; `W=8` merges one packet at a time.
+//! alone; `W=8` merges one packet at a time; `F32=1` merges sixteen lines at a time in
+//! `f32x16` lanes (times rounded to f32, the sum in f32).
 
 use glam::DVec3;
 use spherical_traversal::{Kernel, SphericalGrid, Sum};
 use spherical_traversal_tools::{disc_camera, disc_grid, random_field};
 use std::f64::consts::{PI, TAU};
 use std::time::Instant;
-use wide::f64x8;
+use wide::{f32x16, f64x8};
 
-/// 8 lines being merged in f64x8 lanes.
-struct Packet {
-    i: f64x8,
-    j: f64x8,
-    k: f64x8,
-    end: f64x8,
-    t: f64x8,
-    br: f64x8,
-    bt: f64x8,
-    bp: f64x8,
-    total: f64x8,
-    sh: [f64x8; 3],
-    fa: [f64x8; 3],
-    co: [f64x8; 6],
-}
-
-/// What every packet of an image shares.
-struct Shared {
-    n_r: f64x8,
-    n_p: f64x8,
-    s0: f64x8,
-    s1: f64x8,
-}
-
-impl Packet {
-    fn new(starts: &[Start]) -> Self {
-        let lane = |f: &dyn Fn(&Start) -> f64| f64x8::new(std::array::from_fn(|l| f(&starts[l])));
-        Packet {
-            i: lane(&|s| s.at[0] as f64),
-            j: lane(&|s| s.at[1] as f64),
-            k: lane(&|s| s.at[2] as f64),
-            end: lane(&|s| s.end as f64),
-            t: lane(&|s| s.t),
-            br: lane(&|s| s.bins[0] as f64),
-            bt: lane(&|s| s.bins[1] as f64),
-            bp: lane(&|s| s.bins[2] as f64),
-            total: f64x8::ZERO,
-            sh: [
-                lane(&|s| s.shell[0]),
-                lane(&|s| s.shell[1]),
-                lane(&|s| s.shell[2]),
-            ],
-            fa: [
-                lane(&|s| s.fan[0]),
-                lane(&|s| s.fan[1]),
-                lane(&|s| s.bins[2] as f64),
-            ],
-            co: [
-                lane(&|s| s.cone[0]),
-                lane(&|s| s.cone[1]),
-                lane(&|s| s.cone[2]),
-                lane(&|s| s.cone[3]),
-                lane(&|s| s.cone[4]),
-                lane(&|s| s.bins[1] as f64),
-            ],
+macro_rules! packet {
+    ($name:ident, $shared:ident, $t:ty, $s:ty, $tt:ident, $gather:ident, $gather_field:ident) => {
+        /// Lines being merged in lanes of `$t`, one each.
+        struct $name {
+            i: $t,
+            j: $t,
+            k: $t,
+            end: $t,
+            t: $t,
+            br: $t,
+            bt: $t,
+            bp: $t,
+            total: $t,
+            sh: [$t; 3],
+            fa: [$t; 3],
+            co: [$t; 6],
         }
-    }
 
-    /// One step of every lane; false once no lane walks.
-    #[inline(always)]
-    fn step(&mut self, c: &Shared, field: &[f32], s: &Scratch) -> bool {
-        let one = f64x8::ONE;
-        let zero = f64x8::ZERO;
-        let live = self.i.simd_lt(self.end);
-        if !live.any() {
-            return false;
+        /// What every packet of an image shares.
+        struct $shared {
+            n_r: $t,
+            n_p: $t,
+            s0: $t,
+            s1: $t,
         }
-        let (tr, tc, tf) = (
-            gather(&s.shells.t, self.i),
-            gather(&s.cones.t, self.j),
-            gather(&s.fans.t, self.k),
-        );
-        let next = tr.min(tc).min(tf);
-        let inside = live & self.br.simd_ge(zero) & self.br.simd_lt(c.n_r);
-        let off = self.br.mul_add(c.s0, self.bt.mul_add(c.s1, self.bp));
-        let len = inside.select((next - self.t).max(zero), zero);
-        self.total = gather_field(field, off).mul_add(len, self.total);
-        self.t = next.max(self.t);
-        let (cr, cc, cf) = (
-            tr.simd_eq(next) & live,
-            tc.simd_eq(next) & live,
-            tf.simd_eq(next) & live,
-        );
-        let [sh_first, sh_mid, sh_kmin] = self.sh;
-        let (i, j, k) = (self.i, self.j, self.k);
-        let shell_bin = i
-            .simd_lt(sh_mid)
-            .select(c.n_r - one - (i - sh_first), sh_kmin + (i - sh_mid));
-        self.br = cr.select(shell_bin, self.br);
-        let [co_first, co_mid, co_midbin, co_dir1, co_dir2, co_in] = self.co;
-        let cone_bin = j.simd_lt(co_mid).select(
-            co_in + co_dir1 * (j - co_first + one),
-            co_midbin + co_dir2 * (j - co_mid + one),
-        );
-        self.bt = cc.select(cone_bin, self.bt);
-        let [fa_first, fa_dir, fa_in] = self.fa;
-        let fan_bin = fa_in + fa_dir * (k - fa_first + one);
-        let fan_bin = fan_bin.simd_lt(zero).select(fan_bin + c.n_p, fan_bin);
-        let fan_bin = fan_bin.simd_ge(c.n_p).select(fan_bin - c.n_p, fan_bin);
-        self.bp = cf.select(fan_bin, self.bp);
-        self.i = cr.select(i + one, i);
-        self.j = cc.select(j + one, j);
-        self.k = cf.select(k + one, k);
-        true
-    }
+
+        impl $name {
+            fn new(starts: &[Start]) -> Self {
+                let lane = |f: &dyn Fn(&Start) -> f64| {
+                    <$t>::new(std::array::from_fn(|l| f(&starts[l]) as $s))
+                };
+                $name {
+                    i: lane(&|s| s.at[0] as f64),
+                    j: lane(&|s| s.at[1] as f64),
+                    k: lane(&|s| s.at[2] as f64),
+                    end: lane(&|s| s.end as f64),
+                    t: lane(&|s| s.t),
+                    br: lane(&|s| s.bins[0] as f64),
+                    bt: lane(&|s| s.bins[1] as f64),
+                    bp: lane(&|s| s.bins[2] as f64),
+                    total: <$t>::ZERO,
+                    sh: [
+                        lane(&|s| s.shell[0]),
+                        lane(&|s| s.shell[1]),
+                        lane(&|s| s.shell[2]),
+                    ],
+                    fa: [
+                        lane(&|s| s.fan[0]),
+                        lane(&|s| s.fan[1]),
+                        lane(&|s| s.bins[2] as f64),
+                    ],
+                    co: [
+                        lane(&|s| s.cone[0]),
+                        lane(&|s| s.cone[1]),
+                        lane(&|s| s.cone[2]),
+                        lane(&|s| s.cone[3]),
+                        lane(&|s| s.cone[4]),
+                        lane(&|s| s.bins[1] as f64),
+                    ],
+                }
+            }
+
+            /// One step of every lane; false once no lane walks.
+            #[inline(always)]
+            fn step(&mut self, c: &$shared, field: &[f32], s: &Scratch) -> bool {
+                let one = <$t>::ONE;
+                let zero = <$t>::ZERO;
+                let live = self.i.simd_lt(self.end);
+                if !live.any() {
+                    return false;
+                }
+                let (tr, tc, tf) = (
+                    $gather(&s.shells.$tt, self.i),
+                    $gather(&s.cones.$tt, self.j),
+                    $gather(&s.fans.$tt, self.k),
+                );
+                let next = tr.min(tc).min(tf);
+                let inside = live & self.br.simd_ge(zero) & self.br.simd_lt(c.n_r);
+                let off = self.br.mul_add(c.s0, self.bt.mul_add(c.s1, self.bp));
+                let len = inside.select((next - self.t).max(zero), zero);
+                self.total = $gather_field(field, off).mul_add(len, self.total);
+                self.t = next.max(self.t);
+                let (cr, cc, cf) = (
+                    tr.simd_eq(next) & live,
+                    tc.simd_eq(next) & live,
+                    tf.simd_eq(next) & live,
+                );
+                let [sh_first, sh_mid, sh_kmin] = self.sh;
+                let (i, j, k) = (self.i, self.j, self.k);
+                let shell_bin = i
+                    .simd_lt(sh_mid)
+                    .select(c.n_r - one - (i - sh_first), sh_kmin + (i - sh_mid));
+                self.br = cr.select(shell_bin, self.br);
+                let [co_first, co_mid, co_midbin, co_dir1, co_dir2, co_in] = self.co;
+                let cone_bin = j.simd_lt(co_mid).select(
+                    co_in + co_dir1 * (j - co_first + one),
+                    co_midbin + co_dir2 * (j - co_mid + one),
+                );
+                self.bt = cc.select(cone_bin, self.bt);
+                let [fa_first, fa_dir, fa_in] = self.fa;
+                let fan_bin = fa_in + fa_dir * (k - fa_first + one);
+                let fan_bin = fan_bin.simd_lt(zero).select(fan_bin + c.n_p, fan_bin);
+                let fan_bin = fan_bin.simd_ge(c.n_p).select(fan_bin - c.n_p, fan_bin);
+                self.bp = cf.select(fan_bin, self.bp);
+                self.i = cr.select(i + one, i);
+                self.j = cc.select(j + one, j);
+                self.k = cf.select(k + one, k);
+                true
+            }
+        }
+    };
 }
+
+packet!(Packet, Shared, f64x8, f64, t, gather, gather_field);
+packet!(
+    Packet16,
+    Shared16,
+    f32x16,
+    f32,
+    t32,
+    gather32,
+    gather_field32
+);
 
 /// The columns of the lines whose runs `build` put in `s`, 8 or 16 (two packets stepped
 /// together), merged in f64x8 lanes.
@@ -154,6 +172,23 @@ fn merge(g: &Grid, field: &[f32], s: &Scratch, starts: &[Start]) -> Vec<f64> {
     let mut out = a.total.to_array().to_vec();
     out.extend(b.total.to_array());
     out
+}
+
+/// The columns of 16 lines whose runs `build` put in `s`, merged in f32x16 lanes (times
+/// rounded to f32, summed in f32).
+fn merge16(g: &Grid, field: &[f32], s: &mut Scratch, starts: &[Start]) -> Vec<f64> {
+    s.shells.round();
+    s.cones.round();
+    s.fans.round();
+    let c = Shared16 {
+        n_r: f32x16::splat((g.radii.len() - 1) as f32),
+        n_p: f32x16::splat(g.n_phi as f32),
+        s0: f32x16::splat((g.n_theta * g.n_phi) as f32),
+        s1: f32x16::splat(g.n_phi as f32),
+    };
+    let mut a = Packet16::new(starts);
+    while a.step(&c, field, s) {}
+    a.total.to_array().iter().map(|&x| x as f64).collect()
 }
 
 /// A physics grid over the whole sphere with uniform angular bins.
@@ -194,11 +229,19 @@ impl Grid {
 #[derive(Default)]
 struct Run {
     t: Vec<f64>,
+    /// `t` rounded to f32 (the f32x16 merge's).
+    t32: Vec<f32>,
 }
 
 impl Run {
     fn clear(&mut self) {
         self.t.clear();
+        self.t32.clear();
+    }
+
+    fn round(&mut self) {
+        self.t32.clear();
+        self.t32.extend(self.t.iter().map(|&t| t as f32));
     }
 }
 
@@ -256,6 +299,38 @@ fn gather_field(field: &[f32], idx: f64x8) -> f64x8 {
             field[(idx[l] as usize).min(last)] as f64
         }))
     }
+}
+
+/// `table[idx]`, 16 lanes (the index clamped into the table), as [`gather`].
+#[inline(always)]
+fn gather32(table: &[f32], idx: f32x16) -> f32x16 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+    {
+        let last = table.len() as i32 - 1;
+        // SAFETY: as in `gather` (`f32x16` and `__m512` are both sixteen f32 lanes in 64
+        // bytes).
+        unsafe {
+            use std::arch::x86_64::*;
+            let k = _mm512_cvttps_epi32(std::mem::transmute::<f32x16, __m512>(idx));
+            let k = _mm512_min_epi32(
+                _mm512_max_epi32(k, _mm512_setzero_si512()),
+                _mm512_set1_epi32(last),
+            );
+            std::mem::transmute::<__m512, f32x16>(_mm512_i32gather_ps::<4>(k, table.as_ptr()))
+        }
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
+    {
+        let last = table.len() - 1;
+        let idx = idx.to_array();
+        f32x16::new(std::array::from_fn(|l| table[(idx[l] as usize).min(last)]))
+    }
+}
+
+/// `field[idx]`, 16 lanes.
+#[inline(always)]
+fn gather_field32(field: &[f32], idx: f32x16) -> f32x16 {
+    gather32(field, idx)
 }
 
 #[derive(Default)]
@@ -530,6 +605,7 @@ fn main() {
     let mut image = vec![0.0; lines.len()];
     let mut scratch = Scratch::default();
     let no_merge = std::env::var_os("NO_MERGE").is_some();
+    let f32_lanes = std::env::var_os("F32").is_some();
     for _ in 0..repeats {
         let start = Instant::now();
         let r = grid
@@ -558,7 +634,11 @@ fn main() {
             if no_merge {
                 continue;
             }
-            let totals = merge(&g, &field, &scratch, &starts);
+            let totals = if f32_lanes {
+                merge16(&g, &field, &mut scratch, &starts)
+            } else {
+                merge(&g, &field, &scratch, &starts)
+            };
             pixels.copy_from_slice(&totals[..pixels.len()]);
         }
         best_new = best_new.min(start.elapsed().as_secs_f64());
