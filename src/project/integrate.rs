@@ -107,7 +107,7 @@ impl Step<'_> {
     #[inline(always)]
     pub(super) fn lengths(&self) -> [f64; MAX_LANES] {
         let mut out = [0.0; MAX_LANES];
-        for (i, dl) in out.iter_mut().enumerate() {
+        for (i, dl) in out.iter_mut().enumerate().take(self.lanes.width) {
             let length = self.lanes.t_exit[i] - self.lanes.t_enter[i];
             *dl = if self.keeps(i) { length } else { 0.0 };
         }
@@ -119,7 +119,7 @@ impl Step<'_> {
     #[inline(always)]
     pub(super) fn offsets(&self) -> [usize; MAX_LANES] {
         let mut out = [0; MAX_LANES];
-        for (i, o) in out.iter_mut().enumerate() {
+        for (i, o) in out.iter_mut().enumerate().take(self.lanes.width) {
             let [r, p, a] = [0, 1, 2].map(|k| self.lanes.bins[k][i] as u32);
             let offset = self.strides.offset(r, p, a);
             *o = if self.keeps(i) { offset } else { 0 };
