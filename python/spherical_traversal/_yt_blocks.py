@@ -21,6 +21,9 @@ def code_length(ds, value, name):
     if isinstance(value, tuple) and len(value) == 2 and isinstance(value[1], str):
         value = ds.arr(value[0], value[1])
     if hasattr(value, "units"):
+        # Through the dataset's registry: arrays made outside it (unyt's, yt's own
+        # YTArray) know no code_length.
+        value = ds.arr(np.asarray(value.d if hasattr(value, "d") else value), str(value.units))
         out = np.asarray(value.to("code_length").d, dtype=np.float64)
     else:
         out = np.asarray(value, dtype=np.float64)
@@ -230,43 +233,67 @@ def blocks(data_source):
     return source.ds, source, list(source.blocks)
 
 
-def pieces(block_list, layout):
+def _reader(block, layout, source):
+    """``values(name)`` of ``block``: the field in the grid's order and its units, computed
+    with the data object's field parameters (as yt's own ``blocks`` does)."""
+    parameters = getattr(source, "field_parameters", None) or {}
+
+    def values(name):
+        if parameters and hasattr(block, "_field_parameter_state"):
+            with block._field_parameter_state(parameters):
+                v = block[name]
+        else:
+            v = block[name]
+        return np.asarray(layout.to_grid(v.d), dtype=np.float64), v.units
+
+    return values
+
+
+def pieces(block_list, layout, source=None):
     """The pieces of ``block_list`` (``(grid, mask)`` pairs) on ``layout``: one per block;
     or, where the blocks cover none of each other's cells and tile a product of edges (a
     dataset split into blocks, as ``nprocs=`` splits it), one for them all, so that a line
     lying in a plane between two blocks (each block's top edge is closed) is walked once,
     not once per block."""
-    read = [(edges(block, layout), block, layout.to_grid(mask)) for block, mask in block_list]
-    if len(read) > 1 and all(np.all(mask) for _, _, mask in read):
-        tiled = _tiled(read, layout)
+    read = [
+        (edges(block, layout), _reader(block, layout, source), layout.to_grid(mask), block)
+        for block, mask in block_list
+    ]
+    if len(read) > 1 and all(np.all(mask) for _, _, mask, _ in read):
+        tiled = _tiled(read)
         if tiled is not None:
             return [tiled]
-
-    def values_of(block):
-        def values(name):
-            values = block[name]
-            return np.asarray(layout.to_grid(values.d), dtype=np.float64), values.units
-
-        return values
-
     return [
-        Piece(edges, values_of(block), mask, int(block.Level)) for edges, block, mask in read
+        Piece(edges, values, mask, int(block.Level)) for edges, values, mask, block in read
     ]
 
 
-def _tiled(read, layout):
+def _merged(values, tol):
+    """The sorted distinct values of ``values``, those within ``tol`` of the one before
+    taken as that one (blocks' shared edges, computed apart, differ by ulps)."""
+    values = np.sort(values)
+    keep = np.concatenate([[True], np.diff(values) > tol])
+    return values[keep]
+
+
+def _tiled(read):
     """The blocks of ``read`` as one piece, if their edges tile a product of edges (every
-    block's edges a run of the union's on each axis, every cell of the product in exactly
-    one block); else None."""
-    arrays = [[edge_array(axis) for axis in edges] for edges, _, _ in read]
-    union = [np.unique(np.concatenate([a[k] for a in arrays])) for k in range(3)]
+    block's edges a run of the union's on each axis, to within ``1e-10`` of the union's
+    extent, every cell of the product in exactly one block); else None."""
+    arrays = [[edge_array(axis) for axis in edges] for edges, _, _, _ in read]
+    union = []
+    for k in range(3):
+        every = np.concatenate([a[k] for a in arrays])
+        span = float(np.max(np.abs(every)))
+        union.append(_merged(every, 1e-10 * span))
     boxes = []
     for a in arrays:
         box = []
         for k in range(3):
-            start = int(np.searchsorted(union[k], a[k][0]))
+            tol = 1e-10 * float(np.max(np.abs(union[k])))
+            start = int(np.argmin(np.abs(union[k] - a[k][0])))
             stop = start + len(a[k]) - 1
-            if stop >= len(union[k]) or not np.array_equal(union[k][start:stop + 1], a[k]):
+            if stop >= len(union[k]) or np.max(np.abs(union[k][start:stop + 1] - a[k])) > tol:
                 return None
             box.append(slice(start, stop))
         boxes.append(tuple(box))
@@ -280,10 +307,9 @@ def _tiled(read, layout):
     def values(name):
         out = np.empty(shape)
         units = None
-        for box, (_, block, _) in zip(boxes, read):
-            v = block[name]
-            out[box], units = layout.to_grid(v.d), v.units
+        for box, (_, block_values, _, _) in zip(boxes, read):
+            out[box], units = block_values(name)
         return out, units
 
-    level = max(int(block.Level) for _, block, _ in read)
+    level = max(int(block.Level) for _, _, _, block in read)
     return Piece(list(union), values, np.ones(shape, dtype=bool), level)

@@ -44,10 +44,13 @@ def _orientation(normal_vector, north_vector):
 
 
 def _dataset(data_source):
-    """The dataset, its blocks as pieces to walk, and the layout they were read with."""
+    """The dataset and its blocks as pieces to walk; a data object that selects no cell
+    raises ``ValueError``."""
     ds, source, blocks = read.blocks(data_source)
     layout = read.Layout(ds, source)
-    return ds, read.pieces(blocks, layout)
+    if not blocks:
+        raise ValueError("the data object selects no cells")
+    return ds, read.pieces(blocks, layout, source)
 
 
 def off_axis_projection(
@@ -106,22 +109,32 @@ def off_axis_projection(
     integrator = {"integrate": "sum", "sum": "voxel-sum", "mip": "max"}[method]
     total = weights = None
     units = None
-    for piece in pieces:
-        grid, mask = piece.grid(), piece.mask
-        field, units = piece.values(item)
-        if method == "mip":
-            # Covered cells never win: they take the block's smallest value.
-            field = np.where(mask, field, field.min())
-            image = grid.project(field, integrator="max", **camera)
+    if method == "mip":
+        # Cells left out (covered by finer blocks, or outside the data object) take the
+        # smallest value kept anywhere, so that they never win a line that meets a kept
+        # cell; a line meeting none is NaN (the mask's own maximum along it is 0).
+        fields = [piece.values(item) for piece in pieces]
+        kept = [f[piece.mask] for (f, _), piece in zip(fields, pieces) if piece.mask.any()]
+        floor = min((k.min() for k in kept), default=0.0)
+        hit = None
+        for piece, (field, units) in zip(pieces, fields):
+            grid = piece.grid()
+            image = grid.project(np.where(piece.mask, field, floor), integrator="max", **camera)
+            met = grid.project(piece.mask.astype(np.float64), integrator="max", **camera)
             total = image if total is None else np.fmax(total, image)
-            continue
-        if weight is not None:
-            w = piece.values(weight)[0] * mask
-            field = field * w
-            image_w = grid.project(w, integrator="sum", **camera)
-            weights = image_w if weights is None else weights + image_w
-        image = grid.project(field * mask, integrator=integrator, **camera)
-        total = image if total is None else total + image
+            hit = met if hit is None else np.fmax(hit, met)
+        total = np.where(hit > 0, total, np.nan)
+    else:
+        for piece in pieces:
+            grid, mask = piece.grid(), piece.mask
+            field, units = piece.values(item)
+            if weight is not None:
+                w = piece.values(weight)[0] * mask
+                field = field * w
+                image_w = grid.project(w, integrator="sum", **camera)
+                weights = image_w if weights is None else weights + image_w
+            image = grid.project(field * mask, integrator=integrator, **camera)
+            total = image if total is None else total + image
 
     if weight is not None:
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -179,9 +192,10 @@ class Ray:
         if key == "dts":
             return self.ds.arr(self._t_exit - self._t_enter, "dimensionless")
         if key not in self._fields:
-            out, units = np.empty(len(self)), "dimensionless"
+            out, units = np.empty(len(self)), None
             for piece, rows, index in self._cells:
-                if len(rows):
+                if len(rows) or units is None:
+                    # A ray of no cells still checks the field and takes its units.
                     values, units = piece.values(key)
                     out[rows] = values[index]
             self._fields[key] = self.ds.arr(out, units)

@@ -337,3 +337,71 @@ def test_geographic_datasets_without_their_radius_are_refused():
     )
     with pytest.raises(ValueError, match="ds.outer_radius"):
         off_axis_projection(mantle, [0, 0, 0], [0, 0, 1], 4.4, 8, DENSITY)
+
+
+def test_mip_ignores_the_cells_it_leaves_out():
+    # A data object's shells alone (r < 0.5 of a ball whose density is r): lines past them
+    # meet no kept cell (NaN, as a miss); a refined patch's cells win over those it covers.
+    r = (np.arange(16) + 0.5) / 16
+    ds = uniform_ball(density=np.broadcast_to(r[:, None, None], SHAPE).copy())
+    inner = ds.region([0.25, np.pi / 2, np.pi], [0.0, 0.0, 0.0], [0.5, np.pi, 2 * np.pi])
+    image = off_axis_projection(inner, [0, 0, 0], [0, 0, 1], 2.2, 22, DENSITY, method="mip")
+    b = impact(22, 2.2)
+    assert np.all(np.isnan(image.d[(b > 0.55) & (b < 0.95)]))
+    assert np.all(image.d[b < 0.45] == r[7])
+    coarse = dict(left_edge=BBOX[:, 0], right_edge=BBOX[:, 1], level=0, dimensions=SHAPE,
+                  density=(np.ones(SHAPE), "g/cm**3"))
+    dims = (16, 8, 16)
+    fine = dict(left_edge=[0.5, 0.0, 0.0], right_edge=[1.0, np.pi / 2, np.pi], level=1,
+                dimensions=dims, density=(np.full(dims, 0.2), "g/cm**3"))
+    ds = yt.load_amr_grids([coarse, fine], SHAPE, bbox=BBOX, geometry="spherical",
+                           length_unit="cm", refine_by=2)
+    image = off_axis_projection(ds, [0, 0, 0], [1, 0, 0], 2.0, 20, DENSITY, method="mip",
+                                north_vector=[0, 0, 1])
+    u = (np.arange(20) + 0.5 - 10) * 0.1  # east +y, north +z
+    y, z = np.meshgrid(u, u, indexing="ij")
+    # Lines at y, z > 0 with 0.87 < hypot(y, z) < 0.95 stay in the patch (r > 0.5, y > 0,
+    # z > 0) all through the ball.
+    only_patch = (y > 0.1) & (z > 0.1) & (np.hypot(y, z) > 0.87) & (np.hypot(y, z) < 0.95)
+    assert only_patch.any() and np.all(image.d[only_patch] == 0.2)
+
+
+def test_blocks_whose_shared_edges_differ_by_rounding_are_read_as_one_grid():
+    # One block of six shells beside two of three, their edges from np.linspace: the
+    # r = 0.3 edge differs by an ulp between them. A line in the plane between the blocks
+    # is walked once.
+    def block(lo, hi, dims):
+        return dict(left_edge=lo, right_edge=hi, level=0, dimensions=dims,
+                    density=(np.ones(dims), "g/cm**3"))
+
+    bbox = np.array([[0.1, 0.7], [0, np.pi], [0, 2 * np.pi]])
+    ds = yt.load_amr_grids(
+        [block([0.1, 0, 0], [0.7, np.pi, np.pi], (6, 8, 8)),
+         block([0.1, 0, np.pi], [0.4, np.pi, 2 * np.pi], (3, 8, 8)),
+         block([0.4, 0, np.pi], [0.7, np.pi, 2 * np.pi], (3, 8, 8))],
+        (6, 8, 16), bbox=bbox, geometry="spherical", length_unit="cm",
+    )
+    assert np.linspace(0.1, 0.7, 7)[2] != np.linspace(0.1, 0.4, 4)[2]
+    image = off_axis_projection(ds, [0, 0, 0], [0, 0, 1], 1.54, 23, DENSITY)
+    bs = impact(23, 1.54)
+    assert np.allclose(image.d, chord(0.7, bs) - chord(0.1, bs), rtol=0, atol=1e-12)
+
+
+def test_fields_take_the_data_objects_field_parameters():
+    ds = uniform_ball()
+
+    def scaled(field, data):
+        return data["gas", "density"] * data.get_field_parameter("scale", 1.0)
+
+    ds.add_field(("gas", "scaled"), scaled, sampling_type="cell", units="g/cm**3")
+    ad = ds.all_data()
+    ad.set_field_parameter("scale", 3.0)
+    image = off_axis_projection(ad, [0, 0, 0], [0, 0, 1], 2.0, 9, ("gas", "scaled"))
+    assert image[4, 4].d == pytest.approx(6.0, abs=1e-12)
+
+
+def test_a_data_object_of_no_cells_is_refused():
+    ds = uniform_ball()
+    nothing = ds.cut_region(ds.all_data(), ["obj['gas', 'density'] > 5"])
+    with pytest.raises(ValueError, match="selects no cells"):
+        off_axis_projection(nothing, [0, 0, 0], [0, 0, 1], 2.0, 8, DENSITY)

@@ -180,6 +180,9 @@ def test_bad_rays_are_refused():
     # A segment outside the dataset has no cells.
     assert len(ray(ds, [2, 2, 2], [3, 3, 3])) == 0
     assert ray(ds, [2, 2, 2], [3, 3, 3])[DENSITY].shape == (0,)
+    nothing = ds.cut_region(ds.all_data(), ["obj['gas', 'density'] > 5"])
+    with pytest.raises(ValueError, match="selects no cells"):
+        ray(nothing, [0, 0, 0], [1, 1, 1])
 
 
 def test_a_data_objects_cells_alone():
@@ -194,3 +197,18 @@ def test_a_data_objects_cells_alone():
     image = off_axis_projection(shells, [0, 0, 0], [0.2, 0.1, 1], 2.2, 16, DENSITY)
     bs = impact(16, 2.2)
     assert np.allclose(image.d, chord(1.0, bs) - chord(0.5, bs), rtol=0, atol=1e-12)
+
+
+def test_points_with_units_from_outside_the_dataset():
+    ds = uniform_ball(length_unit="km")
+    start, end = yt.YTArray([-1e5, 0.0, 0.0], "cm"), yt.YTArray([1e5, 0.0, 0.0], "cm")
+    r = ray(ds, start, end)
+    assert r.length.to("km").d == pytest.approx(2.0, abs=1e-12)
+    assert r["dts"].d.sum() == pytest.approx(1.0, abs=1e-14)
+
+
+def test_a_ray_of_no_cells_knows_its_fields():
+    r = ray(uniform_ball(), [2, 2, 2], [3, 3, 3])
+    assert len(r) == 0 and str(r[DENSITY].units) == "g/cm**3"
+    with pytest.raises(yt.utilities.exceptions.YTFieldNotFound):
+        r["gas", "densty"]
