@@ -281,16 +281,15 @@ def _tiled(read):
     block's edges a run of the union's on each axis, to within ``1e-10`` of the union's
     extent, every cell of the product in exactly one block); else None."""
     arrays = [[edge_array(axis) for axis in edges] for edges, _, _, _ in read]
-    union = []
+    union, tols = [], []
     for k in range(3):
         every = np.concatenate([a[k] for a in arrays])
-        span = float(np.max(np.abs(every)))
-        union.append(_merged(every, 1e-10 * span))
+        tols.append(1e-10 * float(np.max(np.abs(every))))
+        union.append(_merged(every, tols[k]))
     boxes = []
     for a in arrays:
         box = []
-        for k in range(3):
-            tol = 1e-10 * float(np.max(np.abs(union[k])))
+        for k, tol in enumerate(tols):
             start = int(np.argmin(np.abs(union[k] - a[k][0])))
             stop = start + len(a[k]) - 1
             if stop >= len(union[k]) or np.max(np.abs(union[k][start:stop + 1] - a[k])) > tol:

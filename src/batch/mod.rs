@@ -396,7 +396,6 @@ trait Sink {
     fn ray(&mut self, ray: usize, result: Result<&[Visit], WalkError>);
 }
 
-/// Collects one chunk's CSR rows.
 /// Counts each ray's visits (0 for an invalid ray) and keeps the errors.
 struct CountSink(Vec<usize>, Vec<(usize, WalkError)>);
 

@@ -110,14 +110,14 @@ impl LaneVisits {
     /// `bins[..][i]` from `t_enter[i]` to `t_exit[i]`, kept where bit `i` of `keep` is set
     /// (a slot must have been made by [`LaneVisits::make_room`]).
     #[inline(always)]
-    pub fn put_step(
-        &mut self,
-        width: usize,
-        keep: u32,
-        bins: &[[i32; MAX_LANES]; 3],
-        t_enter: &[f64; MAX_LANES],
-        t_exit: &[f64; MAX_LANES],
-    ) {
+    pub fn put_step(&mut self, step: &PacketStep<'_>) {
+        let PacketStep {
+            width,
+            keep,
+            bins,
+            t_enter,
+            t_exit,
+        } = *step;
         debug_assert!(width.is_multiple_of(4) && width <= MAX_LANES);
         #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
         {
@@ -222,14 +222,7 @@ impl LaneSink for LaneVisits {
     }
     #[inline(always)]
     fn put_step(&mut self, step: &PacketStep<'_>) {
-        let PacketStep {
-            width,
-            keep,
-            bins,
-            t_enter,
-            t_exit,
-        } = *step;
-        LaneVisits::put_step(self, width, keep, bins, t_enter, t_exit)
+        LaneVisits::put_step(self, step)
     }
     #[inline(always)]
     fn count(&self, lane: usize) -> usize {
@@ -390,7 +383,13 @@ mod tests {
                 let enter = [k as f64; MAX_LANES];
                 let exit = [k as f64 + 1.0; MAX_LANES];
                 out.make_room();
-                out.put_step(MAX_LANES, keep, &bins, &enter, &exit);
+                out.put_step(&PacketStep {
+                    width: MAX_LANES,
+                    keep,
+                    bins: &bins,
+                    t_enter: &enter,
+                    t_exit: &exit,
+                });
             }
             // One lane alone goes on past the capacity: the buffer grows for it.
             for k in 300..700u32 {

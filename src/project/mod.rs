@@ -387,24 +387,12 @@ impl Projection<'_> {
         impl<I: Integrator> ForKernel for TileWalk<'_, I> {
             type Output = ();
             fn scalar(self) {
-                let TileWalk {
-                    tile,
-                    grid,
-                    lines,
-                    integrator,
-                    out,
-                } = self;
-                tile.scalar(grid, lines, integrator, out)
+                self.tile
+                    .scalar(self.grid, self.lines, self.integrator, self.out)
             }
             fn packets<L: Lanes>(self) {
-                let TileWalk {
-                    tile,
-                    grid,
-                    lines,
-                    integrator,
-                    out,
-                } = self;
-                tile.packets::<L, I>(grid, lines, integrator, out)
+                self.tile
+                    .packets::<L, I>(self.grid, self.lines, self.integrator, self.out)
             }
         }
         self.batch.resolved_kernel().dispatch(TileWalk {
