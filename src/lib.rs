@@ -114,7 +114,7 @@ pub use grid::{
 };
 pub use project::{
     Builtin, BuiltinIntegrator, Camera, EmissionAbsorption, Field, Image, Integrator, Max, Mean,
-    Min, ProjectError, Projection, Segment, Step, Sum, UnknownIntegrator, Value,
+    Min, ProjectError, Projection, Segment, Shape, Step, Sum, UnknownIntegrator, Value,
 };
 pub use ray::{Ray, WalkError};
 pub use seed::{SeedError, seed_grid, walk_spherical_volume};

@@ -1,7 +1,7 @@
 //! The kernels a batch can run, by name.
 
 use crate::grid::SphericalGrid;
-use crate::simd::Lanes;
+use crate::simd::{Lanes, RegisterF32, RegisterF64};
 use std::fmt;
 use std::str::FromStr;
 use wide::{f32x8, f32x16, f64x4, f64x8};
@@ -43,6 +43,15 @@ pub enum Kernel {
     F64x8,
     /// Packets of 16 rays in `f32` lanes (one AVX-512 register, two halves elsewhere).
     F32x16,
+    /// Projections: each line's crossings in closed form, family by family, merged in `f64`
+    /// lanes (8 with AVX-512, else 4) with the integrator's state in the lanes: for
+    /// orthographic cameras and the built-in integrators; images within `1e-12` of the
+    /// largest pixel of the scalar walker's (not bit for bit). Pinhole cameras, other
+    /// integrators and batches take the `f64` packets of the same width.
+    F64Runs,
+    /// As [`Kernel::F64Runs`] in `f32` lanes (16 with AVX-512, else 8); images within
+    /// `1e-5` of the largest pixel. The rest takes the `f32` packets of the same width.
+    F32Runs,
     /// The fastest kernel of this build that reproduces the scalar walker bit for bit
     /// ([`Kernel::resolve`]): `f64x8` where it is one AVX-512 register, the scalar walker
     /// otherwise (in AVX2 halves the `f64` packets are about as fast as it; see
@@ -53,13 +62,15 @@ pub enum Kernel {
 
 impl Kernel {
     /// Every concrete kernel (all but [`Kernel::Auto`]), the scalar walker first, then by
-    /// lane count and precision.
+    /// lane count and precision, then the runs kernels.
     pub const CONCRETE: &'static [Kernel] = &[
         Kernel::Scalar,
         Kernel::F64x4,
         Kernel::F32x8,
         Kernel::F64x8,
         Kernel::F32x16,
+        Kernel::F64Runs,
+        Kernel::F32Runs,
     ];
 
     /// Every kernel this build provides, by name.
@@ -69,6 +80,8 @@ impl Kernel {
         Kernel::F32x8,
         Kernel::F64x8,
         Kernel::F32x16,
+        Kernel::F64Runs,
+        Kernel::F32Runs,
         Kernel::Auto,
     ];
 
@@ -80,6 +93,8 @@ impl Kernel {
             Kernel::F32x8 => "f32x8",
             Kernel::F64x8 => "f64x8",
             Kernel::F32x16 => "f32x16",
+            Kernel::F64Runs => "f64-runs",
+            Kernel::F32Runs => "f32-runs",
             Kernel::Auto => "auto",
         }
     }
@@ -100,10 +115,29 @@ impl Kernel {
         self.resolve()
     }
 
-    /// Whether the kernel computes in double precision (and so reproduces the scalar
-    /// walker bit for bit).
+    /// Whether the kernel computes in double precision: its walks are the scalar
+    /// walker's bit for bit, and so are its images but for the runs kernels'
+    /// ([`Kernel::is_runs`]).
     pub fn is_double(self) -> bool {
-        !matches!(self.resolve(), Kernel::F32x8 | Kernel::F32x16)
+        !matches!(
+            self.resolve(),
+            Kernel::F32x8 | Kernel::F32x16 | Kernel::F32Runs
+        )
+    }
+}
+
+impl Kernel {
+    /// Whether the kernel renders orthographic projections from closed-form runs
+    /// ([`Kernel::F64Runs`], [`Kernel::F32Runs`]): images within their bound of the
+    /// scalar walker's, not bit for bit.
+    pub fn is_runs(self) -> bool {
+        matches!(self.resolve(), Kernel::F64Runs | Kernel::F32Runs)
+    }
+
+    /// Whether the kernel's projections are the scalar walker's images bit for bit (the
+    /// scalar walker and the `f64` packet kernels).
+    pub fn images_bit_for_bit(self) -> bool {
+        self.is_double() && !self.is_runs()
     }
 }
 
@@ -127,6 +161,8 @@ impl Kernel {
             Kernel::F32x8 => walk.packets::<f32x8>(),
             Kernel::F64x8 => walk.packets::<f64x8>(),
             Kernel::F32x16 => walk.packets::<f32x16>(),
+            Kernel::F64Runs => walk.packets::<RegisterF64>(),
+            Kernel::F32Runs => walk.packets::<RegisterF32>(),
             Kernel::Scalar | Kernel::Auto => walk.scalar(),
         }
     }

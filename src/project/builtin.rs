@@ -11,12 +11,12 @@
 //! [`Sum`](crate::Sum), [`Mean`](crate::Mean), ... bit for bit.
 
 use super::integrate::{
-    Integrator, Segment, Step, absorb, absorb_step, check_field, column, extreme_of, full, larger,
-    mean, mean_of, one_by_one, smaller, update, values,
+    Field, Integrator, LaneIntegrator, Segment, Shape, Step, absorb, absorb_step, column,
+    extreme_of, full, larger, mean, mean_of, one_by_one, smaller, update,
 };
 use super::{Image, ProjectError, Projection};
 use crate::grid::SphericalGrid;
-use crate::simd::MAX_LANES;
+use crate::simd::Lanes;
 use std::fmt;
 use std::str::FromStr;
 
@@ -109,61 +109,6 @@ impl FromStr for Builtin {
             .copied()
             .find(|b| b.name() == name)
             .ok_or_else(|| UnknownIntegrator(name.to_string()))
-    }
-}
-
-/// A field of either precision, one value per voxel in native order, C order
-/// ([`Segment::offset`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Field<'a> {
-    /// Single precision.
-    F32(&'a [f32]),
-    /// Double precision.
-    F64(&'a [f64]),
-}
-
-impl<'a> From<&'a [f32]> for Field<'a> {
-    fn from(values: &'a [f32]) -> Self {
-        Field::F32(values)
-    }
-}
-
-impl<'a> From<&'a [f64]> for Field<'a> {
-    fn from(values: &'a [f64]) -> Self {
-        Field::F64(values)
-    }
-}
-
-impl Field<'_> {
-    /// The value at `offset`.
-    #[inline(always)]
-    fn at(self, offset: usize) -> f64 {
-        match self {
-            Field::F32(v) => v[offset].into(),
-            Field::F64(v) => v[offset],
-        }
-    }
-
-    /// The values at a packet step's offsets.
-    #[inline(always)]
-    fn step_values(self, offsets: &[usize; MAX_LANES], width: usize) -> [f64; MAX_LANES] {
-        match self {
-            Field::F32(v) => values(v, offsets, width),
-            Field::F64(v) => values(v, offsets, width),
-        }
-    }
-
-    /// `check_field` for either precision.
-    fn check(
-        self,
-        grid: &SphericalGrid,
-        name: &'static str,
-        non_negative: bool,
-    ) -> Result<(), ProjectError> {
-        match self {
-            Field::F32(v) => check_field(grid, name, v, non_negative),
-            Field::F64(v) => check_field(grid, name, v, non_negative),
-        }
     }
 }
 
@@ -302,6 +247,27 @@ impl Integrator for Column<'_> {
         );
         update(acc, step, |acc, i| column(acc, f[i], self.weight(dl[i])));
     }
+    fn shape(&self) -> Option<Shape<'_>> {
+        Some(Shape::Column {
+            field: self.field,
+            by_length: self.by_length,
+        })
+    }
+}
+
+impl LaneIntegrator for Column<'_> {
+    type Lanes<L: Lanes> = L;
+    fn lanes_start<L: Lanes>(&self) -> L {
+        L::splat(0.0)
+    }
+    #[inline(always)]
+    fn lanes_visit<L: Lanes>(&self, acc: &mut L, offset: L, dl: L, keep: L) {
+        let w = if self.by_length { dl } else { L::splat(1.0) };
+        *acc = L::select(keep, *acc + self.field.gather(offset) * w, *acc);
+    }
+    fn lane_state<L: Lanes>(&self, acc: &L, lane: usize) -> f64 {
+        acc.lane(lane)
+    }
 }
 
 /// The length-weighted mean, `sum f dl / sum dl`.
@@ -335,6 +301,25 @@ impl Integrator for MeanOf<'_> {
             step.lengths(),
         );
         update(states, step, |state, i| mean(state, f[i], dl[i]));
+    }
+    fn shape(&self) -> Option<Shape<'_>> {
+        Some(Shape::Mean { field: self.field })
+    }
+}
+
+impl LaneIntegrator for MeanOf<'_> {
+    /// `(sum f dl, sum dl)`.
+    type Lanes<L: Lanes> = (L, L);
+    fn lanes_start<L: Lanes>(&self) -> (L, L) {
+        (L::splat(0.0), L::splat(0.0))
+    }
+    #[inline(always)]
+    fn lanes_visit<L: Lanes>(&self, (acc, len): &mut (L, L), offset: L, dl: L, keep: L) {
+        *acc = L::select(keep, *acc + self.field.gather(offset) * dl, *acc);
+        *len = L::select(keep, *len + dl, *len);
+    }
+    fn lane_state<L: Lanes>(&self, (acc, len): &(L, L), lane: usize) -> (f64, f64) {
+        (acc.lane(lane), len.lane(lane))
     }
 }
 
@@ -382,6 +367,28 @@ impl Integrator for Extreme<'_> {
         let f = self.field.step_values(&step.offsets(), step.lanes.width);
         update(best, step, |best, i| self.next(best, f[i]));
     }
+    fn shape(&self) -> Option<Shape<'_>> {
+        Some(Shape::Extreme {
+            field: self.field,
+            max: self.max,
+        })
+    }
+}
+
+impl LaneIntegrator for Extreme<'_> {
+    type Lanes<L: Lanes> = L;
+    fn lanes_start<L: Lanes>(&self) -> L {
+        L::splat(self.start())
+    }
+    #[inline(always)]
+    fn lanes_visit<L: Lanes>(&self, best: &mut L, offset: L, _dl: L, keep: L) {
+        let f = self.field.gather(offset);
+        let beats = if self.max { best.lt(f) } else { f.lt(*best) };
+        *best = L::select(keep & beats, f, *best);
+    }
+    fn lane_state<L: Lanes>(&self, best: &L, lane: usize) -> f64 {
+        best.lane(lane)
+    }
 }
 
 /// Emission-absorption over fields of either precision.
@@ -428,5 +435,62 @@ impl Integrator for Absorbing<'_> {
         let j = self.emission.step_values(&offsets, step.lanes.width);
         let k = self.absorption.step_values(&offsets, step.lanes.width);
         absorb_step(states, step, &j, &k);
+    }
+    fn shape(&self) -> Option<Shape<'_>> {
+        Some(Shape::Absorbing {
+            emission: self.emission,
+            absorption: self.absorption,
+            stop_below: self.stop_below,
+        })
+    }
+}
+
+impl LaneIntegrator for Absorbing<'_> {
+    /// `(I, T)`.
+    type Lanes<L: Lanes> = (L, L);
+    fn lanes_start<L: Lanes>(&self) -> (L, L) {
+        (L::splat(0.0), L::splat(1.0))
+    }
+    #[inline(always)]
+    fn lanes_visit<L: Lanes>(&self, (i, t): &mut (L, L), offset: L, dl: L, keep: L) {
+        let (j, k) = (self.emission.gather(offset), self.absorption.gather(offset));
+        let (i2, t2) = absorb(*i, *t, j, k, dl);
+        *i = L::select(keep, i2, *i);
+        *t = L::select(keep, t2, *t);
+    }
+    #[inline(always)]
+    fn lanes_done<L: Lanes>(&self, (_, t): &(L, L)) -> L {
+        t.lt(L::splat(self.stop_below))
+    }
+    fn lane_state<L: Lanes>(&self, (i, t): &(L, L), lane: usize) -> (f64, f64) {
+        (i.lane(lane), t.lane(lane))
+    }
+}
+
+/// What is done with a built-in shape's integrator ([`Shape::dispatch`]).
+pub(crate) trait ForShape {
+    /// What it returns.
+    type Output;
+    /// With the integrator of the shape.
+    fn run<S: LaneIntegrator>(self, integrator: &S) -> Self::Output;
+}
+
+impl Shape<'_> {
+    /// Runs `f` with this shape's integrator.
+    pub(crate) fn dispatch<F: ForShape>(self, f: F) -> F::Output {
+        match self {
+            Shape::Column { field, by_length } => f.run(&Column { field, by_length }),
+            Shape::Mean { field } => f.run(&MeanOf { field }),
+            Shape::Extreme { field, max } => f.run(&Extreme { field, max }),
+            Shape::Absorbing {
+                emission,
+                absorption,
+                stop_below,
+            } => f.run(&Absorbing {
+                emission,
+                absorption,
+                stop_below,
+            }),
+        }
     }
 }

@@ -238,6 +238,15 @@ impl PixelLines {
         self.size
     }
 
+    /// The lines' common unit direction, for an orthographic camera; `None` for a pinhole
+    /// camera.
+    pub fn parallel(&self) -> Option<DVec3> {
+        match self.origin {
+            Origin::Plane { .. } => Some(self.view),
+            Origin::Eye { .. } => None,
+        }
+    }
+
     /// The ray pixel `(row, col)` sees: a unit direction, walked over all of the grid that
     /// lies on its line (orthographic) or ahead of the eye (perspective).
     #[inline]

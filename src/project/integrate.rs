@@ -177,6 +177,128 @@ pub(super) fn one_by_one<I: Integrator + ?Sized>(
     }
 }
 
+/// A field of either precision, one value per voxel in native order, C order
+/// ([`Segment::offset`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Field<'a> {
+    /// Single precision.
+    F32(&'a [f32]),
+    /// Double precision.
+    F64(&'a [f64]),
+}
+
+impl<'a> From<&'a [f32]> for Field<'a> {
+    fn from(values: &'a [f32]) -> Self {
+        Field::F32(values)
+    }
+}
+
+impl<'a> From<&'a [f64]> for Field<'a> {
+    fn from(values: &'a [f64]) -> Self {
+        Field::F64(values)
+    }
+}
+
+impl Field<'_> {
+    /// The value at `offset`.
+    #[inline(always)]
+    pub(super) fn at(self, offset: usize) -> f64 {
+        match self {
+            Field::F32(v) => v[offset].into(),
+            Field::F64(v) => v[offset],
+        }
+    }
+
+    /// The values at a packet step's offsets.
+    #[inline(always)]
+    pub(super) fn step_values(
+        self,
+        offsets: &[usize; MAX_LANES],
+        width: usize,
+    ) -> [f64; MAX_LANES] {
+        match self {
+            Field::F32(v) => values(v, offsets, width),
+            Field::F64(v) => values(v, offsets, width),
+        }
+    }
+
+    /// The values at offsets `idx` (whole numbers in lanes), for every lane.
+    #[inline(always)]
+    pub(crate) fn gather<L: Lanes>(self, idx: L) -> L {
+        match self {
+            Field::F32(v) => L::gather_f32(v, idx),
+            Field::F64(v) => L::gather_f64(v, idx),
+        }
+    }
+
+    /// `check_field` for either precision.
+    pub(super) fn check(
+        self,
+        grid: &SphericalGrid,
+        name: &'static str,
+        non_negative: bool,
+    ) -> Result<(), ProjectError> {
+        match self {
+            Field::F32(v) => check_field(grid, name, v, non_negative),
+            Field::F64(v) => check_field(grid, name, v, non_negative),
+        }
+    }
+}
+
+/// What a built-in integrator computes, for the kernels that integrate in lanes (the
+/// runs kernels, [`Integrator::shape`]): every built-in is one of these four shapes.
+#[doc(hidden)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape<'a> {
+    /// `sum f w`, the weight `w` the visit's length (sum) or 1 (voxel-sum).
+    Column {
+        /// The field.
+        field: Field<'a>,
+        /// Whether the weight is the length.
+        by_length: bool,
+    },
+    /// `sum f dl / sum dl`.
+    Mean {
+        /// The field.
+        field: Field<'a>,
+    },
+    /// The largest (or smallest) value visited.
+    Extreme {
+        /// The field.
+        field: Field<'a>,
+        /// Whether it is the largest.
+        max: bool,
+    },
+    /// Emission and absorption.
+    Absorbing {
+        /// The emission coefficient.
+        emission: Field<'a>,
+        /// The absorption coefficient.
+        absorption: Field<'a>,
+        /// The transmittance cutoff.
+        stop_below: f64,
+    },
+}
+
+/// An integrator whose state runs in lanes: the built-in shapes.
+pub(crate) trait LaneIntegrator: Integrator {
+    /// The state of a packet's lines, one per lane.
+    type Lanes<L: Lanes>: Copy;
+    /// Every lane's state before its first visit.
+    fn lanes_start<L: Lanes>(&self) -> Self::Lanes<L>;
+    /// Takes in, in every lane set in `keep`, a visit of length `dl` through the voxel at
+    /// field offset `offset` (whole numbers in the lanes).
+    fn lanes_visit<L: Lanes>(&self, state: &mut Self::Lanes<L>, offset: L, dl: L, keep: L);
+    /// The lanes whose state is final ([`Integrator::done`]), asked only where
+    /// [`Integrator::stops`].
+    fn lanes_done<L: Lanes>(&self, state: &Self::Lanes<L>) -> L {
+        let _ = state;
+        L::mask(0)
+    }
+    /// Lane `lane`'s state as the scalar integrator's.
+    fn lane_state<L: Lanes>(&self, state: &Self::Lanes<L>, lane: usize) -> Self::State;
+}
+
 /// What a projection computes along each pixel's line: a running state per line, taken
 /// through the line's visits in order (front to back along the view), then turned into
 /// the pixel's value.
@@ -254,12 +376,35 @@ pub trait Integrator: Sync {
     fn visit_step(&self, states: &mut [Self::State], step: &Step<'_>) {
         one_by_one(self, states, step);
     }
+
+    /// The built-in shape this integrator computes, for the kernels that integrate in
+    /// lanes (`f64-runs`, `f32-runs`); `None` (the default) for any other integrator,
+    /// which those kernels render with the packet kernel of their precision.
+    #[doc(hidden)]
+    fn shape(&self) -> Option<Shape<'_>> {
+        None
+    }
 }
 
 /// The number types a field may hold: `f32` or `f64`.
-pub trait Value: Copy + Send + Sync + Into<f64> + 'static {}
-impl Value for f32 {}
-impl Value for f64 {}
+pub trait Value: Copy + Send + Sync + Into<f64> + 'static {
+    /// `values` as a [`Field`], for the built-in shapes; `None` for other types.
+    #[doc(hidden)]
+    fn field(values: &[Self]) -> Option<Field<'_>> {
+        let _ = values;
+        None
+    }
+}
+impl Value for f32 {
+    fn field(values: &[f32]) -> Option<Field<'_>> {
+        Some(Field::F32(values))
+    }
+}
+impl Value for f64 {
+    fn field(values: &[f64]) -> Option<Field<'_>> {
+        Some(Field::F64(values))
+    }
+}
 
 /// Checks that `field` (called `name`) has one finite value per voxel of `grid`, and,
 /// where `non_negative`, none below zero.
@@ -358,6 +503,12 @@ impl<V: Value> Integrator for Sum<'_, V> {
         );
         update(acc, step, |acc, i| column(acc, f[i], dl[i]));
     }
+    fn shape(&self) -> Option<Shape<'_>> {
+        Some(Shape::Column {
+            field: V::field(self.0)?,
+            by_length: true,
+        })
+    }
 }
 
 /// The length-weighted mean: `sum f * dl / sum dl`; NaN where the line misses the grid.
@@ -394,6 +545,11 @@ impl<V: Value> Integrator for Mean<'_, V> {
         );
         update(states, step, |state, i| mean(state, f[i], dl[i]));
     }
+    fn shape(&self) -> Option<Shape<'_>> {
+        Some(Shape::Mean {
+            field: V::field(self.0)?,
+        })
+    }
 }
 
 /// The largest value of the field in the voxels the line passes through; NaN where it
@@ -415,7 +571,7 @@ pub struct Min<'a, V>(
 /// `Max` and `Min`: the running extreme (starting at an infinity no finite value
 /// reaches) and the comparison that replaces it.
 macro_rules! extreme {
-    ($name:ident, $start:expr, $beats:expr) => {
+    ($name:ident, $start:expr, $beats:expr, $max:expr) => {
         impl<V: Value> Integrator for $name<'_, V> {
             type State = f64;
             fn start(&self) -> f64 {
@@ -439,12 +595,18 @@ macro_rules! extreme {
                 let f = values(self.0, &step.offsets(), step.lanes.width);
                 update(best, step, |best, i| $beats(best, f[i]));
             }
+            fn shape(&self) -> Option<Shape<'_>> {
+                Some(Shape::Extreme {
+                    field: V::field(self.0)?,
+                    max: $max,
+                })
+            }
         }
     };
 }
 
-extreme!(Max, f64::NEG_INFINITY, larger);
-extreme!(Min, f64::INFINITY, smaller);
+extreme!(Max, f64::NEG_INFINITY, larger, true);
+extreme!(Min, f64::INFINITY, smaller, false);
 
 /// Emission and absorption, front to back along the view: per visit, with `j` the
 /// emission and `k` the absorption coefficient of the voxel and `dl` the visit's length,
@@ -568,6 +730,13 @@ impl<J: Value, K: Value> Integrator for EmissionAbsorption<'_, J, K> {
         let j = values(self.emission, &offsets, step.lanes.width);
         let k = values(self.absorption, &offsets, step.lanes.width);
         absorb_step(states, step, &j, &k);
+    }
+    fn shape(&self) -> Option<Shape<'_>> {
+        Some(Shape::Absorbing {
+            emission: J::field(self.emission)?,
+            absorption: K::field(self.absorption)?,
+            stop_below: self.stop_below,
+        })
     }
 }
 

@@ -10,10 +10,13 @@
 mod builtin;
 mod camera;
 mod integrate;
+mod runs;
 
-pub use builtin::{Builtin, BuiltinIntegrator, Field, UnknownIntegrator};
+pub use builtin::{Builtin, BuiltinIntegrator, UnknownIntegrator};
 pub use camera::Camera;
-pub use integrate::{EmissionAbsorption, Integrator, Max, Mean, Min, Segment, Step, Sum, Value};
+pub use integrate::{
+    EmissionAbsorption, Field, Integrator, Max, Mean, Min, Segment, Shape, Step, Sum, Value,
+};
 
 use crate::batch::{Batch, ForKernel, Kernel};
 use crate::grid::SphericalGrid;
@@ -334,9 +337,23 @@ impl Projection<'_> {
                 })
             })
             .collect();
+        let kernel = self.batch.resolved_kernel();
+        let runs = match kernel {
+            Kernel::F64Runs | Kernel::F32Runs => {
+                runs::Plan::new(grid, &lines, integrator.shape(), kernel == Kernel::F64Runs)
+            }
+            _ => None,
+        };
         let done = AtomicUsize::new(0);
         let render = |tile: &Tile| {
-            let out = self.tile(&lines, integrator, tile);
+            let out = match &runs {
+                Some(plan) => {
+                    let mut out = (vec![0.0; tile.w * tile.h], None);
+                    plan.tile(grid, &lines, tile, &mut out);
+                    out
+                }
+                None => self.tile(&lines, integrator, tile),
+            };
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, tiles.len());
             out
         };
@@ -438,23 +455,35 @@ impl Tile {
         integrator: &I,
         out: &mut TileOutput,
     ) {
-        let strides = Strides::of(grid);
-        let stops = integrator.stops();
         for r in 0..self.h {
             for c in 0..self.w {
-                let mut state = integrator.start();
-                let ray = lines.ray(self.row + r, self.col + c);
-                let walked = if stops {
-                    grid.walk_while(&ray, |v| {
-                        integrator.visit(&mut state, &strides.segment(&v));
-                        !integrator.done(&state)
-                    })
-                } else {
-                    grid.walk(&ray, |v| integrator.visit(&mut state, &strides.segment(&v)))
-                };
-                self.put(out, r, c, walked.map(|()| integrator.finish(&state)));
+                self.walk_pixel(grid, lines, integrator, r, c, out);
             }
         }
+    }
+
+    /// Pixel `(r, c)` of the tile, with the scalar walker.
+    fn walk_pixel<I: Integrator>(
+        &self,
+        grid: &SphericalGrid,
+        lines: &PixelLines,
+        integrator: &I,
+        r: usize,
+        c: usize,
+        out: &mut TileOutput,
+    ) {
+        let strides = Strides::of(grid);
+        let mut state = integrator.start();
+        let ray = lines.ray(self.row + r, self.col + c);
+        let walked = if integrator.stops() {
+            grid.walk_while(&ray, |v| {
+                integrator.visit(&mut state, &strides.segment(&v));
+                !integrator.done(&state)
+            })
+        } else {
+            grid.walk(&ray, |v| integrator.visit(&mut state, &strides.segment(&v)))
+        };
+        self.put(out, r, c, walked.map(|()| integrator.finish(&state)));
     }
 
     /// The tile's pixels in packets of `L::WIDTH` neighbours: blocks 4 pixels wide (2 for

@@ -136,3 +136,52 @@ pub(crate) fn gather_f64x8(table: &[f64], idx: f64x8) -> f64x8 {
         bytemuck::cast([gather_f64x4(table, a), gather_f64x4(table, b)])
     }
 }
+
+/// `table[idx]` for 4 `f64` lanes from an `f32` table (each value converted exactly).
+#[inline(always)]
+pub(crate) fn gather_f32_as_f64x4(table: &[f32], idx: f64x4) -> f64x4 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    {
+        let last = last_index(table);
+        // SAFETY: AVX2 is enabled at compile time, and every index is clamped to
+        // 0..table.len() before the gather, so each load reads an element of `table`.
+        bytemuck::cast(unsafe {
+            let k = _mm256_cvttpd_epi32(bytemuck::cast(idx));
+            let k = _mm_min_epi32(_mm_max_epi32(k, _mm_setzero_si128()), _mm_set1_epi32(last));
+            _mm256_cvtps_pd(_mm_i32gather_ps::<4>(table.as_ptr(), k))
+        })
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+    {
+        f64x4::new(lane_by_lane(
+            table,
+            idx.to_array(),
+            |k| k as usize,
+            f64::from,
+        ))
+    }
+}
+
+/// `table[idx]` for 8 `f64` lanes from an `f32` table (each value converted exactly).
+#[inline(always)]
+pub(crate) fn gather_f32_as_f64x8(table: &[f32], idx: f64x8) -> f64x8 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+    {
+        let last = last_index(table);
+        // SAFETY: AVX-512F is enabled at compile time, and every index is clamped to
+        // 0..table.len() before the gather, so each load reads an element of `table`.
+        bytemuck::cast(unsafe {
+            let k = _mm512_cvttpd_epi32(bytemuck::cast(idx));
+            let k = _mm256_min_epi32(
+                _mm256_max_epi32(k, _mm256_setzero_si256()),
+                _mm256_set1_epi32(last),
+            );
+            _mm512_cvtps_pd(_mm256_i32gather_ps::<4>(table.as_ptr(), k))
+        })
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
+    {
+        let [a, b]: [wide::f64x4; 2] = bytemuck::cast(idx);
+        bytemuck::cast([gather_f32_as_f64x4(table, a), gather_f32_as_f64x4(table, b)])
+    }
+}

@@ -5,10 +5,26 @@
 //! A mask is a vector of the same type whose lanes are all ones (true) or all zeros.
 
 use super::Table;
-use super::gather::{gather_f32x8, gather_f32x16, gather_f64x4, gather_f64x8, lane_by_lane};
+use super::gather::{
+    gather_f32_as_f64x4, gather_f32_as_f64x8, gather_f32x8, gather_f32x16, gather_f64x4,
+    gather_f64x8, lane_by_lane,
+};
 use super::real::{Int, IntTable, Real, search};
 use std::ops::{BitAnd, BitOr, Not};
 use wide::{f32x8, f32x16, f64x4, f64x8};
+
+/// The `f64` lanes of one vector register in this build: 8 with AVX-512, else 4.
+#[cfg(target_feature = "avx512f")]
+pub(crate) type RegisterF64 = f64x8;
+/// The `f64` lanes of one vector register in this build: 8 with AVX-512, else 4.
+#[cfg(not(target_feature = "avx512f"))]
+pub(crate) type RegisterF64 = f64x4;
+/// The `f32` lanes of one vector register in this build: 16 with AVX-512, else 8.
+#[cfg(target_feature = "avx512f")]
+pub(crate) type RegisterF32 = f32x16;
+/// The `f32` lanes of one vector register in this build: 16 with AVX-512, else 8.
+#[cfg(not(target_feature = "avx512f"))]
+pub(crate) type RegisterF32 = f32x8;
 
 /// Largest lane count of any lane type.
 pub(crate) const MAX_LANES: usize = 16;
@@ -26,6 +42,16 @@ pub(crate) trait Lanes:
 {
     /// Lanes from the first `WIDTH` values of `x` (rounded to the lane precision).
     fn load(x: &[f64]) -> Self;
+    /// A lane's number type (`f64` or `f32`).
+    type Scalar: Copy + Default + Send + Sync + 'static + std::ops::Neg<Output = Self::Scalar>;
+    /// `x` rounded to a lane's number type.
+    fn scalar(x: f64) -> Self::Scalar;
+    /// `table[idx]` for every lane (indices clamped into the table, as [`Real::lookup`]).
+    fn gather(table: &[Self::Scalar], idx: Self) -> Self;
+    /// `table[idx]` from an `f32` table, for every lane.
+    fn gather_f32(table: &[f32], idx: Self) -> Self;
+    /// `table[idx]` from an `f64` table, for every lane.
+    fn gather_f64(table: &[f64], idx: Self) -> Self;
     /// Writes the lanes to the first `WIDTH` values of `out`.
     fn store(self, out: &mut [f64]);
     /// Writes the lanes, whole numbers within `i32`, to the first `WIDTH` values of `out`.
@@ -55,7 +81,7 @@ pub(crate) trait Lanes:
 }
 
 macro_rules! impl_lanes {
-    ($t:ty, $s:ty, $i:ty, $is:ty, $w:expr, $double:expr, $g64:expr, $g32:expr) => {
+    ($t:ty, $s:ty, $i:ty, $is:ty, $w:expr, $double:expr, $g64:expr, $g32:expr, $own:expr) => {
         impl Real for $t {
             const WIDTH: usize = $w;
             const DOUBLE: bool = $double;
@@ -218,6 +244,23 @@ macro_rules! impl_lanes {
             }
         }
         impl Lanes for $t {
+            type Scalar = $s;
+            #[inline(always)]
+            fn scalar(x: f64) -> $s {
+                x as $s
+            }
+            #[inline(always)]
+            fn gather(table: &[$s], idx: Self) -> Self {
+                $own(table, idx)
+            }
+            #[inline(always)]
+            fn gather_f32(table: &[f32], idx: Self) -> Self {
+                $g32(table, idx)
+            }
+            #[inline(always)]
+            fn gather_f64(table: &[f64], idx: Self) -> Self {
+                $g64(table, idx)
+            }
             #[inline(always)]
             fn load(x: &[f64]) -> Self {
                 let mut a = [0.0 as $s; $w];
@@ -301,7 +344,8 @@ impl_lanes!(
     4,
     true,
     gather_f64x4,
-    other_precision!(f64x4, f64)
+    gather_f32_as_f64x4,
+    gather_f64x4
 );
 impl_lanes!(
     f64x8,
@@ -311,7 +355,8 @@ impl_lanes!(
     8,
     true,
     gather_f64x8,
-    other_precision!(f64x8, f64)
+    gather_f32_as_f64x8,
+    gather_f64x8
 );
 impl_lanes!(
     f32x8,
@@ -321,6 +366,7 @@ impl_lanes!(
     8,
     false,
     other_precision!(f32x8, f32),
+    gather_f32x8,
     gather_f32x8
 );
 impl_lanes!(
@@ -331,6 +377,7 @@ impl_lanes!(
     16,
     false,
     other_precision!(f32x16, f32),
+    gather_f32x16,
     gather_f32x16
 );
 

@@ -23,6 +23,6 @@ mod real;
 mod table;
 
 pub(crate) use expm1::exp_m1_nonpositive;
-pub(crate) use lanes::{Lanes, MAX_LANES, lanes_of};
+pub(crate) use lanes::{Lanes, MAX_LANES, RegisterF32, RegisterF64, lanes_of};
 pub(crate) use real::{Int, IntTable, Real};
 pub(crate) use table::Table;

@@ -420,7 +420,7 @@ fn empty_input_and_kernel_names() {
     );
     assert_eq!(
         unknown.to_string(),
-        "unknown kernel 'nonsense' (expected one of: scalar, f64x4, f32x8, f64x8, f32x16, auto)"
+        "unknown kernel 'nonsense' (expected one of: scalar, f64x4, f32x8, f64x8, f32x16, f64-runs, f32-runs, auto)"
     );
     // Auto is the documented choice of the build: f64x8 where it is one AVX-512 register,
     // the scalar walker otherwise.

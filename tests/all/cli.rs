@@ -289,7 +289,7 @@ fn bad_options_exit_with_status_2_and_say_why() {
         ),
         (
             &["--radial", "0,10,4", "--kernel", "nonsense"],
-            "unknown kernel 'nonsense' (expected one of: scalar, f64x4, f32x8, f64x8, f32x16, auto)",
+            "unknown kernel 'nonsense' (expected one of: scalar, f64x4, f32x8, f64x8, f32x16, f64-runs, f32-runs, auto)",
         ),
         (
             &["--radial", "0,10,4", "--frobnicate"],

@@ -12,6 +12,7 @@ mod oracle;
 mod packets;
 mod project;
 mod project_cli;
+mod runs;
 mod scenes;
 mod seed_examples;
 mod seed_workload;

@@ -390,7 +390,7 @@ fn against_materialised<I: Integrator>(
     let want = materialised(grid, camera, integrator);
     for (k, image, tol) in every_kernel(grid, camera, integrator) {
         for (p, (&got, &want)) in image.pixels().iter().zip(&want).enumerate() {
-            if k.is_double() {
+            if k.images_bit_for_bit() {
                 same_bits(&[got], &[want], k);
             } else {
                 assert!(
@@ -434,7 +434,8 @@ fn fused_kernels_match_the_materialised_walk() {
             against_materialised(grid, camera, &Mean(&field), 1.0);
             against_materialised(grid, camera, &ea, 2.0 * r);
             // Extremes: the f32 kernels may swap a voxel met within their bound of a
-            // boundary, so only the f64 ones are compared there.
+            // boundary, so only the f64 ones are compared there (the runs kernel's visit
+            // the same voxels: the same extremes).
             for (k, image, _) in every_kernel(grid, camera, &Max(&field)) {
                 if k.is_double() {
                     same_bits(image.pixels(), &materialised(grid, camera, &Max(&field)), k);
@@ -479,11 +480,11 @@ fn emission_absorption_stops_lines_below_its_transmittance_cutoff() {
         }
         for (k, image, tol) in every_kernel(&grid, camera, &ea) {
             for (p, (&got, &want)) in image.pixels().iter().zip(&want).enumerate() {
-                if k.is_double() {
+                if k.images_bit_for_bit() {
                     same_bits(&[got], &[want], k);
                 } else {
                     // A line may stop one visit earlier or later where its transmittance
-                    // is within f32 rounding of the cutoff.
+                    // is within f32 rounding (or the runs kernels' bound) of the cutoff.
                     let bound = tol * 2.0 * r + cutoff * max_source;
                     assert!(
                         (got - want).abs() <= bound,
@@ -495,9 +496,13 @@ fn emission_absorption_stops_lines_below_its_transmittance_cutoff() {
     }
     // 0 stops nothing: the exact image, bit for bit.
     let never = exact.stop_below(0.0);
-    for (k, image, _) in every_kernel(&grid, camera, &never) {
-        if k.is_double() {
+    for (k, image, tol) in every_kernel(&grid, camera, &never) {
+        if k.images_bit_for_bit() {
             same_bits(image.pixels(), &full, k);
+        } else if k.is_double() {
+            for (&got, &want) in image.pixels().iter().zip(&full) {
+                assert!((got - want).abs() <= tol * 2.0 * r, "{k}: {got} vs {want}");
+            }
         }
     }
     for bad in [-0.1, 1.5, f64::NAN, f64::INFINITY] {

@@ -68,7 +68,7 @@ fn packets(c: &mut Criterion) {
             let voxels = walk_all(&grid, &rays, Kernel::Scalar, 1);
             println!("packets/*/*/{per_side}x{sections}: {voxels} voxels visited");
             group.throughput(Throughput::Elements(voxels as u64));
-            for &kernel in Kernel::CONCRETE {
+            for &kernel in Kernel::CONCRETE.iter().filter(|k| !k.is_runs()) {
                 for (label, threads) in [("1t", 1), ("all", 0)] {
                     assert_eq!(walk_all(&grid, &rays, kernel, threads), voxels);
                     group.bench_function(
@@ -99,7 +99,7 @@ fn csr(c: &mut Criterion) {
     let rays = rays(per_side);
     let voxels = walk_all(&grid, &rays, Kernel::Scalar, 1);
     group.throughput(Throughput::Elements(voxels as u64));
-    for &kernel in Kernel::CONCRETE {
+    for &kernel in Kernel::CONCRETE.iter().filter(|k| !k.is_runs()) {
         for (label, threads) in [("1t", 1), ("all", 0)] {
             let batch = grid.batch().kernel(kernel).threads(threads);
             assert_eq!(batch.walk_csr(&rays[..]).visits.len(), voxels);

@@ -54,7 +54,7 @@ fn main() {
         .build()
         .expect("valid grid");
     let rays = rays(n);
-    for &kernel in Kernel::CONCRETE {
+    for &kernel in Kernel::CONCRETE.iter().filter(|k| !k.is_runs()) {
         let mut best = f64::INFINITY;
         let mut voxels = 0;
         for _ in 0..repeats {

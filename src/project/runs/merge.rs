@@ -1,0 +1,71 @@
+//! The merge of a packet's runs in lanes: each lane merges its own line's three runs
+//! (the earliest next event of the three, every family whose next event is at that time
+//! crossing with it), so the lanes are independent chains; the integrator's state is in
+//! lanes too.
+
+use super::line::{Runs, Start};
+use crate::project::integrate::LaneIntegrator;
+use crate::simd::{Lanes, MAX_LANES};
+
+/// The lanes of `starts` (one per lane; lanes past its length idle).
+#[inline(always)]
+fn lanes_of<L: Lanes>(starts: &[Start], f: impl Fn(&Start) -> f64, idle: f64) -> L {
+    let mut a = [idle; MAX_LANES];
+    for (x, s) in a.iter_mut().zip(starts) {
+        *x = f(s);
+    }
+    L::load(&a)
+}
+
+/// Merges the lines of `starts` (at most `L::WIDTH`, their runs in `runs`), integrating
+/// each visit of at least `tol` (shorter ones join the next visit, as the walkers join
+/// crossings within their event tolerance); returns each lane's pixel.
+#[inline(always)]
+pub(super) fn merge<L: Lanes, S: LaneIntegrator>(
+    integrator: &S,
+    runs: &Runs<L::Scalar>,
+    starts: &[Start],
+    tol: f64,
+) -> [f64; MAX_LANES] {
+    // Lanes past the lines idle at every run's first sentinel (`Start::IDLE`).
+    let tables = [&runs.shells, &runs.polar, &runs.azimuthal];
+    let mut at: [L; 3] = std::array::from_fn(|k| lanes_of(starts, |s| s.at[k] as f64, 0.0));
+    let mut cur: [L; 3] = std::array::from_fn(|k| lanes_of(starts, |s| s.c[k], 0.0));
+    let mut t0: L = lanes_of(starts, |s| s.t, 0.0);
+    let mut state = integrator.lanes_start::<L>();
+    let stops = integrator.stops();
+    let (zero, one, inf, tol) = (
+        L::splat(0.0),
+        L::splat(1.0),
+        L::splat(f64::INFINITY),
+        L::splat(tol),
+    );
+    let mut stopped = L::mask(0);
+    loop {
+        let next_of: [L; 3] = std::array::from_fn(|k| L::gather(&tables[k].t, at[k]));
+        let next = next_of[0].min(next_of[1]).min(next_of[2]);
+        let live = next.lt(inf) & !stopped;
+        if !L::any(live) {
+            break;
+        }
+        let offset = cur[0] + cur[1] + cur[2];
+        let inside = zero.le(offset);
+        let dl = next - t0;
+        let keep = live & inside & tol.le(dl);
+        integrator.lanes_visit(&mut state, offset, dl, keep);
+        if stops {
+            stopped = stopped | (keep & integrator.lanes_done(&state));
+        }
+        t0 = L::select(!inside | keep, t0.max(next), t0);
+        for k in 0..3 {
+            let crosses = next_of[k].eq(next) & live;
+            cur[k] = L::select(crosses, L::gather(&tables[k].c, at[k]), cur[k]);
+            at[k] = L::select(crosses, at[k] + one, at[k]);
+        }
+    }
+    let mut out = [0.0; MAX_LANES];
+    for (lane, pixel) in out.iter_mut().enumerate().take(starts.len()) {
+        *pixel = integrator.finish(&integrator.lane_state(&state, lane));
+    }
+    out
+}

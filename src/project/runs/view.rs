@@ -1,0 +1,330 @@
+//! What every line of an orthographic image shares: the view direction and, per boundary
+//! family, the terms of the closed-form crossings that depend on it alone.
+
+use crate::grid::cone_axis::ConeAxis;
+use crate::grid::fan_axis::{FanAxis, FanPlane};
+use crate::grid::{PolarAxis, SphericalGrid};
+use glam::{DVec2, DVec3};
+
+/// Contribution to a voxel's field offset of a bin outside the grid: the sum of the three
+/// families' contributions is negative exactly where one of them is outside (every offset
+/// is below `2^30`; the sums are exact in `f32` and `f64` lanes).
+pub(super) const OUT: f64 = -1073741824.0; // -2^30
+
+/// A fan's crossing of a boundary whose plane makes an angle below this (its sine) with
+/// the view is ill-conditioned (a crossing time's error grows as its inverse): lines
+/// crossing one are walked by the scalar walker.
+const GRAZING_PLANE: f64 = 1e-4;
+
+/// The image's terms of a fan family (half-planes through an axis).
+#[derive(Clone, Debug)]
+pub(super) struct FanView {
+    /// Which two coordinates span the fan's plane.
+    pub plane: FanPlane,
+    /// Boundaries (edges that change the bin) per turn.
+    pub m: usize,
+    /// The view's components in the fan's plane.
+    pub d: DVec2,
+    /// Over three turns (entry `g + m` is boundary `g` of the first turn): each boundary's
+    /// pseudo-angle ([`pseudo_angle`]) from `lo`'s (plus the turn, 4), its unit vector, `1 / (d . n)` with `n` its normal,
+    /// the offset contributions of the gaps after and before it, and the number of
+    /// ill-conditioned boundaries before it.
+    pub rel: Vec<f64>,
+    pub cos: Vec<f64>,
+    pub sin: Vec<f64>,
+    pub inv_dn: Vec<f64>,
+    pub after: Vec<f64>,
+    pub before: Vec<f64>,
+    pub ill_before: Vec<u32>,
+    /// The index of `rel`.
+    pub rel_index: Index,
+    /// The pseudo-angle of `lo`'s unit vector.
+    pub pseudo_lo: f64,
+}
+
+impl FanView {
+    /// The terms of `axis` for view `d`, its bins' offset contribution `stride`.
+    fn new(axis: &FanAxis, d: DVec3, stride: f64) -> Self {
+        let len = axis.len as usize;
+        let turn = |g: usize| g + len; // ring tables are three turns long
+        let gap_bin: &[f64] = axis.gap_bin.reals();
+        let changes: &[f64] = axis.changes.reals();
+        let ring: &[f64] = &axis.ring;
+        let contribution = |bin: f64| if bin < 0.0 { OUT } else { bin * stride };
+        let d2 = project(axis.plane, d);
+        let boundaries: Vec<usize> = (0..len).filter(|&g| changes[turn(g)] != 0.0).collect();
+        let m = boundaries.len();
+        let mut view = FanView {
+            plane: axis.plane,
+            m,
+            d: d2,
+            rel: Vec::with_capacity(3 * m),
+            cos: Vec::with_capacity(3 * m),
+            sin: Vec::with_capacity(3 * m),
+            inv_dn: Vec::with_capacity(3 * m),
+            after: Vec::with_capacity(3 * m),
+            before: Vec::with_capacity(3 * m),
+            ill_before: Vec::with_capacity(3 * m + 1),
+            rel_index: Index::new(&[0.0]),
+            pseudo_lo: pseudo_angle(DVec2::new(ring[2 * len], ring[2 * len + 1])),
+        };
+        let mut ill = 0;
+        for t in 0..3 {
+            for &g in &boundaries {
+                let unit = DVec2::new(ring[2 * turn(g)], ring[2 * turn(g) + 1]);
+                let dn = unit.x * d2.y - unit.y * d2.x;
+                let rel = pseudo_angle(unit) - view.pseudo_lo;
+                view.rel
+                    .push(rel.rem_euclid(TURN) + (t as f64 - 1.0) * TURN);
+                view.cos.push(unit.x);
+                view.sin.push(unit.y);
+                view.inv_dn.push(1.0 / dn);
+                view.after.push(contribution(gap_bin[turn(g)]));
+                view.before.push(contribution(gap_bin[turn(g) - 1]));
+                view.ill_before.push(ill);
+                ill += (dn.abs() < GRAZING_PLANE) as u32;
+            }
+        }
+        view.ill_before.push(ill);
+        if m > 0 {
+            view.rel_index = Index::new(&view.rel);
+        }
+        view
+    }
+}
+
+/// A pseudo-angle's full turn.
+pub(super) const TURN: f64 = 4.0;
+
+/// A number in `[-1, 3)` that increases with `p`'s angle `atan2(p.y, p.x)` in `(-pi / 2,
+/// 3 pi / 2]` (the "diamond angle": one division where `atan2` takes tens of
+/// operations), 0 exactly on the positive x axis and 1, 2 on the others; `p` non-zero.
+#[inline(always)]
+pub(super) fn pseudo_angle(p: DVec2) -> f64 {
+    let a = p.y / (p.x.abs() + p.y.abs());
+    if p.x >= 0.0 { a } else { 2.0 - a }
+}
+
+/// `p`'s two coordinates in a fan's plane.
+#[inline(always)]
+pub(super) fn project(plane: FanPlane, p: DVec3) -> DVec2 {
+    match plane {
+        FanPlane::Xy => DVec2::new(p.x, p.y),
+        FanPlane::Xz => DVec2::new(p.x, p.z),
+    }
+}
+
+/// The image's terms of the physics polar family (cones around the z axis).
+#[derive(Clone, Debug)]
+pub(super) struct ConeView {
+    /// `cos theta_j` of every edge (decreasing), exact at 0, pi/2 and pi, and its square.
+    pub cos: Vec<f64>,
+    /// `-cos theta_j` (increasing) and its index.
+    neg_cos: Vec<f64>,
+    neg_cos_index: Index,
+    pub cos2: Vec<f64>,
+    /// `1 / (d_z^2 - cos^2 theta_j)`.
+    pub inv_a: Vec<f64>,
+    /// `d_z`.
+    pub dz: f64,
+    /// The offset contribution of bin `j` (`OUT` for `j` outside `0..n`), at `j + 1`.
+    pub bins: Vec<f64>,
+}
+
+impl ConeView {
+    fn new(axis: &ConeAxis, d: DVec3, stride: f64) -> Self {
+        let cos: Vec<f64> = axis.cos.to_vec();
+        let cos2: Vec<f64> = axis.cos2.to_vec();
+        let n = cos.len() - 1;
+        let neg_cos: Vec<f64> = cos.iter().map(|c| -c).collect();
+        ConeView {
+            neg_cos_index: Index::new(&neg_cos),
+            neg_cos,
+            inv_a: cos2.iter().map(|c2| 1.0 / (d.z * d.z - c2)).collect(),
+            cos,
+            cos2,
+            dz: d.z,
+            bins: (0..n + 2)
+                .map(|j| {
+                    if j == 0 || j > n {
+                        OUT
+                    } else {
+                        (j - 1) as f64 * stride
+                    }
+                })
+                .collect(),
+        }
+    }
+
+    /// The bin of a point with `cos theta = u` (`-1` below the first edge, `n` past the
+    /// last: outside).
+    #[inline]
+    pub fn bin(&self, u: f64) -> i32 {
+        self.edges_at_or_above(u) as i32 - 1
+    }
+
+    /// The number of edges with `cos theta_j >= u`.
+    #[inline]
+    pub fn edges_at_or_above(&self, u: f64) -> usize {
+        self.neg_cos_index.count(&self.neg_cos, -u)
+    }
+
+    /// Bin `j`'s offset contribution (`OUT` outside).
+    #[inline(always)]
+    pub fn contribution(&self, j: i32) -> f64 {
+        self.bins[(j + 1) as usize]
+    }
+}
+
+/// The polar family's terms.
+#[derive(Clone, Debug)]
+pub(super) enum PolarView {
+    Fan(FanView),
+    Cone(ConeView),
+}
+
+/// Everything an orthographic image's lines share.
+#[derive(Clone, Debug)]
+pub(super) struct View {
+    /// The unit view direction.
+    pub d: DVec3,
+    /// The grid's centre.
+    pub center: DVec3,
+    /// `r_max`.
+    pub r_max: f64,
+    /// `r_k^2` of every radial edge, and its index.
+    pub r2: Vec<f64>,
+    pub r2_index: Index,
+    /// The offset contributions of the bins entered crossing edge `k` outward (at `k`:
+    /// shell `k`, `OUT` past the last) and inward (at `n - k`: shell `k - 1`, `OUT` into
+    /// a hollow core), so that a run's are a slice.
+    pub outward: Vec<f64>,
+    pub inward_reversed: Vec<f64>,
+    pub polar: PolarView,
+    pub azimuthal: FanView,
+}
+
+impl View {
+    /// The terms of `grid` seen along the unit vector `d`.
+    pub fn new(grid: &SphericalGrid, d: DVec3) -> Self {
+        let [_, np, na] = grid.shape();
+        let (s0, s1) = ((np * na) as f64, na as f64);
+        let radii = grid.radial_edges();
+        let r2: Vec<f64> = radii.iter().map(|r| r * r).collect();
+        View {
+            d,
+            center: grid.center(),
+            r_max: grid.r_max(),
+            r2_index: Index::new(&r2),
+            r2,
+            outward: (0..radii.len())
+                .map(|k| {
+                    if k + 1 == radii.len() {
+                        OUT
+                    } else {
+                        k as f64 * s0
+                    }
+                })
+                .collect(),
+            inward_reversed: (0..radii.len())
+                .rev()
+                .map(|k| if k == 0 { OUT } else { (k - 1) as f64 * s0 })
+                .collect(),
+            polar: match &grid.polar {
+                PolarAxis::Fan(axis) => PolarView::Fan(FanView::new(axis, d, s1)),
+                PolarAxis::Cone(axis) => PolarView::Cone(ConeView::new(axis, d, s1)),
+            },
+            azimuthal: FanView::new(&grid.azimuthal, d, 1.0),
+        }
+    }
+}
+
+/// Counts the entries of an increasing table that are at most `x`, in about one step:
+/// the count at the start of `x`'s bucket (of `4 len` uniform buckets over the table's
+/// range), then a scan forward. For the per-line searches of shells, cones and fans.
+#[derive(Clone, Debug)]
+pub(super) struct Index {
+    lo: f64,
+    /// Buckets per unit of `x`.
+    scale: f64,
+    /// Entries at most each bucket's start.
+    first: Vec<u32>,
+}
+
+impl Index {
+    /// The index of `table` (increasing, finite).
+    pub fn new(table: &[f64]) -> Self {
+        let (lo, hi) = (table[0], table[table.len() - 1]);
+        let buckets = 4 * table.len();
+        let scale = if hi > lo {
+            buckets as f64 / (hi - lo)
+        } else {
+            0.0
+        };
+        let first = (0..=buckets)
+            .map(|b| {
+                // Entries that map below bucket `b` lie below every `x` that maps into it
+                // (rounding is monotone), so a bucket's count never passes one above `x`.
+                table.partition_point(|&v| (v - lo) * scale < b as f64) as u32
+            })
+            .collect();
+        Index { lo, scale, first }
+    }
+
+    /// The number of entries of `table` (the one indexed) at most `x`.
+    #[inline]
+    pub fn count(&self, table: &[f64], x: f64) -> usize {
+        let b = ((x - self.lo) * self.scale).clamp(0.0, (self.first.len() - 1) as f64) as usize;
+        let mut i = self.first[b] as usize;
+        while i < table.len() && table[i] <= x {
+            i += 1;
+        }
+        i
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::{FRAC_PI_2, TAU};
+
+    #[test]
+    fn an_index_counts_the_entries_at_most_x() {
+        let tables: [&[f64]; 4] = [
+            &[0.0, 1e-300, 0.1, 0.1 + 1e-17, 0.5, 0.5000000000000001, 3.0],
+            &[-2.0, -1.0, 7.0],
+            &[4.0],
+            &[1e-3, 1e-2, 1e-1, 1.0, 10.0, 100.0],
+        ];
+        for table in tables {
+            let index = Index::new(table);
+            let mut xs: Vec<f64> = table
+                .iter()
+                .flat_map(|&v| [v, v.next_down(), v.next_up()])
+                .collect();
+            xs.extend([-1e300, 1e300, f64::NEG_INFINITY, f64::INFINITY, 0.25, 2.0]);
+            for x in xs {
+                let want = table.partition_point(|&v| v <= x);
+                assert_eq!(index.count(table, x), want, "{table:?} at {x}");
+            }
+        }
+    }
+
+    #[test]
+    fn pseudo_angles_increase_with_the_angle_and_are_exact_on_the_axes() {
+        let mut last = f64::NEG_INFINITY;
+        for i in 0..4000 {
+            let a = -FRAC_PI_2 + 1e-9 + i as f64 * (TAU - 2e-9) / 4000.0;
+            let p = pseudo_angle(DVec2::new(a.cos(), a.sin()));
+            assert!(p > last, "{a}: {p} after {last}");
+            last = p;
+        }
+        assert_eq!(pseudo_angle(DVec2::new(2.0, 0.0)), 0.0);
+        assert_eq!(pseudo_angle(DVec2::new(0.0, 3.0)), 1.0);
+        assert_eq!(pseudo_angle(DVec2::new(-1.0, 0.0)), 2.0);
+        assert_eq!(pseudo_angle(DVec2::new(0.0, -1.0)), -1.0);
+        // The exact sign of a coordinate decides the side of an axis.
+        assert!(pseudo_angle(DVec2::new(1.0, 1e-300)) > 0.0);
+        assert!(pseudo_angle(DVec2::new(1.0, -1e-300)) < 0.0);
+    }
+}
