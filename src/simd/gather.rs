@@ -185,3 +185,51 @@ pub(crate) fn gather_f32_as_f64x8(table: &[f32], idx: f64x8) -> f64x8 {
         bytemuck::cast([gather_f32_as_f64x4(table, a), gather_f32_as_f64x4(table, b)])
     }
 }
+
+/// `table[idx]` for the 8 `f64` lanes set in `mask`, `src` in the others.
+#[inline(always)]
+pub(crate) fn gather_where_f64x8(table: &[f64], idx: f64x8, mask: f64x8, src: f64x8) -> f64x8 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+    {
+        let last = last_index(table);
+        // SAFETY: AVX-512F is enabled at compile time, and every index is clamped to
+        // 0..table.len() before the gather, so each load reads an element of `table`.
+        bytemuck::cast(unsafe {
+            let k = _mm512_cvttpd_epi32(bytemuck::cast(idx));
+            let k = _mm256_min_epi32(
+                _mm256_max_epi32(k, _mm256_setzero_si256()),
+                _mm256_set1_epi32(last),
+            );
+            let m = mask.to_bitmask() as u8;
+            _mm512_mask_i32gather_pd::<8>(bytemuck::cast(src), m, k, table.as_ptr())
+        })
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
+    {
+        mask.blend(gather_f64x8(table, idx), src)
+    }
+}
+
+/// `table[idx]` for the 16 `f32` lanes set in `mask`, `src` in the others.
+#[inline(always)]
+pub(crate) fn gather_where_f32x16(table: &[f32], idx: f32x16, mask: f32x16, src: f32x16) -> f32x16 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+    {
+        let last = last_index(table);
+        // SAFETY: AVX-512F is enabled at compile time, and every index is clamped to
+        // 0..table.len() before the gather, so each load reads an element of `table`.
+        bytemuck::cast(unsafe {
+            let k = _mm512_cvttps_epi32(bytemuck::cast(idx));
+            let k = _mm512_min_epi32(
+                _mm512_max_epi32(k, _mm512_setzero_si512()),
+                _mm512_set1_epi32(last),
+            );
+            let m = mask.to_bitmask() as u16;
+            _mm512_mask_i32gather_ps::<4>(bytemuck::cast(src), m, k, table.as_ptr())
+        })
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
+    {
+        mask.blend(gather_f32x16(table, idx), src)
+    }
+}

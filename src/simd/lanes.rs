@@ -7,7 +7,7 @@
 use super::Table;
 use super::gather::{
     gather_f32_as_f64x4, gather_f32_as_f64x8, gather_f32x8, gather_f32x16, gather_f64x4,
-    gather_f64x8, lane_by_lane,
+    gather_f64x8, gather_where_f32x16, gather_where_f64x8, lane_by_lane,
 };
 use super::real::{Int, IntTable, Real, search};
 use std::ops::{BitAnd, BitOr, Not};
@@ -48,6 +48,11 @@ pub(crate) trait Lanes:
     fn scalar(x: f64) -> Self::Scalar;
     /// `table[idx]` for every lane (indices clamped into the table, as [`Real::lookup`]).
     fn gather(table: &[Self::Scalar], idx: Self) -> Self;
+    /// `table[idx]` in the lanes set in `mask`, `src` in the others.
+    #[inline(always)]
+    fn gather_where(table: &[Self::Scalar], idx: Self, mask: Self, src: Self) -> Self {
+        Self::select(mask, Self::gather(table, idx), src)
+    }
     /// `table[idx]` from an `f32` table, for every lane.
     fn gather_f32(table: &[f32], idx: Self) -> Self;
     /// `table[idx]` from an `f64` table, for every lane.
@@ -81,7 +86,7 @@ pub(crate) trait Lanes:
 }
 
 macro_rules! impl_lanes {
-    ($t:ty, $s:ty, $i:ty, $is:ty, $w:expr, $double:expr, $g64:expr, $g32:expr, $own:expr) => {
+    ($t:ty, $s:ty, $i:ty, $is:ty, $w:expr, $double:expr, $g64:expr, $g32:expr, $own:expr, $own_where:expr) => {
         impl Real for $t {
             const WIDTH: usize = $w;
             const DOUBLE: bool = $double;
@@ -254,6 +259,10 @@ macro_rules! impl_lanes {
                 $own(table, idx)
             }
             #[inline(always)]
+            fn gather_where(table: &[$s], idx: Self, mask: Self, src: Self) -> Self {
+                $own_where(table, idx, mask, src)
+            }
+            #[inline(always)]
             fn gather_f32(table: &[f32], idx: Self) -> Self {
                 $g32(table, idx)
             }
@@ -345,7 +354,8 @@ impl_lanes!(
     true,
     gather_f64x4,
     gather_f32_as_f64x4,
-    gather_f64x4
+    gather_f64x4,
+    |t: &[f64], i, m, s| <f64x4 as Real>::select(m, gather_f64x4(t, i), s)
 );
 impl_lanes!(
     f64x8,
@@ -356,7 +366,8 @@ impl_lanes!(
     true,
     gather_f64x8,
     gather_f32_as_f64x8,
-    gather_f64x8
+    gather_f64x8,
+    gather_where_f64x8
 );
 impl_lanes!(
     f32x8,
@@ -367,7 +378,8 @@ impl_lanes!(
     false,
     other_precision!(f32x8, f32),
     gather_f32x8,
-    gather_f32x8
+    gather_f32x8,
+    |t: &[f32], i, m, s| <f32x8 as Real>::select(m, gather_f32x8(t, i), s)
 );
 impl_lanes!(
     f32x16,
@@ -378,7 +390,8 @@ impl_lanes!(
     false,
     other_precision!(f32x16, f32),
     gather_f32x16,
-    gather_f32x16
+    gather_f32x16,
+    gather_where_f32x16
 );
 
 /// Iterates over the set bits of `m`, lowest first.

@@ -30,23 +30,49 @@ const TANGENT_SHELL: f64 = 1e-8;
 const TANGENT_CONE: f64 = 1e-8;
 
 /// One family's events for a packet's lines, in the lanes' precision: each line's times
-/// in increasing order and the offset contribution of the bin each enters, followed by a
-/// sentinel (an infinite time).
+/// in increasing order, followed by a sentinel (an infinite time). The bin each event
+/// enters follows from its position ([`Bins`]).
 #[derive(Debug, Default)]
 pub(super) struct Run<T> {
     pub t: Vec<T>,
-    pub c: Vec<T>,
 }
 
 impl<T: Copy> Run<T> {
     fn clear(&mut self) {
         self.t.clear();
-        self.c.clear();
     }
 
     fn truncate(&mut self, len: usize) {
         self.t.truncate(len);
-        self.c.truncate(len);
+    }
+}
+
+/// Beyond every position of a run: a [`Bins`] of one segment.
+const NEVER: f64 = (1u64 << 40) as f64;
+
+/// How the bin a line's event enters follows from its position `p` in the family's run:
+/// `c1 + d1 p` before position `mid`, `c2 + d2 p` from there on (`d1`, `d2` are 1 or
+/// -1; for a fan the number is a gap over three turns of its boundaries, [`FanView`]).
+/// Bins outside the family's range are outside the grid.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Bins {
+    pub mid: f64,
+    pub c1: f64,
+    pub d1: f64,
+    pub c2: f64,
+    pub d2: f64,
+}
+
+impl Bins {
+    /// One segment: `c + d p` everywhere.
+    fn affine(c: f64, d: f64) -> Self {
+        Bins {
+            mid: NEVER,
+            c1: c,
+            d1: d,
+            c2: c,
+            d2: d,
+        }
     }
 }
 
@@ -83,13 +109,14 @@ impl<T: Copy> Runs<T> {
     }
 }
 
-/// Where a line's merge starts: its first time, each family's first event and the offset
-/// contribution of the bin it is in before that event.
+/// Where a line's merge starts: its first time, each family's first event, the offset
+/// contribution of the bin it is in before that event and the bins its events enter.
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct Start {
     pub t: f64,
     pub at: [usize; 3],
     pub c: [f64; 3],
+    pub bins: [Bins; 3],
 }
 
 impl Start {
@@ -98,6 +125,13 @@ impl Start {
         t: 0.0,
         at: [0; 3],
         c: [OUT; 3],
+        bins: [Bins {
+            mid: NEVER,
+            c1: 0.0,
+            d1: 0.0,
+            c2: 0.0,
+            d2: 0.0,
+        }; 3],
     };
 }
 
@@ -112,13 +146,12 @@ pub(super) enum Line {
 }
 
 impl<T: Copy + Default> Run<T> {
-    /// Appends `count` events and returns their times' and contributions' slots.
+    /// Appends `count` events and returns their times' slots.
     #[inline(always)]
-    fn grow(&mut self, count: usize) -> (&mut [T], &mut [T]) {
+    fn grow(&mut self, count: usize) -> &mut [T] {
         let at = self.t.len();
         self.t.resize(at + count, T::default());
-        self.c.resize(at + count, T::default());
-        (&mut self.t[at..], &mut self.c[at..])
+        &mut self.t[at..]
     }
 }
 
@@ -127,8 +160,7 @@ impl<T: Copy + Default> Run<T> {
 pub(super) fn build<L: Lanes>(view: &View, origin: DVec3, runs: &mut Runs<L::Scalar>) -> Line {
     let lens = runs.lens();
     match place::<L>(view, origin, runs) {
-        Some(mut start) => {
-            start.at = lens;
+        Some(start) => {
             push_sentinels::<L>(runs);
             Line::Runs(start)
         }
@@ -143,12 +175,10 @@ pub(super) fn build<L: Lanes>(view: &View, origin: DVec3, runs: &mut Runs<L::Sca
 fn push_sentinels<L: Lanes>(runs: &mut Runs<L::Scalar>) {
     for run in [&mut runs.shells, &mut runs.polar, &mut runs.azimuthal] {
         run.t.push(L::scalar(f64::INFINITY));
-        run.c.push(L::scalar(OUT));
     }
 }
 
-/// The line's events and start (its `at` left for [`build`]), or `None` where the
-/// scalar walker is to walk it.
+/// The line's events and start, or `None` where the scalar walker is to walk it.
 fn place<L: Lanes>(view: &View, origin: DVec3, runs: &mut Runs<L::Scalar>) -> Option<Start> {
     let d = view.d;
     let oc = origin - view.center;
@@ -159,13 +189,13 @@ fn place<L: Lanes>(view: &View, origin: DVec3, runs: &mut Runs<L::Scalar>) -> Op
     }
     let r2 = &view.r2;
     let n = r2.len() - 1;
-    let miss = Start {
-        t: 0.0,
-        at: [0; 3],
-        c: [OUT; 3],
-    };
+    let at = [
+        runs.shells.t.len(),
+        runs.polar.t.len(),
+        runs.azimuthal.t.len(),
+    ];
     if b2 >= r2[n] {
-        return Some(miss);
+        return Some(Start { at, ..Start::IDLE });
     }
     if b2 <= (AXIS_GUARD * view.r_max).powi(2) {
         return None;
@@ -175,26 +205,30 @@ fn place<L: Lanes>(view: &View, origin: DVec3, runs: &mut Runs<L::Scalar>) -> Op
     if tangent(kmin) || (kmin > 0 && tangent(kmin - 1)) {
         return None;
     }
-    // Inbound from the outer edge down to `kmin`, then outbound.
+    // Inbound from the outer edge down to `kmin` (edge k into shell k - 1), then outbound
+    // (edge k into shell k).
     let count = n + 1 - kmin;
-    let shells = &mut runs.shells;
-    let at = shells.t.len();
-    shells.t.extend(
+    let shells = &mut runs.shells.t;
+    let first = shells.len();
+    shells.extend(
         r2[kmin..]
             .iter()
             .rev()
             .map(|&r2| -L::scalar((r2 - b2).sqrt())),
     );
-    shells.t.extend_from_within(at..at + count);
-    for t in &mut shells.t[at + count..] {
+    shells.extend_from_within(first..first + count);
+    for t in &mut shells[first + count..] {
         *t = -*t;
     }
-    shells.t[at + count..].reverse();
-    let scalar = |&v: &f64| L::scalar(v);
-    shells
-        .c
-        .extend(view.inward_reversed[..count].iter().map(scalar));
-    shells.c.extend(view.outward[kmin..].iter().map(scalar));
+    shells[first + count..].reverse();
+    let (first, mid) = (first as f64, (first + count) as f64);
+    let shell_bins = Bins {
+        mid,
+        c1: (n - 1) as f64 + first,
+        d1: -1.0,
+        c2: kmin as f64 - mid,
+        d2: 1.0,
+    };
     let outer = (r2[n] - b2).sqrt();
     let line = Chord {
         o,
@@ -204,15 +238,16 @@ fn place<L: Lanes>(view: &View, origin: DVec3, runs: &mut Runs<L::Scalar>) -> Op
         t_out: outer,
         r_max: view.r_max,
     };
-    let polar = match &view.polar {
+    let (polar, polar_bins) = match &view.polar {
         super::view::PolarView::Fan(fan) => line.fan::<L>(fan, &mut runs.polar)?,
         super::view::PolarView::Cone(cones) => line.cones::<L>(cones, &mut runs.polar)?,
     };
-    let azimuthal = line.fan::<L>(&view.azimuthal, &mut runs.azimuthal)?;
+    let (azimuthal, azimuthal_bins) = line.fan::<L>(&view.azimuthal, &mut runs.azimuthal)?;
     Some(Start {
         t: -outer,
-        at: [0; 3],
+        at,
         c: [OUT, polar, azimuthal],
+        bins: [shell_bins, polar_bins, azimuthal_bins],
     })
 }
 
@@ -239,10 +274,12 @@ impl Chord {
     }
 
     /// Appends the line's crossings of `fan` to `run`; the offset contribution of the bin
-    /// it starts in, or `None` where the scalar walker is to walk it.
-    fn fan<L: Lanes>(&self, fan: &FanView, run: &mut Run<L::Scalar>) -> Option<f64> {
+    /// it starts in and the bins its crossings enter, or `None` where the scalar walker is
+    /// to walk it.
+    fn fan<L: Lanes>(&self, fan: &FanView, run: &mut Run<L::Scalar>) -> Option<(f64, Bins)> {
+        let none = Bins::affine(0.0, 0.0);
         if fan.m == 0 {
-            return Some(0.0); // one bin over the whole circle
+            return Some((0.0, none)); // one bin over the whole circle
         }
         let o = project(fan.plane, self.o);
         let guard = AXIS_GUARD * self.r_max;
@@ -255,7 +292,7 @@ impl Chord {
             if o.length() <= guard {
                 return None;
             }
-            return Some(fan.after[gap(angle(o))]);
+            return Some((fan.after[gap(angle(o))], none));
         }
         let lz = cross(o, fan.d);
         if lz.abs() <= guard * d_len {
@@ -285,28 +322,29 @@ impl Chord {
             };
         }
         let end = fan.rel_index.count(&fan.rel, a_out);
-        // The boundaries crossed, `lo..hi` over three turns, in the sweep's order.
-        let (lo, hi, after) = if lz > 0.0 {
-            (g_in + 1, end.max(g_in + 1), &fan.after)
+        // The boundaries crossed, `lo..hi` over three turns, in the sweep's order:
+        // counter-clockwise each into the gap after it, clockwise into the gap before.
+        let (lo, hi) = if lz > 0.0 {
+            (g_in + 1, end.max(g_in + 1))
         } else {
-            (end.min(g_in + 1), g_in + 1, &fan.before)
+            (end.min(g_in + 1), g_in + 1)
         };
         if fan.ill_before[hi] != fan.ill_before[lo] {
             return None;
         }
-        let (t, c) = run.grow(hi - lo);
+        let first = run.t.len() as f64;
+        let t = run.grow(hi - lo);
         let (sin, cos, inv) = (&fan.sin[lo..hi], &fan.cos[lo..hi], &fan.inv_dn[lo..hi]);
         for (g, t) in t.iter_mut().enumerate() {
             *t = L::scalar((sin[g] * o.x - cos[g] * o.y) * inv[g]);
         }
-        for (c, &v) in c.iter_mut().zip(&after[lo..hi]) {
-            *c = L::scalar(v);
-        }
-        if lz < 0.0 {
+        let bins = if lz > 0.0 {
+            Bins::affine(lo as f64 - first, 1.0)
+        } else {
             t.reverse();
-            c.reverse();
-        }
-        Some(fan.after[g_in])
+            Bins::affine(g_in as f64 - 1.0 + first, -1.0)
+        };
+        Some((fan.after[g_in], bins))
     }
 
     /// `cos theta` at time `t`.
@@ -315,8 +353,9 @@ impl Chord {
     }
 
     /// Appends the line's crossings of the cones to `run`; the offset contribution of the
-    /// bin it starts in, or `None` where the scalar walker is to walk it.
-    fn cones<L: Lanes>(&self, cones: &ConeView, run: &mut Run<L::Scalar>) -> Option<f64> {
+    /// bin it starts in and the bins its crossings enter, or `None` where the scalar
+    /// walker is to walk it.
+    fn cones<L: Lanes>(&self, cones: &ConeView, run: &mut Run<L::Scalar>) -> Option<(f64, Bins)> {
         let o = self.o;
         let t_star = if o.z != 0.0 {
             cones.dz * self.b2 / o.z
@@ -340,10 +379,23 @@ impl Chord {
         let j_in = cones.bin(self.cos_theta(self.t_in));
         let j_mid = cones.bin(u_mid);
         let j_out = cones.bin(self.cos_theta(self.t_out));
-        for (from, to, before) in [(j_in, j_mid, true), (j_mid, j_out, false)] {
-            self.cone_run::<L>(cones, from, to, t_star, before, run)?;
-        }
-        Some(cones.contribution(j_in))
+        // Each run's events enter the bins after `from`, one by one towards `to`.
+        let first = run.t.len() as f64;
+        self.cone_run::<L>(cones, j_in, j_mid, t_star, true, run)?;
+        let mid = run.t.len() as f64;
+        self.cone_run::<L>(cones, j_mid, j_out, t_star, false, run)?;
+        let (d1, d2) = (
+            (j_mid - j_in).signum() as f64,
+            (j_out - j_mid).signum() as f64,
+        );
+        let bins = Bins {
+            mid,
+            c1: j_in as f64 + d1 * (1.0 - first),
+            d1,
+            c2: j_mid as f64 + d2 * (1.0 - mid),
+            d2,
+        };
+        Some((cones.contribution(j_in), bins))
     }
 
     /// Appends the crossings of the cones between bins `from` and `to` (in that order),
@@ -373,7 +425,7 @@ impl Chord {
             &cones.cos2[lo..hi],
             &cones.inv_a[lo..hi],
         );
-        let (t, c) = run.grow(hi - lo);
+        let t = run.grow(hi - lo);
         let mut finite = true;
         for (m, t) in t.iter_mut().enumerate() {
             let cc = oz2 - cos2[m] * self.b2;
@@ -393,17 +445,8 @@ impl Chord {
             finite &= root.is_finite();
             *t = L::scalar(root);
         }
-        let bins = if up {
-            &cones.bins[lo + 1..hi + 1]
-        } else {
-            &cones.bins[lo..hi]
-        };
-        for (c, &v) in c.iter_mut().zip(bins) {
-            *c = L::scalar(v);
-        }
         if !up {
             t.reverse();
-            c.reverse();
         }
         finite.then_some(())
     }

@@ -3,7 +3,8 @@
 //! crossing with it), so the lanes are independent chains; the integrator's state is in
 //! lanes too.
 
-use super::line::{Runs, Start};
+use super::line::{Bins, Runs, Start};
+use super::view::Family;
 use crate::project::integrate::LaneIntegrator;
 use crate::simd::{Lanes, MAX_LANES};
 
@@ -24,6 +25,7 @@ fn lanes_of<L: Lanes>(starts: &[Start], f: impl Fn(&Start) -> f64, idle: f64) ->
 pub(super) fn merge<L: Lanes, S: LaneIntegrator>(
     integrator: &S,
     runs: &Runs<L::Scalar>,
+    families: &[Family; 3],
     starts: &[Start],
     tol: f64,
 ) -> [f64; MAX_LANES] {
@@ -31,6 +33,16 @@ pub(super) fn merge<L: Lanes, S: LaneIntegrator>(
     let tables = [&runs.shells, &runs.polar, &runs.azimuthal];
     let mut at: [L; 3] = std::array::from_fn(|k| lanes_of(starts, |s| s.at[k] as f64, 0.0));
     let mut cur: [L; 3] = std::array::from_fn(|k| lanes_of(starts, |s| s.c[k], 0.0));
+    let bins: [[L; 5]; 3] = std::array::from_fn(|k| {
+        let b = |f: fn(&Bins) -> f64| lanes_of(starts, |s| f(&s.bins[k]), f(&Start::IDLE.bins[k]));
+        [
+            b(|b| b.mid),
+            b(|b| b.c1),
+            b(|b| b.d1),
+            b(|b| b.c2),
+            b(|b| b.d2),
+        ]
+    });
     let mut t0: L = lanes_of(starts, |s| s.t, 0.0);
     let mut state = integrator.lanes_start::<L>();
     let stops = integrator.stops();
@@ -41,8 +53,8 @@ pub(super) fn merge<L: Lanes, S: LaneIntegrator>(
         L::splat(tol),
     );
     let mut stopped = L::mask(0);
+    let mut next_of: [L; 3] = std::array::from_fn(|k| L::gather(&tables[k].t, at[k]));
     loop {
-        let next_of: [L; 3] = std::array::from_fn(|k| L::gather(&tables[k].t, at[k]));
         let next = next_of[0].min(next_of[1]).min(next_of[2]);
         let live = next.lt(inf) & !stopped;
         if !L::any(live) {
@@ -59,7 +71,16 @@ pub(super) fn merge<L: Lanes, S: LaneIntegrator>(
         t0 = L::select(!inside | keep, t0.max(next), t0);
         for k in 0..3 {
             let crosses = next_of[k].eq(next) & live;
-            cur[k] = L::select(crosses, L::gather(&tables[k].c, at[k]), cur[k]);
+            let [mid, c1, d1, c2, d2] = bins[k];
+            let bin = match k {
+                // Shells: inbound (down by one) then outbound (up by one).
+                0 => L::select(at[k].lt(mid), c1 - at[k], c2 + at[k]),
+                // The azimuthal fan: one sweep.
+                2 => d1.mul_add(at[k], c1),
+                _ => L::select(at[k].lt(mid), d1.mul_add(at[k], c1), d2.mul_add(at[k], c2)),
+            };
+            cur[k] = L::select(crosses, families[k].contribution(bin), cur[k]);
+            next_of[k] = L::gather_where(&tables[k].t, at[k] + one, crosses, next_of[k]);
             at[k] = L::select(crosses, at[k] + one, at[k]);
         }
     }

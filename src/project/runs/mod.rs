@@ -125,6 +125,7 @@ impl TileRuns<'_, '_> {
         let bw = if L::WIDTH == 4 { 2 } else { 4 };
         let bh = L::WIDTH / bw;
         let mut runs = Runs::<L::Scalar>::default();
+        let families = plan.view.families();
         let mut starts = [Start::default(); MAX_LANES];
         let mut at = [(0, 0); MAX_LANES];
         let mut walk = [false; MAX_LANES];
@@ -149,7 +150,8 @@ impl TileRuns<'_, '_> {
                         n += 1;
                     }
                 }
-                let pixels = merge::merge::<L, S>(integrator, &runs, &starts[..n], plan.tol);
+                let pixels =
+                    merge::merge::<L, S>(integrator, &runs, &families, &starts[..n], plan.tol);
                 for lane in 0..n {
                     let (r, c) = at[lane];
                     if walk[lane] {

@@ -4,6 +4,7 @@
 use crate::grid::cone_axis::ConeAxis;
 use crate::grid::fan_axis::{FanAxis, FanPlane};
 use crate::grid::{PolarAxis, SphericalGrid};
+use crate::simd::Lanes;
 use glam::{DVec2, DVec3};
 
 /// Contribution to a voxel's field offset of a bin outside the grid: the sum of the three
@@ -34,8 +35,9 @@ pub(super) struct FanView {
     pub sin: Vec<f64>,
     pub inv_dn: Vec<f64>,
     pub after: Vec<f64>,
-    pub before: Vec<f64>,
     pub ill_before: Vec<u32>,
+    /// The bins' merge constants.
+    pub family: Family,
     /// The index of `rel`.
     pub rel_index: Index,
     /// The pseudo-angle of `lo`'s unit vector.
@@ -63,7 +65,11 @@ impl FanView {
             sin: Vec::with_capacity(3 * m),
             inv_dn: Vec::with_capacity(3 * m),
             after: Vec::with_capacity(3 * m),
-            before: Vec::with_capacity(3 * m),
+            family: Family {
+                bins: axis.n as f64,
+                stride,
+                turn: m as f64,
+            },
             ill_before: Vec::with_capacity(3 * m + 1),
             rel_index: Index::new(&[0.0]),
             pseudo_lo: pseudo_angle(DVec2::new(ring[2 * len], ring[2 * len + 1])),
@@ -80,7 +86,6 @@ impl FanView {
                 view.sin.push(unit.y);
                 view.inv_dn.push(1.0 / dn);
                 view.after.push(contribution(gap_bin[turn(g)]));
-                view.before.push(contribution(gap_bin[turn(g) - 1]));
                 view.ill_before.push(ill);
                 ill += (dn.abs() < GRAZING_PLANE) as u32;
             }
@@ -129,6 +134,8 @@ pub(super) struct ConeView {
     pub dz: f64,
     /// The offset contribution of bin `j` (`OUT` for `j` outside `0..n`), at `j + 1`.
     pub bins: Vec<f64>,
+    /// The bins' merge constants.
+    pub family: Family,
 }
 
 impl ConeView {
@@ -144,6 +151,11 @@ impl ConeView {
             cos,
             cos2,
             dz: d.z,
+            family: Family {
+                bins: n as f64,
+                stride,
+                turn: NO_TURN,
+            },
             bins: (0..n + 2)
                 .map(|j| {
                     if j == 0 || j > n {
@@ -183,6 +195,34 @@ pub(super) enum PolarView {
     Cone(ConeView),
 }
 
+/// What the merge needs of a family to turn a bin into its offset contribution.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Family {
+    /// Number of bins: bins outside `0..bins` are outside the grid.
+    pub bins: f64,
+    /// The bins' offset stride.
+    pub stride: f64,
+    /// A fan's boundaries per turn (its bins are gaps over three turns); [`NO_TURN`] for
+    /// the other families.
+    pub turn: f64,
+}
+
+/// [`Family::turn`] of a family whose bins do not wrap.
+const NO_TURN: f64 = (1u64 << 30) as f64;
+
+impl Family {
+    /// The offset contribution of bin `bin` (`OUT` outside), in every lane.
+    #[inline(always)]
+    pub fn contribution<L: Lanes>(&self, bin: L) -> L {
+        let (zero, turn) = (L::splat(0.0), L::splat(self.turn));
+        let wrap =
+            L::select(turn.le(bin), turn, zero) + L::select((turn + turn).le(bin), turn, zero);
+        let bin = bin - wrap;
+        let inside = zero.le(bin) & bin.lt(L::splat(self.bins));
+        L::select(inside, bin * L::splat(self.stride), L::splat(OUT))
+    }
+}
+
 /// Everything an orthographic image's lines share.
 #[derive(Clone, Debug)]
 pub(super) struct View {
@@ -195,16 +235,22 @@ pub(super) struct View {
     /// `r_k^2` of every radial edge, and its index.
     pub r2: Vec<f64>,
     pub r2_index: Index,
-    /// The offset contributions of the bins entered crossing edge `k` outward (at `k`:
-    /// shell `k`, `OUT` past the last) and inward (at `n - k`: shell `k - 1`, `OUT` into
-    /// a hollow core), so that a run's are a slice.
-    pub outward: Vec<f64>,
-    pub inward_reversed: Vec<f64>,
+    /// The shells' merge constants.
+    pub shells: Family,
     pub polar: PolarView,
     pub azimuthal: FanView,
 }
 
 impl View {
+    /// The merge constants of the three families.
+    pub fn families(&self) -> [Family; 3] {
+        let polar = match &self.polar {
+            PolarView::Fan(fan) => fan.family,
+            PolarView::Cone(cones) => cones.family,
+        };
+        [self.shells, polar, self.azimuthal.family]
+    }
+
     /// The terms of `grid` seen along the unit vector `d`.
     pub fn new(grid: &SphericalGrid, d: DVec3) -> Self {
         let [_, np, na] = grid.shape();
@@ -217,19 +263,11 @@ impl View {
             r_max: grid.r_max(),
             r2_index: Index::new(&r2),
             r2,
-            outward: (0..radii.len())
-                .map(|k| {
-                    if k + 1 == radii.len() {
-                        OUT
-                    } else {
-                        k as f64 * s0
-                    }
-                })
-                .collect(),
-            inward_reversed: (0..radii.len())
-                .rev()
-                .map(|k| if k == 0 { OUT } else { (k - 1) as f64 * s0 })
-                .collect(),
+            shells: Family {
+                bins: (radii.len() - 1) as f64,
+                stride: s0,
+                turn: NO_TURN,
+            },
             polar: match &grid.polar {
                 PolarAxis::Fan(axis) => PolarView::Fan(FanView::new(axis, d, s1)),
                 PolarAxis::Cone(axis) => PolarView::Cone(ConeView::new(axis, d, s1)),
@@ -306,6 +344,32 @@ mod tests {
             for x in xs {
                 let want = table.partition_point(|&v| v <= x);
                 assert_eq!(index.count(table, x), want, "{table:?} at {x}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_fans_gaps_enter_the_bins_of_its_ring() {
+        use crate::{Convention, Edges};
+        let fans = [
+            Edges::uniform(0.0, TAU, 7),
+            Edges::uniform(-1.0, 2.5, 6),
+            Edges::explicit(vec![0.5, 1.0, 2.0, 4.5, 5.0]),
+            Edges::uniform(1.0, 1.0 + TAU, 2),
+        ];
+        for edges in fans {
+            let grid = SphericalGrid::builder(Convention::Physics)
+                .radial(Edges::uniform(0.0, 1.0, 2))
+                .polar(Edges::uniform(0.3, 2.0, 3))
+                .azimuthal(edges.clone())
+                .build()
+                .unwrap();
+            let view = View::new(&grid, DVec3::new(0.3, -0.2, 0.9).normalize());
+            let fan = &view.azimuthal;
+            assert!(fan.m >= 2, "{edges:?}");
+            for g in 0..3 * fan.m {
+                let got = fan.family.contribution(wide::f64x4::splat(g as f64));
+                assert_eq!(got.lane(0), fan.after[g], "{edges:?}: gap {g}");
             }
         }
     }
