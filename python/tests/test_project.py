@@ -75,12 +75,17 @@ def test_every_kernel_against_the_reference():
     field = random_field(grid, 1)
     kwargs = dict(view=(1, -2, 0.5), size=(24, 20))
     want = grid.project(field, kernel="scalar", **kwargs)
-    for kernel in ["auto", "f64x4", "f64x8"]:
+    for kernel in ["f64x4", "f64x8"]:
         assert np.array_equal(grid.project(field, kernel=kernel, **kwargs), want), kernel
-    for kernel in ["f32x8", "f32x16"]:
+    # auto is f64-runs for orthographic images: within 1e-12 of the largest pixel.
+    for kernel in ["auto", "f64-runs"]:
+        got = grid.project(field, kernel=kernel, **kwargs)
+        assert np.allclose(got, want, rtol=0, atol=1e-12 * want.max()), kernel
+    for kernel in ["f32x8", "f32x16", "f32-runs"]:
         got = grid.project(field, kernel=kernel, **kwargs)
         assert np.allclose(got, want, rtol=0, atol=2e-5 * want.max()), kernel
-    assert np.array_equal(grid.project(field, threads=1, **kwargs), want)
+    assert np.array_equal(grid.project(field, threads=1, **kwargs),
+                          grid.project(field, **kwargs))
 
 
 def test_fields_of_any_layout_and_float32(misaligned):
@@ -127,7 +132,7 @@ def test_images_equal_the_rust_command_line(rust_example, tmp_path, integrator, 
                       "--look-at", "0.1,0,0", "--extent", "2,1.5")
     got = grid.project(field, view=(1, -2, 0.5), up=(0, 0, 1), look_at=(0.1, 0, 0),
                        extent=(2, 1.5), size=(24, 18), integrator=integrator,
-                       absorption=absorption)
+                       absorption=absorption, kernel="scalar")
     assert np.array_equal(got, want, equal_nan=True)
 
 

@@ -55,8 +55,9 @@ pub enum Kernel {
     /// The fastest kernel of this build that reproduces the scalar walker bit for bit
     /// ([`Kernel::resolve`]): `f64x8` where it is one AVX-512 register, the scalar walker
     /// otherwise (in AVX2 halves the `f64` packets are about as fast as it; see
-    /// docs/PERFORMANCE.md). Choose an `f32` kernel explicitly to trade precision for
-    /// speed.
+    /// docs/PERFORMANCE.md). Projections through an orthographic camera with a built-in
+    /// integrator take [`Kernel::F64Runs`] instead (within `1e-12` of the largest pixel,
+    /// the same voxels). Choose an `f32` kernel explicitly to trade precision for speed.
     Auto,
 }
 
@@ -134,10 +135,11 @@ impl Kernel {
         matches!(self.resolve(), Kernel::F64Runs | Kernel::F32Runs)
     }
 
-    /// Whether the kernel's projections are the scalar walker's images bit for bit (the
-    /// scalar walker and the `f64` packet kernels).
+    /// Whether the kernel's projections are the scalar walker's images bit for bit: the
+    /// scalar walker and the `f64` packet kernels (not `auto`, which renders orthographic
+    /// images with [`Kernel::F64Runs`]).
     pub fn images_bit_for_bit(self) -> bool {
-        self.is_double() && !self.is_runs()
+        self != Kernel::Auto && self.is_double() && !self.is_runs()
     }
 }
 

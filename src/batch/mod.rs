@@ -117,6 +117,11 @@ impl<'g> Batch<'g> {
     }
 
     /// The concrete kernel the batch runs ([`Kernel::resolve_for`]).
+    pub(crate) fn chosen_kernel(&self) -> Kernel {
+        self.kernel
+    }
+
+    /// The concrete kernel the batch runs.
     pub(crate) fn resolved_kernel(&self) -> Kernel {
         self.kernel.resolve_for(self.grid)
     }

@@ -262,8 +262,11 @@ fn spans(range: &Range<usize>) -> impl Iterator<Item = Range<usize>> + '_ {
 }
 
 impl Projection<'_> {
-    /// Chooses the kernel (default [`Kernel::Auto`]): `f64` kernels give the scalar
-    /// walker's image bit for bit, `f32` ones within their documented error.
+    /// Chooses the kernel (default [`Kernel::Auto`]: [`Kernel::F64Runs`] for an
+    /// orthographic camera and a built-in integrator, else the batches' `auto`): the
+    /// scalar walker and the `f64` packet kernels give its image bit for bit, `f64-runs`
+    /// within `1e-12` of the largest pixel, the `f32` kernels within their documented
+    /// error.
     pub fn kernel(mut self, kernel: Kernel) -> Self {
         self.batch = self.batch.kernel(kernel);
         self
@@ -337,7 +340,11 @@ impl Projection<'_> {
                 })
             })
             .collect();
-        let kernel = self.batch.resolved_kernel();
+        // `auto` renders orthographic images of the built-in integrators with the f64 runs.
+        let kernel = match self.batch.chosen_kernel() {
+            Kernel::Auto => Kernel::F64Runs,
+            _ => self.batch.resolved_kernel(),
+        };
         let runs = match kernel {
             Kernel::F64Runs | Kernel::F32Runs => {
                 runs::Plan::new(grid, &lines, integrator.shape(), kernel == Kernel::F64Runs)

@@ -350,7 +350,7 @@ mod tests {
 
     #[test]
     fn a_fans_gaps_enter_the_bins_of_its_ring() {
-        use crate::{Convention, Edges};
+        use crate::grid::{Convention, Edges};
         let fans = [
             Edges::uniform(0.0, TAU, 7),
             Edges::uniform(-1.0, 2.5, 6),
