@@ -206,7 +206,7 @@ pub(crate) fn gather_where_f64x8(table: &[f64], idx: f64x8, mask: f64x8, src: f6
     }
     #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
     {
-        mask.blend(gather_f64x8(table, idx), src)
+        wide::Select::select(mask, gather_f64x8(table, idx), src)
     }
 }
 
@@ -230,6 +230,6 @@ pub(crate) fn gather_where_f32x16(table: &[f32], idx: f32x16, mask: f32x16, src:
     }
     #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
     {
-        mask.blend(gather_f32x16(table, idx), src)
+        wide::Select::select(mask, gather_f32x16(table, idx), src)
     }
 }

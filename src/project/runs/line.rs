@@ -19,7 +19,7 @@
 //! cone's, or crossing a fan boundary whose plane is within `1e-4` rad of the view.
 
 use super::view::{ConeView, FanView, OUT, TURN, View, project, pseudo_angle};
-use crate::simd::Lanes;
+use crate::simd::{Lanes, MAX_LANES, Real, RegisterF64};
 use glam::{DVec2, DVec3};
 
 /// Lines closer than this (times `r_max`) to the centre or a fan's axis are walked.
@@ -366,12 +366,7 @@ impl Chord {
         let u_mid = self.cos_theta(t_mid);
         if t_star > self.t_in && t_star < self.t_out {
             let k = cones.edges_at_or_above(u_mid);
-            let near = |j: usize| {
-                cones
-                    .cos
-                    .get(j)
-                    .is_some_and(|c| (c - u_mid).abs() < TANGENT_CONE)
-            };
+            let near = |j: usize| j < cones.edges && (cones.cos[j] - u_mid).abs() < TANGENT_CONE;
             if near(k) || (k > 0 && near(k - 1)) {
                 return None;
             }
@@ -420,31 +415,47 @@ impl Chord {
         let (lo, hi) = (lo as usize, hi as usize + 1);
         let (o, dz) = (self.o, cones.dz);
         let (bh, oz2) = (o.z * dz, o.z * o.z);
-        let (cos, cos2, inv_a) = (
-            &cones.cos[lo..hi],
-            &cones.cos2[lo..hi],
-            &cones.inv_a[lo..hi],
+        // In f64 lanes of one register, over whole vectors of the (padded) edge tables.
+        type F = RegisterF64;
+        let splat = |x: f64| F::splat(x);
+        let (bh, oz2, b2, dz2, oz) = (
+            splat(bh),
+            splat(oz2),
+            splat(self.b2),
+            splat(dz * dz),
+            splat(o.z),
         );
-        let t = run.grow(hi - lo);
-        let mut finite = true;
-        for (m, t) in t.iter_mut().enumerate() {
-            let cc = oz2 - cos2[m] * self.b2;
-            let a = dz * dz - cos2[m];
-            let disc = (bh * bh - a * cc).max(0.0).sqrt();
+        let (dz, t_star, zero) = (splat(dz), splat(t_star), splat(0.0));
+        let equator = -oz / dz;
+        let at = run.t.len();
+        let mut finite = F::all_lanes();
+        let mut roots = [0.0; MAX_LANES];
+        for base in (lo..hi).step_by(F::WIDTH) {
+            let (c, c2, inv_a) = (
+                F::load(&cones.cos[base..]),
+                F::load(&cones.cos2[base..]),
+                F::load(&cones.inv_a[base..]),
+            );
+            let cc = oz2 - c2 * b2;
+            let a = dz2 - c2;
+            let disc = (bh * bh - a * cc).max(zero).sqrt();
             let q = -(bh + disc.copysign(bh));
-            let (r1, r2) = (q * inv_a[m], cc / q);
-            let ok1 = r1.is_finite() && (o.z + r1 * dz) * cos[m] > 0.0 && ((r1 < t_star) == before);
-            // The equator's cone is the plane z = 0.
-            let root = if cos[m] == 0.0 {
-                -o.z / dz
-            } else if ok1 {
-                r1
+            let (r1, r2) = (q * inv_a, cc / q);
+            let side = if before {
+                r1.lt(t_star)
             } else {
-                r2
+                !r1.lt(t_star)
             };
-            finite &= root.is_finite();
-            *t = L::scalar(root);
+            let ok1 = r1.is_finite() & zero.lt((oz + r1 * dz) * c) & side;
+            // The equator's cone is the plane z = 0.
+            let root = F::select(c.eq(zero), equator, F::select(ok1, r1, r2));
+            let valid = (hi - base).min(F::WIDTH);
+            finite &= root.is_finite() | F::mask(!0 << valid);
+            root.store(&mut roots);
+            run.t.extend(roots[..valid].iter().map(|&r| L::scalar(r)));
         }
+        let finite = F::all(finite);
+        let t = &mut run.t[at..];
         if !up {
             t.reverse();
         }

@@ -119,17 +119,24 @@ pub(super) fn project(plane: FanPlane, p: DVec3) -> DVec2 {
     }
 }
 
+/// Entries past the end of the cones' tables, so that a run of crossings is computed in
+/// whole vectors of lanes (the roots past its end are dropped).
+pub(super) const PAD: usize = crate::simd::MAX_LANES;
+
 /// The image's terms of the physics polar family (cones around the z axis).
 #[derive(Clone, Debug)]
 pub(super) struct ConeView {
-    /// `cos theta_j` of every edge (decreasing), exact at 0, pi/2 and pi, and its square.
+    /// `cos theta_j` of every edge (decreasing), exact at 0, pi/2 and pi, and its square,
+    /// and `1 / (d_z^2 - cos^2 theta_j)`, each followed by [`PAD`] copies of its last
+    /// value (so that runs are computed in whole vectors).
     pub cos: Vec<f64>,
     /// `-cos theta_j` (increasing) and its index.
     neg_cos: Vec<f64>,
     neg_cos_index: Index,
     pub cos2: Vec<f64>,
-    /// `1 / (d_z^2 - cos^2 theta_j)`.
     pub inv_a: Vec<f64>,
+    /// Number of edges.
+    pub edges: usize,
     /// `d_z`.
     pub dz: f64,
     /// The offset contribution of bin `j` (`OUT` for `j` outside `0..n`), at `j + 1`.
@@ -140,16 +147,21 @@ pub(super) struct ConeView {
 
 impl ConeView {
     fn new(axis: &ConeAxis, d: DVec3, stride: f64) -> Self {
-        let cos: Vec<f64> = axis.cos.to_vec();
-        let cos2: Vec<f64> = axis.cos2.to_vec();
-        let n = cos.len() - 1;
-        let neg_cos: Vec<f64> = cos.iter().map(|c| -c).collect();
+        let n = axis.cos.len() - 1;
+        let padded = |v: &[f64]| {
+            let mut v = v.to_vec();
+            v.extend([v[n]; PAD]);
+            v
+        };
+        let neg_cos: Vec<f64> = axis.cos.iter().map(|c| -c).collect();
+        let inv_a: Vec<f64> = axis.cos2.iter().map(|c2| 1.0 / (d.z * d.z - c2)).collect();
         ConeView {
             neg_cos_index: Index::new(&neg_cos),
             neg_cos,
-            inv_a: cos2.iter().map(|c2| 1.0 / (d.z * d.z - c2)).collect(),
-            cos,
-            cos2,
+            inv_a: padded(&inv_a),
+            cos: padded(&axis.cos),
+            cos2: padded(&axis.cos2),
+            edges: n + 1,
             dz: d.z,
             family: Family {
                 bins: n as f64,
