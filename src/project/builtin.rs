@@ -458,6 +458,14 @@ impl LaneIntegrator for Absorbing<'_> {
         *i = L::select(keep, i2, *i);
         *t = L::select(keep, t2, *t);
     }
+    /// Back to front: the light behind is seen through the visit, `I = e + T_v I`, from
+    /// `I = 0` (the same pixel as front to back, `I += T e`, `T *= T_v`).
+    #[inline(always)]
+    fn lanes_visit_back<L: Lanes>(&self, (i, _): &mut (L, L), offset: L, dl: L, keep: L) {
+        let (j, k) = (self.emission.gather(offset), self.absorption.gather(offset));
+        let (emitted, through) = absorb(L::splat(0.0), L::splat(1.0), j, k, dl);
+        *i = L::select(keep, through.mul_add(*i, emitted), *i);
+    }
     #[inline(always)]
     fn lanes_done<L: Lanes>(&self, (_, t): &(L, L)) -> L {
         t.lt(L::splat(self.stop_below))

@@ -238,6 +238,13 @@ impl PixelLines {
         self.size
     }
 
+    /// Whether the lines are an orthographic camera's centred on the grid's centre: then
+    /// the line of pixel `(PY - 1 - row, PX - 1 - col)` is that of `(row, col)` mirrored
+    /// through the centre (to rounding).
+    pub fn centred(&self) -> bool {
+        matches!(self.origin, Origin::Plane { look_at } if look_at == self.center)
+    }
+
     /// The lines' common unit direction, for an orthographic camera; `None` for a pinhole
     /// camera.
     pub fn parallel(&self) -> Option<DVec3> {

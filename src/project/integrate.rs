@@ -289,6 +289,13 @@ pub(crate) trait LaneIntegrator: Integrator {
     /// Takes in, in every lane set in `keep`, a visit of length `dl` through the voxel at
     /// field offset `offset` (whole numbers in the lanes).
     fn lanes_visit<L: Lanes>(&self, state: &mut Self::Lanes<L>, offset: L, dl: L, keep: L);
+    /// As [`LaneIntegrator::lanes_visit`], for a line taken back to front (its visits in
+    /// reverse order); the default, for integrators whose value does not depend on the
+    /// order of the visits, is `lanes_visit`. Only asked of integrators that never stop.
+    #[inline(always)]
+    fn lanes_visit_back<L: Lanes>(&self, state: &mut Self::Lanes<L>, offset: L, dl: L, keep: L) {
+        self.lanes_visit(state, offset, dl, keep);
+    }
     /// The lanes whose state is final ([`Integrator::done`]), asked only where
     /// [`Integrator::stops`].
     fn lanes_done<L: Lanes>(&self, state: &Self::Lanes<L>) -> L {

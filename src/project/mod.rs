@@ -251,8 +251,32 @@ impl SphericalGrid {
 /// Pixels per side of a tile: a tile is one piece of work for a thread.
 const TILE: usize = 16;
 
-/// One tile's pixel values (row after row within the tile) and its first failed pixel.
-type TileOutput = (Vec<f64>, Option<(usize, WalkError)>);
+/// One tile's render: its pixel values (row after row within the tile), its first failed
+/// pixel (an image index), and pixels of other tiles it rendered too (image index and
+/// value: the runs kernels' mirror images of its lines).
+struct TileOutput {
+    values: Vec<f64>,
+    failed: Option<(usize, WalkError)>,
+    elsewhere: Vec<(usize, f64)>,
+}
+
+impl TileOutput {
+    /// The output of `tile` before any pixel is rendered.
+    fn new(tile: &Tile) -> Self {
+        TileOutput {
+            values: vec![0.0; tile.w * tile.h],
+            failed: None,
+            elsewhere: Vec::new(),
+        }
+    }
+
+    /// Records that image pixel `p` failed, if it is the first.
+    fn fail(&mut self, p: usize, error: WalkError) {
+        if self.failed.as_ref().is_none_or(|(q, _)| p < *q) {
+            self.failed = Some((p, error));
+        }
+    }
+}
 
 /// The tiles' spans along one axis of `range`: the image's tiles (from pixel 0 in steps of
 /// [`TILE`]) cut to `range`.
@@ -355,8 +379,8 @@ impl Projection<'_> {
         let render = |tile: &Tile| {
             let out = match &runs {
                 Some(plan) => {
-                    let mut out = (vec![0.0; tile.w * tile.h], None);
-                    plan.tile(grid, &lines, tile, &mut out);
+                    let mut out = TileOutput::new(tile);
+                    plan.tile(grid, &lines, tile, (&rows, &cols), &mut out);
                     out
                 }
                 None => self.tile(&lines, integrator, tile),
@@ -372,13 +396,21 @@ impl Projection<'_> {
         let (width, height) = (cols.len(), rows.len());
         let mut pixels = vec![0.0; width * height];
         let mut failed: Option<(usize, WalkError)> = None;
-        for (tile, (values, error)) in tiles.iter().zip(parts) {
-            for (k, chunk) in values.chunks(tile.w).enumerate() {
+        // Each tile's own pixels, then those it rendered for other tiles (which leave
+        // them out).
+        for (tile, part) in tiles.iter().zip(&parts) {
+            for (k, chunk) in part.values.chunks(tile.w).enumerate() {
                 let at = (tile.row - rows.start + k) * width + tile.col - cols.start;
                 pixels[at..at + tile.w].copy_from_slice(chunk);
             }
-            if let Some((p, e)) = error
-                && failed.is_none_or(|(q, _)| p < q)
+        }
+        for part in parts {
+            for (p, value) in part.elsewhere {
+                let (row, col) = (p / px, p % px);
+                pixels[(row - rows.start) * width + col - cols.start] = value;
+            }
+            if let Some((p, e)) = part.failed
+                && failed.as_ref().is_none_or(|(q, _)| p < *q)
             {
                 failed = Some((p, e));
             }
@@ -399,7 +431,7 @@ impl Projection<'_> {
     /// The pixels of `tile`.
     fn tile<I: Integrator>(&self, lines: &PixelLines, integrator: &I, tile: &Tile) -> TileOutput {
         let grid = self.batch.grid();
-        let mut out = (vec![0.0; tile.w * tile.h], None);
+        let mut out = TileOutput::new(tile);
         /// One tile of a projection, walked with the batch's kernel.
         struct TileWalk<'a, I> {
             tile: &'a Tile,
@@ -445,12 +477,8 @@ impl Tile {
     /// first.
     fn put(&self, out: &mut TileOutput, r: usize, c: usize, value: Result<f64, WalkError>) {
         match value {
-            Ok(v) => out.0[r * self.w + c] = v,
-            Err(e) => {
-                if out.1.is_none() {
-                    out.1 = Some(((self.row + r) * self.px + self.col + c, e));
-                }
-            }
+            Ok(v) => out.values[r * self.w + c] = v,
+            Err(e) => out.fail((self.row + r) * self.px + self.col + c, e),
         }
     }
 
@@ -479,20 +507,9 @@ impl Tile {
         c: usize,
         out: &mut TileOutput,
     ) {
-        let strides = Strides::of(grid);
-        let mut state = integrator.start();
-        let ray = lines.ray(self.row + r, self.col + c);
-        let walked = if integrator.stops() {
-            grid.walk_while(&ray, |v| {
-                integrator.visit(&mut state, &strides.segment(&v));
-                !integrator.done(&state)
-            })
-        } else {
-            grid.walk(&ray, |v| integrator.visit(&mut state, &strides.segment(&v)))
-        };
-        self.put(out, r, c, walked.map(|()| integrator.finish(&state)));
+        let value = walk_line(grid, lines, integrator, self.row + r, self.col + c);
+        self.put(out, r, c, value);
     }
-
     /// The tile's pixels in packets of `L::WIDTH` neighbours: blocks 4 pixels wide (2 for
     /// four lanes), as many rows high as fill the packet.
     fn packets<L: Lanes, I: Integrator>(
@@ -531,6 +548,28 @@ impl Tile {
             }
         }
     }
+}
+
+/// The value of image pixel `(row, col)`, with the scalar walker.
+fn walk_line<I: Integrator>(
+    grid: &SphericalGrid,
+    lines: &PixelLines,
+    integrator: &I,
+    row: usize,
+    col: usize,
+) -> Result<f64, WalkError> {
+    let strides = Strides::of(grid);
+    let mut state = integrator.start();
+    let ray = lines.ray(row, col);
+    let walked = if integrator.stops() {
+        grid.walk_while(&ray, |v| {
+            integrator.visit(&mut state, &strides.segment(&v));
+            !integrator.done(&state)
+        })
+    } else {
+        grid.walk(&ray, |v| integrator.visit(&mut state, &strides.segment(&v)))
+    };
+    walked.map(|()| integrator.finish(&state))
 }
 
 /// A packet's lanes integrated where the walker finishes each visit.

@@ -841,11 +841,19 @@ fn builtins_chosen_by_name_give_the_typed_integrators_images_bit_for_bit() {
                     }));
                 }
             }
+            // The f64 runs visit the same voxels, summed in another order where a line
+            // gives its mirror image's pixel too.
             let voxel_sum = by_name("voxel-sum", Field::F64(&f64s));
             for &k in Kernel::ALL.iter().filter(|k| k.is_double()) {
                 let projection = grid.projection(camera).kernel(k);
                 let image = projection.render_builtin(&voxel_sum).unwrap();
-                same_bits(image.pixels(), &want, k);
+                if k.images_bit_for_bit() {
+                    same_bits(image.pixels(), &want, k);
+                } else {
+                    for (&got, &want) in image.pixels().iter().zip(&want) {
+                        assert!((got - want).abs() <= 1e-12 * want.abs().max(1.0), "{k}");
+                    }
+                }
             }
         }
     }

@@ -16,9 +16,11 @@
 //! forms cannot place to the `f64` bound is left to the scalar walker ([`Line::Walk`]):
 //! within `1e-12 r_max` of the centre or of a fan's axis, within `1e-8` (relative, in
 //! `r^2`) of tangent to a shell, with the extremum of `cos theta` within `1e-8` of a
-//! cone's, or crossing a fan boundary whose plane is within `1e-4` rad of the view.
+//! cone's, crossing a fan boundary whose plane is within `1e-4` rad of the view, or lying
+//! in a boundary surface (the equatorial plane; a fan's plane, to `1e-12` relative, for a
+//! line parallel to its axis), where the walkers' half-open rule decides.
 
-use super::view::{ConeView, FanView, OUT, TURN, View, project, pseudo_angle};
+use super::view::{ConeView, FanView, TURN, View, project, pseudo_angle};
 use crate::simd::{Lanes, MAX_LANES, Real, RegisterF64};
 use glam::{DVec2, DVec3};
 
@@ -26,6 +28,8 @@ use glam::{DVec2, DVec3};
 const AXIS_GUARD: f64 = 1e-12;
 /// Lines with `|r_k^2 - b^2|` below this times `r_k^2` are walked.
 const TANGENT_SHELL: f64 = 1e-8;
+/// Lines parallel to a fan's axis within this (relative) of a boundary's plane are walked.
+const LYING: f64 = 1e-12;
 /// Lines whose `cos theta` extremum lies within this of a cone's are walked.
 const TANGENT_CONE: f64 = 1e-8;
 
@@ -109,13 +113,14 @@ impl<T: Copy> Runs<T> {
     }
 }
 
-/// Where a line's merge starts: its first time, each family's first event, the offset
-/// contribution of the bin it is in before that event and the bins its events enter.
+/// Where a line's merge starts: its first time, each family's first event, the bin it is
+/// in before that event (a number out of the family's range: outside) and the bins its
+/// events enter.
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct Start {
     pub t: f64,
     pub at: [usize; 3],
-    pub c: [f64; 3],
+    pub bin: [f64; 3],
     pub bins: [Bins; 3],
 }
 
@@ -124,7 +129,7 @@ impl Start {
     pub const IDLE: Start = Start {
         t: 0.0,
         at: [0; 3],
-        c: [OUT; 3],
+        bin: [-1.0; 3],
         bins: [Bins {
             mid: NEVER,
             c1: 0.0,
@@ -246,7 +251,7 @@ fn place<L: Lanes>(view: &View, origin: DVec3, runs: &mut Runs<L::Scalar>) -> Op
     Some(Start {
         t: -outer,
         at,
-        c: [OUT, polar, azimuthal],
+        bin: [-1.0, polar, azimuthal],
         bins: [shell_bins, polar_bins, azimuthal_bins],
     })
 }
@@ -273,8 +278,8 @@ impl Chord {
         self.o + t * self.d
     }
 
-    /// Appends the line's crossings of `fan` to `run`; the offset contribution of the bin
-    /// it starts in and the bins its crossings enter, or `None` where the scalar walker is
+    /// Appends the line's crossings of `fan` to `run`; the bin (gap) it starts in and the
+    /// bins its crossings enter, or `None` where the scalar walker is
     /// to walk it.
     fn fan<L: Lanes>(&self, fan: &FanView, run: &mut Run<L::Scalar>) -> Option<(f64, Bins)> {
         let none = Bins::affine(0.0, 0.0);
@@ -288,11 +293,17 @@ impl Chord {
         let gap = |a: f64| fan.rel_index.count(&fan.rel, a) - 1;
         let d_len = fan.d.length();
         if d_len == 0.0 {
-            // Parallel to the axis: the angle is the same all along.
-            if o.length() <= guard {
+            // Parallel to the axis: the angle is the same all along. A line lying in a
+            // boundary's plane (to rounding) is left to the walker's exact rule.
+            let g = gap(angle(o));
+            let on = |g: usize| {
+                let u = DVec2::new(fan.cos[g], fan.sin[g]);
+                cross(u, o).abs() <= LYING * o.length()
+            };
+            if o.length() <= guard || on(g) || on(g + 1) {
                 return None;
             }
-            return Some((fan.after[gap(angle(o))], none));
+            return Some((g as f64, none));
         }
         let lz = cross(o, fan.d);
         if lz.abs() <= guard * d_len {
@@ -344,7 +355,7 @@ impl Chord {
             t.reverse();
             Bins::affine(g_in as f64 - 1.0 + first, -1.0)
         };
-        Some((fan.after[g_in], bins))
+        Some((g_in as f64, bins))
     }
 
     /// `cos theta` at time `t`.
@@ -352,11 +363,14 @@ impl Chord {
         (self.o.z + t * self.d.z) / (self.b2 + t * t).sqrt()
     }
 
-    /// Appends the line's crossings of the cones to `run`; the offset contribution of the
-    /// bin it starts in and the bins its crossings enter, or `None` where the scalar
+    /// Appends the line's crossings of the cones to `run`; the bin it starts in and the
+    /// bins its crossings enter, or `None` where the scalar
     /// walker is to walk it.
     fn cones<L: Lanes>(&self, cones: &ConeView, run: &mut Run<L::Scalar>) -> Option<(f64, Bins)> {
         let o = self.o;
+        if o.z == 0.0 && cones.dz == 0.0 {
+            return None; // lying in the equatorial plane: the walker's exact rule
+        }
         let t_star = if o.z != 0.0 {
             cones.dz * self.b2 / o.z
         } else {
@@ -390,7 +404,7 @@ impl Chord {
             c2: j_mid as f64 + d2 * (1.0 - mid),
             d2,
         };
-        Some((cones.contribution(j_in), bins))
+        Some((j_in as f64, bins))
     }
 
     /// Appends the crossings of the cones between bins `from` and `to` (in that order),

@@ -20,19 +20,30 @@ fn lanes_of<L: Lanes>(starts: &[Start], f: impl Fn(&Start) -> f64, idle: f64) ->
 
 /// Merges the lines of `starts` (at most `L::WIDTH`, their runs in `runs`), integrating
 /// each visit of at least `tol` (shorter ones join the next visit, as the walkers join
-/// crossings within their event tolerance); returns each lane's pixel.
+/// crossings within their event tolerance); returns each lane's pixel and, where
+/// `MIRROR`, the pixel of the line's mirror image through the centre (every family's
+/// [`Family::mirror`] set; the integrator never stops): the same visits, backwards, in the
+/// mirror images of their voxels.
 #[inline(always)]
-pub(super) fn merge<L: Lanes, S: LaneIntegrator>(
+pub(super) fn merge<L: Lanes, S: LaneIntegrator, const MIRROR: bool>(
     integrator: &S,
     runs: &Runs<L::Scalar>,
     families: &[Family; 3],
     starts: &[Start],
     tol: f64,
-) -> [f64; MAX_LANES] {
+) -> ([f64; MAX_LANES], [f64; MAX_LANES]) {
     // Lanes past the lines idle at every run's first sentinel (`Start::IDLE`).
     let tables = [&runs.shells, &runs.polar, &runs.azimuthal];
     let mut at: [L; 3] = std::array::from_fn(|k| lanes_of(starts, |s| s.at[k] as f64, 0.0));
-    let mut cur: [L; 3] = std::array::from_fn(|k| lanes_of(starts, |s| s.c[k], 0.0));
+    let bin0: [L; 3] = std::array::from_fn(|k| lanes_of(starts, |s| s.bin[k], -1.0));
+    let mut cur: [L; 3] = std::array::from_fn(|k| families[k].contribution(bin0[k]));
+    let mut cur_m: [L; 3] = std::array::from_fn(|k| {
+        if MIRROR {
+            families[k].mirrored_contribution(bin0[k])
+        } else {
+            cur[k]
+        }
+    });
     let bins: [[L; 5]; 3] = std::array::from_fn(|k| {
         let b = |f: fn(&Bins) -> f64| lanes_of(starts, |s| f(&s.bins[k]), f(&Start::IDLE.bins[k]));
         [
@@ -45,6 +56,7 @@ pub(super) fn merge<L: Lanes, S: LaneIntegrator>(
     });
     let mut t0: L = lanes_of(starts, |s| s.t, 0.0);
     let mut state = integrator.lanes_start::<L>();
+    let mut state_m = integrator.lanes_start::<L>();
     let stops = integrator.stops();
     let (zero, one, inf, tol) = (
         L::splat(0.0),
@@ -65,6 +77,10 @@ pub(super) fn merge<L: Lanes, S: LaneIntegrator>(
         let dl = next - t0;
         let keep = live & inside & tol.le(dl);
         integrator.lanes_visit(&mut state, offset, dl, keep);
+        if MIRROR {
+            let offset_m = cur_m[0] + cur_m[1] + cur_m[2];
+            integrator.lanes_visit_back(&mut state_m, offset_m, dl, keep);
+        }
         if stops {
             stopped = stopped | (keep & integrator.lanes_done(&state));
         }
@@ -80,13 +96,20 @@ pub(super) fn merge<L: Lanes, S: LaneIntegrator>(
                 _ => L::select(at[k].lt(mid), d1.mul_add(at[k], c1), d2.mul_add(at[k], c2)),
             };
             cur[k] = L::select(crosses, families[k].contribution(bin), cur[k]);
+            if MIRROR {
+                let image = families[k].mirrored_contribution(bin);
+                cur_m[k] = L::select(crosses, image, cur_m[k]);
+            }
             next_of[k] = L::gather_where(&tables[k].t, at[k] + one, crosses, next_of[k]);
             at[k] = L::select(crosses, at[k] + one, at[k]);
         }
     }
-    let mut out = [0.0; MAX_LANES];
-    for (lane, pixel) in out.iter_mut().enumerate().take(starts.len()) {
-        *pixel = integrator.finish(&integrator.lane_state(&state, lane));
+    let mut out = ([0.0; MAX_LANES], [0.0; MAX_LANES]);
+    for lane in 0..starts.len() {
+        out.0[lane] = integrator.finish(&integrator.lane_state(&state, lane));
+        if MIRROR {
+            out.1[lane] = integrator.finish(&integrator.lane_state(&state_m, lane));
+        }
     }
     out
 }

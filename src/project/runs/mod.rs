@@ -22,11 +22,13 @@ mod view;
 use super::builtin::ForShape;
 use super::camera::PixelLines;
 use super::integrate::{LaneIntegrator, Shape};
-use super::{Tile, TileOutput};
+use super::{Tile, TileOutput, walk_line};
 use crate::frame::{EVENT_TOLERANCE, TIME_RESOLUTION};
 use crate::grid::SphericalGrid;
+use crate::ray::WalkError;
 use crate::simd::{Lanes, MAX_LANES, RegisterF32, RegisterF64};
 use line::{Line, Runs, Start};
+use std::ops::Range;
 use view::View;
 
 /// Largest voxel count whose field offsets `f32` lanes hold exactly.
@@ -38,6 +40,10 @@ pub(super) struct Plan<'a> {
     view: View,
     shape: Shape<'a>,
     double: bool,
+    /// Whether each line serves its mirror image's pixel too ([`merge::merge`]'s
+    /// `MIRROR`): a centred image of a grid that point inversion maps onto itself, an
+    /// integrator that never stops.
+    mirror: bool,
     /// Visits shorter than this (in the lines' time, world units) join the next.
     tol: f64,
 }
@@ -65,20 +71,25 @@ impl<'a> Plan<'a> {
         if !double {
             tol = tol.max(64.0 * f32::EPSILON as f64 * r_max);
         }
+        let view = View::new(grid, d);
+        let stops = matches!(shape, Shape::Absorbing { stop_below, .. } if stop_below > 0.0);
         Some(Plan {
-            view: View::new(grid, d),
+            mirror: view.symmetric() && lines.centred() && !stops,
+            view,
             shape,
             double,
             tol,
         })
     }
 
-    /// The pixels of `tile`.
+    /// The pixels of `tile` of a render of the pixels `window` (rows, columns), and
+    /// those of other tiles that are mirror images of its lines.
     pub fn tile(
         &self,
         grid: &SphericalGrid,
         lines: &PixelLines,
         tile: &Tile,
+        window: (&Range<usize>, &Range<usize>),
         out: &mut TileOutput,
     ) {
         self.shape.dispatch(TileRuns {
@@ -86,6 +97,7 @@ impl<'a> Plan<'a> {
             grid,
             lines,
             tile,
+            window,
             out,
         });
     }
@@ -97,7 +109,26 @@ struct TileRuns<'p, 'a> {
     grid: &'p SphericalGrid,
     lines: &'p PixelLines,
     tile: &'p Tile,
+    window: (&'p Range<usize>, &'p Range<usize>),
     out: &'p mut TileOutput,
+}
+
+/// Where a pixel's value goes: a pixel of the tile, `(row, col)` within it, or of another
+/// tile (an image index).
+#[derive(Clone, Copy, Debug)]
+enum Dest {
+    Tile(usize, usize),
+    Image(usize),
+}
+
+/// A line a tile renders: image pixel `(row, col)`'s, its value for `forward` and its
+/// mirror image's for `mirror`.
+#[derive(Clone, Copy, Debug)]
+struct Job {
+    row: usize,
+    col: usize,
+    forward: Option<Dest>,
+    mirror: Option<Dest>,
 }
 
 impl ForShape for TileRuns<'_, '_> {
@@ -112,53 +143,120 @@ impl ForShape for TileRuns<'_, '_> {
 }
 
 impl TileRuns<'_, '_> {
-    /// The tile's pixels in packets of `L::WIDTH` neighbours (blocks 4 pixels wide, 2 for
-    /// four lanes, as the packet kernels take them).
-    fn render<L: Lanes, S: LaneIntegrator>(self, integrator: &S) {
-        let TileRuns {
-            plan,
-            grid,
-            lines,
-            tile,
-            out,
-        } = self;
-        let bw = if L::WIDTH == 4 { 2 } else { 4 };
-        let bh = L::WIDTH / bw;
-        let mut runs = Runs::<L::Scalar>::default();
-        let families = plan.view.families();
-        let mut starts = [Start::default(); MAX_LANES];
-        let mut at = [(0, 0); MAX_LANES];
-        let mut walk = [false; MAX_LANES];
+    /// The lines the tile renders, in blocks 4 pixels wide (2 for four lanes), as many
+    /// high as fill a packet of `width` lanes. With mirror images, a pixel's value comes
+    /// from the line of whichever of it and its mirror pixel comes first in the image
+    /// (row after row), whatever the window: a line also gives its mirror pixel's value
+    /// where that lies in the window, and a pixel whose mirror pixel comes first takes it
+    /// from that line here only where that pixel is outside the window.
+    fn jobs(&self, width: usize) -> Vec<Job> {
+        let tile = self.tile;
+        let (rows, cols) = self.window;
+        let (px, py) = self.lines.size();
+        let in_window = |r: usize, c: usize| rows.contains(&r) && cols.contains(&c);
+        let dest = |r: usize, c: usize| {
+            let local = r.wrapping_sub(tile.row) < tile.h && c.wrapping_sub(tile.col) < tile.w;
+            if local {
+                Dest::Tile(r - tile.row, c - tile.col)
+            } else {
+                Dest::Image(r * px + c)
+            }
+        };
+        let bw = if width == 4 { 2 } else { 4 };
+        let bh = width / bw;
+        let mut jobs = Vec::with_capacity(tile.w * tile.h);
         for r0 in (0..tile.h).step_by(bh) {
             for c0 in (0..tile.w).step_by(bw) {
-                runs.clear::<L>();
-                let mut n = 0;
                 for r in r0..(r0 + bh).min(tile.h) {
                     for c in c0..(c0 + bw).min(tile.w) {
-                        let ray = lines.ray(tile.row + r, tile.col + c);
-                        at[n] = (r, c);
-                        match line::build::<L>(&plan.view, ray.origin, &mut runs) {
-                            Line::Runs(start) => {
-                                starts[n] = start;
-                                walk[n] = false;
+                        let (row, col) = (tile.row + r, tile.col + c);
+                        let here = Some(Dest::Tile(r, c));
+                        let (mrow, mcol) = (py - 1 - row, px - 1 - col);
+                        let (q, m) = (row * px + col, mrow * px + mcol);
+                        let job = if !self.plan.mirror || q == m {
+                            Job {
+                                row,
+                                col,
+                                forward: here,
+                                mirror: None,
                             }
-                            Line::Walk => {
-                                starts[n] = Start::IDLE;
-                                walk[n] = true;
+                        } else if q < m {
+                            let mirror = in_window(mrow, mcol).then(|| dest(mrow, mcol));
+                            Job {
+                                row,
+                                col,
+                                forward: here,
+                                mirror,
                             }
-                        }
-                        n += 1;
+                        } else if in_window(mrow, mcol) {
+                            continue; // the mirror pixel's line gives this one
+                        } else {
+                            Job {
+                                row: mrow,
+                                col: mcol,
+                                forward: None,
+                                mirror: here,
+                            }
+                        };
+                        jobs.push(job);
                     }
                 }
-                let pixels =
-                    merge::merge::<L, S>(integrator, &runs, &families, &starts[..n], plan.tol);
-                for lane in 0..n {
-                    let (r, c) = at[lane];
-                    if walk[lane] {
-                        tile.walk_pixel(grid, lines, integrator, r, c, out);
-                    } else {
-                        tile.put(out, r, c, Ok(pixels[lane]));
+            }
+        }
+        jobs
+    }
+
+    /// Records `value` at `dest`.
+    fn put(&mut self, dest: Dest, value: Result<f64, WalkError>) {
+        match (dest, value) {
+            (Dest::Tile(r, c), value) => self.tile.put(self.out, r, c, value),
+            (Dest::Image(p), Ok(v)) => self.out.elsewhere.push((p, v)),
+            (Dest::Image(p), Err(e)) => self.out.fail(p, e),
+        }
+    }
+
+    /// Renders the tile's jobs in packets of `L::WIDTH` lines.
+    fn render<L: Lanes, S: LaneIntegrator>(mut self, integrator: &S) {
+        let jobs = self.jobs(L::WIDTH);
+        let (plan, grid, lines) = (self.plan, self.grid, self.lines);
+        let (px, py) = lines.size();
+        let mut runs = Runs::<L::Scalar>::default();
+        let families = plan.view.families();
+        let mut starts = [Start::IDLE; MAX_LANES];
+        let mut walk = [false; MAX_LANES];
+        for packet in jobs.chunks(L::WIDTH) {
+            runs.clear::<L>();
+            for (lane, job) in packet.iter().enumerate() {
+                let ray = lines.ray(job.row, job.col);
+                (starts[lane], walk[lane]) =
+                    match line::build::<L>(&plan.view, ray.origin, &mut runs) {
+                        Line::Runs(start) => (start, false),
+                        Line::Walk => (Start::IDLE, true),
+                    };
+            }
+            let n = packet.len();
+            let (forward, mirrored) = if plan.mirror {
+                merge::merge::<L, S, true>(integrator, &runs, &families, &starts[..n], plan.tol)
+            } else {
+                merge::merge::<L, S, false>(integrator, &runs, &families, &starts[..n], plan.tol)
+            };
+            for (lane, job) in packet.iter().enumerate() {
+                if walk[lane] {
+                    // Each pixel's own line, walked.
+                    if let Some(dest) = job.forward {
+                        self.put(dest, walk_line(grid, lines, integrator, job.row, job.col));
                     }
+                    if let Some(dest) = job.mirror {
+                        let (row, col) = (py - 1 - job.row, px - 1 - job.col);
+                        self.put(dest, walk_line(grid, lines, integrator, row, col));
+                    }
+                    continue;
+                }
+                if let Some(dest) = job.forward {
+                    self.put(dest, Ok(forward[lane]));
+                }
+                if let Some(dest) = job.mirror {
+                    self.put(dest, Ok(mirrored[lane]));
                 }
             }
         }

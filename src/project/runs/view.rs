@@ -34,6 +34,7 @@ pub(super) struct FanView {
     pub cos: Vec<f64>,
     pub sin: Vec<f64>,
     pub inv_dn: Vec<f64>,
+    #[cfg(test)]
     pub after: Vec<f64>,
     pub ill_before: Vec<u32>,
     /// The bins' merge constants.
@@ -49,9 +50,11 @@ impl FanView {
     fn new(axis: &FanAxis, d: DVec3, stride: f64) -> Self {
         let len = axis.len as usize;
         let turn = |g: usize| g + len; // ring tables are three turns long
+        #[cfg(test)]
         let gap_bin: &[f64] = axis.gap_bin.reals();
         let changes: &[f64] = axis.changes.reals();
         let ring: &[f64] = &axis.ring;
+        #[cfg(test)]
         let contribution = |bin: f64| if bin < 0.0 { OUT } else { bin * stride };
         let d2 = project(axis.plane, d);
         let boundaries: Vec<usize> = (0..len).filter(|&g| changes[turn(g)] != 0.0).collect();
@@ -64,11 +67,13 @@ impl FanView {
             cos: Vec::with_capacity(3 * m),
             sin: Vec::with_capacity(3 * m),
             inv_dn: Vec::with_capacity(3 * m),
+            #[cfg(test)]
             after: Vec::with_capacity(3 * m),
             family: Family {
                 bins: axis.n as f64,
                 stride,
                 turn: m as f64,
+                mirror: None,
             },
             ill_before: Vec::with_capacity(3 * m + 1),
             rel_index: Index::new(&[0.0]),
@@ -85,12 +90,24 @@ impl FanView {
                 view.cos.push(unit.x);
                 view.sin.push(unit.y);
                 view.inv_dn.push(1.0 / dn);
+                #[cfg(test)]
                 view.after.push(contribution(gap_bin[turn(g)]));
                 view.ill_before.push(ill);
                 ill += (dn.abs() < GRAZING_PLANE) as u32;
             }
         }
         view.ill_before.push(ill);
+        view.family.mirror = if m == 0 {
+            Some(Mirror::Same)
+        } else if m == axis.n as usize
+            && m.is_multiple_of(2)
+            && (0..m).all(|g| (view.cos[g] + view.cos[g + m / 2]).abs() <= SYMMETRIC)
+            && (0..m).all(|g| (view.sin[g] + view.sin[g + m / 2]).abs() <= SYMMETRIC)
+        {
+            Some(Mirror::HalfTurn)
+        } else {
+            None
+        };
         if m > 0 {
             view.rel_index = Index::new(&view.rel);
         }
@@ -139,8 +156,6 @@ pub(super) struct ConeView {
     pub edges: usize,
     /// `d_z`.
     pub dz: f64,
-    /// The offset contribution of bin `j` (`OUT` for `j` outside `0..n`), at `j + 1`.
-    pub bins: Vec<f64>,
     /// The bins' merge constants.
     pub family: Family,
 }
@@ -167,16 +182,10 @@ impl ConeView {
                 bins: n as f64,
                 stride,
                 turn: NO_TURN,
+                mirror: (0..=n)
+                    .all(|j| (axis.cos[j] + axis.cos[n - j]).abs() <= SYMMETRIC)
+                    .then_some(Mirror::Reverse),
             },
-            bins: (0..n + 2)
-                .map(|j| {
-                    if j == 0 || j > n {
-                        OUT
-                    } else {
-                        (j - 1) as f64 * stride
-                    }
-                })
-                .collect(),
         }
     }
 
@@ -191,12 +200,6 @@ impl ConeView {
     #[inline]
     pub fn edges_at_or_above(&self, u: f64) -> usize {
         self.neg_cos_index.count(&self.neg_cos, -u)
-    }
-
-    /// Bin `j`'s offset contribution (`OUT` outside).
-    #[inline(always)]
-    pub fn contribution(&self, j: i32) -> f64 {
-        self.bins[(j + 1) as usize]
     }
 }
 
@@ -217,7 +220,26 @@ pub(super) struct Family {
     /// A fan's boundaries per turn (its bins are gaps over three turns); [`NO_TURN`] for
     /// the other families.
     pub turn: f64,
+    /// Where point inversion through the centre takes the family's bins, if onto
+    /// themselves.
+    pub mirror: Option<Mirror>,
 }
+
+/// How point inversion through the grid's centre maps a family's bins onto themselves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Mirror {
+    /// Shells, and an angular axis of one bin.
+    Same,
+    /// Cones whose edges are symmetric about the equator: bin `j` to `n - 1 - j`.
+    Reverse,
+    /// A full circle of fans whose edges are invariant under a half turn: bin `k` to
+    /// `k + n / 2` (mod `n`).
+    HalfTurn,
+}
+
+/// Edges within this (in their cosines or unit vectors) of their mirror images are taken
+/// as symmetric.
+const SYMMETRIC: f64 = 8.0 * f64::EPSILON;
 
 /// [`Family::turn`] of a family whose bins do not wrap.
 const NO_TURN: f64 = (1u64 << 30) as f64;
@@ -232,6 +254,26 @@ impl Family {
         let bin = bin - wrap;
         let inside = zero.le(bin) & bin.lt(L::splat(self.bins));
         L::select(inside, bin * L::splat(self.stride), L::splat(OUT))
+    }
+
+    /// The offset contribution of the mirror image ([`Family::mirror`], which must be
+    /// set) of bin `bin`, in every lane.
+    #[inline(always)]
+    pub fn mirrored_contribution<L: Lanes>(&self, bin: L) -> L {
+        let (zero, turn, n) = (L::splat(0.0), L::splat(self.turn), L::splat(self.bins));
+        let wrap =
+            L::select(turn.le(bin), turn, zero) + L::select((turn + turn).le(bin), turn, zero);
+        let bin = bin - wrap;
+        let inside = zero.le(bin) & bin.lt(n);
+        let image = match self.mirror {
+            Some(Mirror::Reverse) => n - L::splat(1.0) - bin,
+            Some(Mirror::HalfTurn) => {
+                let half = bin + L::splat((self.bins as usize / 2) as f64);
+                L::select(n.le(half), half - n, half)
+            }
+            _ => bin,
+        };
+        L::select(inside, image * L::splat(self.stride), L::splat(OUT))
     }
 }
 
@@ -254,6 +296,12 @@ pub(super) struct View {
 }
 
 impl View {
+    /// Whether point inversion through the centre maps every family's bins onto
+    /// themselves ([`Family::mirror`]).
+    pub fn symmetric(&self) -> bool {
+        self.families().iter().all(|f| f.mirror.is_some())
+    }
+
     /// The merge constants of the three families.
     pub fn families(&self) -> [Family; 3] {
         let polar = match &self.polar {
@@ -279,6 +327,7 @@ impl View {
                 bins: (radii.len() - 1) as f64,
                 stride: s0,
                 turn: NO_TURN,
+                mirror: Some(Mirror::Same),
             },
             polar: match &grid.polar {
                 PolarAxis::Fan(axis) => PolarView::Fan(FanView::new(axis, d, s1)),
