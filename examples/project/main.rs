@@ -366,7 +366,7 @@ fn main() -> ExitCode {
                 image.width(),
                 image.height(),
                 rendered.as_secs_f64() * 1e3,
-                opts.kernel.resolve_for(&opts.grid),
+                opts.kernel,
             ),
             None => eprintln!("project: {path}: no pixel has a value (all black)"),
         }

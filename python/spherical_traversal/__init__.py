@@ -83,7 +83,8 @@ class SphericalGrid(_native.SphericalGrid):
         vector for every ray); ``t_begin`` and ``t_end`` are numbers or ``(n,)`` arrays.
         ``kernel`` is one of ``KERNELS``: ``"auto"`` and the ``f64`` kernels give the scalar
         walker's visits bit for bit; ``f32x8`` and ``f32x16`` are faster, within the
-        documented ``f32`` bound.
+        documented ``f32`` bound (``f64-runs`` and ``f32-runs``, built for images, walk as
+        the packets of their precision).
         """
         return WalkMany(
             *super().walk_many(origins, directions, t_begin, t_end, kernel, threads)
@@ -129,6 +130,11 @@ class SphericalGrid(_native.SphericalGrid):
         ``stop_below`` (emission-absorption only, in ``[0, 1]``): a line stops once its
         transmittance ``T`` falls below it, leaving out at most ``T`` times the largest
         ``f / k`` behind; 0 (the default) runs every line to its end, exactly.
+
+        ``kernel``: ``"auto"`` is ``"f64-runs"`` here (each line's crossings in closed form,
+        merged in lanes: within ``1e-12`` of the largest pixel of the scalar walker's image,
+        the same voxels); ``"f32-runs"`` is the fastest (within ``2e-5``); ``"scalar"``,
+        ``"f64x4"`` and ``"f64x8"`` give the scalar walker's image bit for bit.
         """
         return super().project(
             field, view, up, look_at, extent, size, integrator, absorption, kernel, threads,

@@ -11,7 +11,7 @@
 //! [`Sum`](crate::Sum), [`Mean`](crate::Mean), ... bit for bit.
 
 use super::integrate::{
-    Field, Integrator, LaneIntegrator, Segment, Shape, Step, absorb, absorb_step, column,
+    Field, Integrator, LaneIntegrator, LaneSum, Segment, Shape, Step, absorb, absorb_step, column,
     extreme_of, full, larger, mean, mean_of, one_by_one, smaller, update,
 };
 use super::{Image, ProjectError, Projection};
@@ -256,16 +256,16 @@ impl Integrator for Column<'_> {
 }
 
 impl LaneIntegrator for Column<'_> {
-    type Lanes<L: Lanes> = L;
-    fn lanes_start<L: Lanes>(&self) -> L {
-        L::splat(0.0)
+    type Lanes<L: Lanes> = LaneSum<L>;
+    fn lanes_start<L: Lanes>(&self) -> LaneSum<L> {
+        LaneSum::zero()
     }
     #[inline(always)]
-    fn lanes_visit<L: Lanes>(&self, acc: &mut L, offset: L, dl: L, keep: L) {
+    fn lanes_visit<L: Lanes>(&self, acc: &mut LaneSum<L>, offset: L, dl: L, keep: L) {
         let w = if self.by_length { dl } else { L::splat(1.0) };
-        *acc = L::select(keep, *acc + self.field.gather(offset) * w, *acc);
+        acc.add(self.field.gather(offset) * w, keep);
     }
-    fn lane_state<L: Lanes>(&self, acc: &L, lane: usize) -> f64 {
+    fn lane_state<L: Lanes>(&self, acc: &LaneSum<L>, lane: usize) -> f64 {
         acc.lane(lane)
     }
 }
@@ -309,16 +309,26 @@ impl Integrator for MeanOf<'_> {
 
 impl LaneIntegrator for MeanOf<'_> {
     /// `(sum f dl, sum dl)`.
-    type Lanes<L: Lanes> = (L, L);
-    fn lanes_start<L: Lanes>(&self) -> (L, L) {
-        (L::splat(0.0), L::splat(0.0))
+    type Lanes<L: Lanes> = (LaneSum<L>, LaneSum<L>);
+    fn lanes_start<L: Lanes>(&self) -> (LaneSum<L>, LaneSum<L>) {
+        (LaneSum::zero(), LaneSum::zero())
     }
     #[inline(always)]
-    fn lanes_visit<L: Lanes>(&self, (acc, len): &mut (L, L), offset: L, dl: L, keep: L) {
-        *acc = L::select(keep, *acc + self.field.gather(offset) * dl, *acc);
-        *len = L::select(keep, *len + dl, *len);
+    fn lanes_visit<L: Lanes>(
+        &self,
+        (acc, len): &mut (LaneSum<L>, LaneSum<L>),
+        offset: L,
+        dl: L,
+        keep: L,
+    ) {
+        acc.add(self.field.gather(offset) * dl, keep);
+        len.add(dl, keep);
     }
-    fn lane_state<L: Lanes>(&self, (acc, len): &(L, L), lane: usize) -> (f64, f64) {
+    fn lane_state<L: Lanes>(
+        &self,
+        (acc, len): &(LaneSum<L>, LaneSum<L>),
+        lane: usize,
+    ) -> (f64, f64) {
         (acc.lane(lane), len.lane(lane))
     }
 }
@@ -447,30 +457,32 @@ impl Integrator for Absorbing<'_> {
 
 impl LaneIntegrator for Absorbing<'_> {
     /// `(I, T)`.
-    type Lanes<L: Lanes> = (L, L);
-    fn lanes_start<L: Lanes>(&self) -> (L, L) {
-        (L::splat(0.0), L::splat(1.0))
+    type Lanes<L: Lanes> = (LaneSum<L>, L);
+    fn lanes_start<L: Lanes>(&self) -> (LaneSum<L>, L) {
+        (LaneSum::zero(), L::splat(1.0))
     }
     #[inline(always)]
-    fn lanes_visit<L: Lanes>(&self, (i, t): &mut (L, L), offset: L, dl: L, keep: L) {
+    fn lanes_visit<L: Lanes>(&self, (i, t): &mut (LaneSum<L>, L), offset: L, dl: L, keep: L) {
         let (j, k) = (self.emission.gather(offset), self.absorption.gather(offset));
-        let (i2, t2) = absorb(*i, *t, j, k, dl);
-        *i = L::select(keep, i2, *i);
+        let (seen, t2) = absorb(L::splat(0.0), *t, j, k, dl);
+        i.add(seen, keep);
         *t = L::select(keep, t2, *t);
     }
     /// Back to front: the light behind is seen through the visit, `I = e + T_v I`, from
     /// `I = 0` (the same pixel as front to back, `I += T e`, `T *= T_v`).
     #[inline(always)]
-    fn lanes_visit_back<L: Lanes>(&self, (i, _): &mut (L, L), offset: L, dl: L, keep: L) {
+    fn lanes_visit_back<L: Lanes>(&self, (i, _): &mut (LaneSum<L>, L), offset: L, dl: L, keep: L) {
         let (j, k) = (self.emission.gather(offset), self.absorption.gather(offset));
         let (emitted, through) = absorb(L::splat(0.0), L::splat(1.0), j, k, dl);
-        *i = L::select(keep, through.mul_add(*i, emitted), *i);
+        // The light so far is seen through this visit: I = e + T_v I.
+        let behind = i.lane_sum();
+        i.set(L::select(keep, through.mul_add(behind, emitted), behind));
     }
     #[inline(always)]
-    fn lanes_done<L: Lanes>(&self, (_, t): &(L, L)) -> L {
+    fn lanes_done<L: Lanes>(&self, (_, t): &(LaneSum<L>, L)) -> L {
         t.lt(L::splat(self.stop_below))
     }
-    fn lane_state<L: Lanes>(&self, (i, t): &(L, L), lane: usize) -> (f64, f64) {
+    fn lane_state<L: Lanes>(&self, (i, t): &(LaneSum<L>, L), lane: usize) -> (f64, f64) {
         (i.lane(lane), t.lane(lane))
     }
 }

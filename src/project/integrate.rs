@@ -306,6 +306,61 @@ pub(crate) trait LaneIntegrator: Integrator {
     fn lane_state<L: Lanes>(&self, state: &Self::Lanes<L>, lane: usize) -> Self::State;
 }
 
+/// A running sum in lanes: plain in `f64` lanes, compensated in `f32` lanes (Neumaier's
+/// summation: each addition's rounding error is carried, so that a line's hundreds of
+/// visits sum to about `f32` precision instead of its hundreds of roundings).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LaneSum<L> {
+    sum: L,
+    carry: L,
+}
+
+impl<L: Lanes> LaneSum<L> {
+    /// Zero in every lane.
+    #[inline(always)]
+    pub fn zero() -> Self {
+        LaneSum {
+            sum: L::splat(0.0),
+            carry: L::splat(0.0),
+        }
+    }
+
+    /// Adds `x` in the lanes set in `keep`.
+    #[inline(always)]
+    pub fn add(&mut self, x: L, keep: L) {
+        let x = L::select(keep, x, L::splat(0.0));
+        let t = self.sum + x;
+        if !L::DOUBLE {
+            let lost = L::select(
+                x.abs().le(self.sum.abs()),
+                (self.sum - t) + x,
+                (x - t) + self.sum,
+            );
+            self.carry = self.carry + lost;
+        }
+        self.sum = t;
+    }
+
+    /// Lane `lane`'s sum.
+    #[inline(always)]
+    pub fn lane(&self, lane: usize) -> f64 {
+        self.sum.lane(lane) + self.carry.lane(lane)
+    }
+
+    /// The sums, their carries folded in.
+    #[inline(always)]
+    pub fn lane_sum(&self) -> L {
+        self.sum + self.carry
+    }
+
+    /// Replaces the sums (no carry).
+    #[inline(always)]
+    pub fn set(&mut self, sum: L) {
+        self.sum = sum;
+        self.carry = L::splat(0.0);
+    }
+}
+
 /// What a projection computes along each pixel's line: a running state per line, taken
 /// through the line's visits in order (front to back along the view), then turned into
 /// the pixel's value.

@@ -66,10 +66,13 @@ impl<'a> Plan<'a> {
         }
         let r_max = grid.r_max();
         // The walkers' event tolerance for these lines (they start `2 r_max` before their
-        // closest approach, SPEC section 6), and in f32 lanes 64 of their ulps.
+        // closest approach, SPEC section 6), and in f32 lanes two of their ulps at the
+        // grid's radius: the times are computed in f64, so rounding them to f32 keeps
+        // their order, and crossings the f64 tolerance would join land at most an ulp
+        // apart.
         let mut tol = EVENT_TOLERANCE * r_max + TIME_RESOLUTION * 2.0 * r_max;
         if !double {
-            tol = tol.max(64.0 * f32::EPSILON as f64 * r_max);
+            tol = tol.max(2.0 * f32::EPSILON as f64 * r_max);
         }
         let view = View::new(grid, d);
         let stops = matches!(shape, Shape::Absorbing { stop_below, .. } if stop_below > 0.0);
