@@ -24,8 +24,9 @@ const TAYLOR: [f64; 13] = {
 
 /// `exp(x) - 1` for `x <= 0` (NaN and positive `x` are outside its domain), within a few
 /// ulps of the exact value, accurate near 0. `x = n ln 2 + r` with `|r| <= ln 2 / 2`,
-/// a Taylor polynomial of degree 13 for `expm1(r)` (Estrin's scheme), and `2^n` from its
-/// bits.
+/// a Taylor polynomial of degree 13 (8 in `f32` lanes) for `expm1(r)` (Estrin's scheme,
+/// multiply-adds fused where the build has FMA, in one ray and in lanes alike), and `2^n`
+/// from its bits.
 #[inline(always)]
 pub(crate) fn exp_m1_nonpositive<T: Real>(x: T) -> T {
     let x = x.max(T::splat(FLOOR));
@@ -34,14 +35,19 @@ pub(crate) fn exp_m1_nonpositive<T: Real>(x: T) -> T {
     // The polynomial by Estrin's scheme: pairs, then pairs of pairs, ... (a shorter chain
     // of dependent operations than Horner's rule).
     let c = |k: usize| T::splat(TAYLOR[k]);
-    let (r2, pair) = (r * r, |k: usize| c(k) + c(k + 1) * r);
+    let (r2, pair) = (r * r, |k: usize| c(k + 1).mul_add(r, c(k)));
     let r4 = r2 * r2;
-    let quad = |k: usize| pair(k) + pair(k + 2) * r2;
-    let low = quad(0) + quad(4) * r4;
-    let high = quad(8) + c(12) * r4;
-    let p = (low + high * (r4 * r4)) * r;
+    let quad = |k: usize| pair(k + 2).mul_add(r2, pair(k));
+    let p = if T::DOUBLE {
+        let low = quad(4).mul_add(r4, quad(0));
+        let high = c(12).mul_add(r4, quad(8));
+        high.mul_add(r4 * r4, low) * r
+    } else {
+        // f32 lanes: degree 8 is within an f32 ulp on |r| <= ln 2 / 2.
+        quad(4).mul_add(r4, quad(0)) * r
+    };
     let scale = n.exp2_whole();
-    scale * p + (scale - T::splat(1.0))
+    scale.mul_add(p, scale - T::splat(1.0))
 }
 
 #[cfg(test)]

@@ -66,6 +66,9 @@ pub(super) fn merge<L: Lanes, S: LaneIntegrator, const MIRROR: bool>(
     );
     let mut stopped = L::mask(0);
     let mut next_of: [L; 3] = std::array::from_fn(|k| L::gather(&tables[k].t, at[k]));
+    // Families no line of the packet crosses (a fan whose axis the view is parallel to,
+    // an axis of one bin) are left out of the steps.
+    let crossed: [bool; 3] = std::array::from_fn(|k| L::any(next_of[k].lt(inf)));
     loop {
         let next = next_of[0].min(next_of[1]).min(next_of[2]);
         let live = next.lt(inf) & !stopped;
@@ -86,6 +89,9 @@ pub(super) fn merge<L: Lanes, S: LaneIntegrator, const MIRROR: bool>(
         }
         t0 = L::select(!inside | keep, t0.max(next), t0);
         for k in 0..3 {
+            if !crossed[k] {
+                continue;
+            }
             let crosses = next_of[k].eq(next) & live;
             let [mid, c1, d1, c2, d2] = bins[k];
             let bin = match k {
