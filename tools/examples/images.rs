@@ -5,6 +5,8 @@
 //!
 //!     cargo run --release -p spherical-traversal-tools --example images -- [REPEATS [SCENE]]
 //!
+//! `KERNEL=name` times that kernel alone (and the scalar walker, for the ratios).
+//!
 //! SCENE is `disc` (the benchmark's `disc-512x128`: 512 x 512 lines along (0.35, 1, -0.5)
 //! across 128 log-spaced shells x 128 x 128, centred: the runs kernels serve two mirror
 //! pixels per line), `shifted` (the same view, the image plane's centre moved off the
@@ -88,7 +90,13 @@ fn main() {
         repeats,
     );
     let (scalar_ea, want_ea) = best(&grid, camera, Kernel::Scalar, threads, &ea, repeats);
-    for &kernel in Kernel::CONCRETE {
+    let only: Option<Kernel> = std::env::var("KERNEL")
+        .ok()
+        .map(|k| k.parse().expect("KERNEL"));
+    for &kernel in Kernel::CONCRETE
+        .iter()
+        .filter(|&&k| only.is_none_or(|o| o == k || k == Kernel::Scalar))
+    {
         let (sum, sum_pixels) = if kernel == Kernel::Scalar {
             (scalar_sum, want_sum.clone())
         } else {

@@ -36,7 +36,7 @@ pub(super) fn merge<L: Lanes, S: LaneIntegrator, const MIRROR: bool>(
     let tables = [&runs.shells, &runs.polar, &runs.azimuthal];
     let mut at: [L; 3] = std::array::from_fn(|k| lanes_of(starts, |s| s.at[k] as f64, 0.0));
     let bin0: [L; 3] = std::array::from_fn(|k| lanes_of(starts, |s| s.bin[k], -1.0));
-    let mut cur: [L; 3] = std::array::from_fn(|k| families[k].contribution(bin0[k]));
+    let mut cur: [L; 3] = std::array::from_fn(|k| families[k].contribution(bin0[k], true));
     let mut cur_m: [L; 3] = std::array::from_fn(|k| {
         if MIRROR {
             families[k].mirrored_contribution(bin0[k])
@@ -101,7 +101,8 @@ pub(super) fn merge<L: Lanes, S: LaneIntegrator, const MIRROR: bool>(
                 2 => d1.mul_add(at[k], c1),
                 _ => L::select(at[k].lt(mid), d1.mul_add(at[k], c1), d2.mul_add(at[k], c2)),
             };
-            cur[k] = L::select(crosses, families[k].contribution(bin), cur[k]);
+            // Shells' bins never wrap (only a fan's gaps run over turns).
+            cur[k] = L::select(crosses, families[k].contribution(bin, k != 0), cur[k]);
             if MIRROR {
                 let image = families[k].mirrored_contribution(bin);
                 cur_m[k] = L::select(crosses, image, cur_m[k]);

@@ -245,13 +245,18 @@ const SYMMETRIC: f64 = 8.0 * f64::EPSILON;
 const NO_TURN: f64 = (1u64 << 30) as f64;
 
 impl Family {
-    /// The offset contribution of bin `bin` (`OUT` outside), in every lane.
+    /// The offset contribution of bin `bin` (`OUT` outside), in every lane; `wraps`:
+    /// whether the bins may be a fan's gaps over three turns (false for shells).
     #[inline(always)]
-    pub fn contribution<L: Lanes>(&self, bin: L) -> L {
+    pub fn contribution<L: Lanes>(&self, bin: L, wraps: bool) -> L {
         let (zero, turn) = (L::splat(0.0), L::splat(self.turn));
-        let wrap =
-            L::select(turn.le(bin), turn, zero) + L::select((turn + turn).le(bin), turn, zero);
-        let bin = bin - wrap;
+        let bin = if wraps {
+            let wrap =
+                L::select(turn.le(bin), turn, zero) + L::select((turn + turn).le(bin), turn, zero);
+            bin - wrap
+        } else {
+            bin
+        };
         let inside = zero.le(bin) & bin.lt(L::splat(self.bins));
         L::select(inside, bin * L::splat(self.stride), L::splat(OUT))
     }
@@ -429,7 +434,7 @@ mod tests {
             let fan = &view.azimuthal;
             assert!(fan.m >= 2, "{edges:?}");
             for g in 0..3 * fan.m {
-                let got = fan.family.contribution(wide::f64x4::splat(g as f64));
+                let got = fan.family.contribution(wide::f64x4::splat(g as f64), true);
                 assert_eq!(got.lane(0), fan.after[g], "{edges:?}: gap {g}");
             }
         }
