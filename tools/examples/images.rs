@@ -16,7 +16,9 @@
 
 use glam::DVec3;
 use spherical_traversal::{Camera, EmissionAbsorption, Integrator, Kernel, SphericalGrid, Sum};
-use spherical_traversal_tools::{DISC_RADIUS, RADIUS, disc_camera, disc_grid, grid, random_field};
+use spherical_traversal_tools::{
+    DISC_RADIUS, RADIUS, disc_camera, disc_grid, grid, image_difference, random_field,
+};
 use std::time::Instant;
 
 /// The best time of `repeats` renders, in ms, and the last image's pixels.
@@ -42,16 +44,6 @@ fn best<I: Integrator>(
         pixels = image.into_pixels();
     }
     (best, pixels)
-}
-
-/// The largest difference between two images, relative to `want`'s largest pixel.
-fn difference(got: &[f64], want: &[f64]) -> f64 {
-    let largest = want.iter().fold(0.0f64, |m, p| m.max(p.abs()));
-    let worst = got
-        .iter()
-        .zip(want)
-        .fold(0.0f64, |m, (g, w)| m.max((g - w).abs()));
-    worst / largest
 }
 
 fn main() {
@@ -111,9 +103,9 @@ fn main() {
             "{:<10} {sum:7.1} {:10.2} {:11.1e} {e_a:8.1} {:8.2} {:11.1e}",
             kernel.name(),
             scalar_sum / sum,
-            difference(&sum_pixels, &want_sum),
+            image_difference(&sum_pixels, &want_sum),
             e_a / sum,
-            difference(&ea_pixels, &want_ea),
+            image_difference(&ea_pixels, &want_ea),
         );
     }
 }

@@ -70,3 +70,14 @@ pub fn disc_camera(per_side: usize) -> Camera {
         .extent(2.0 * DISC_RADIUS, 2.0 * DISC_RADIUS)
         .size(per_side, per_side)
 }
+
+/// The largest `|a - b|` of two images, relative to the largest `|b|` (absolute where `b`
+/// is all zero).
+pub fn image_difference(a: &[f64], b: &[f64]) -> f64 {
+    let peak = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let worst = a
+        .iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    if peak > 0.0 { worst / peak } else { worst }
+}

@@ -29,6 +29,7 @@ mod scenes;
 
 use scenes::Scene;
 use spherical_traversal::{Csr, Kernel, Ray, SphericalGrid, Sum, WalkError};
+use spherical_traversal_tools::image_difference;
 use std::fmt::Write as _;
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -152,16 +153,6 @@ fn compare_walks(scene: &Scene, reference: &Csr, got: &Csr) -> (f64, f64, f64) {
         *errors.select_nth_unstable_by(mid, f64::total_cmp).1
     };
     (differ as f64 / n as f64, max, median)
-}
-
-/// The largest `|a - b|` relative to the largest `|b|`.
-fn image_difference(a: &[f64], b: &[f64]) -> f64 {
-    let peak = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let worst = a
-        .iter()
-        .zip(b)
-        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-    if peak > 0.0 { worst / peak } else { worst }
 }
 
 /// The exact image of the field 1: each pixel's line's length inside the shells (in
