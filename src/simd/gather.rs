@@ -46,22 +46,76 @@ fn last_index<T>(table: &[T]) -> i32 {
     (table.len() - 1) as i32
 }
 
+/// The indices of 8 `f32` lanes as `i32`, clamped into `table`'s range.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+#[inline(always)]
+fn indices_f32x8<T>(table: &[T], idx: f32x8) -> __m256i {
+    let last = last_index(table);
+    // SAFETY: AVX2 is enabled at compile time (this function's `cfg`); register
+    // operations only.
+    unsafe {
+        let k = _mm256_cvttps_epi32(bytemuck::cast(idx));
+        _mm256_min_epi32(
+            _mm256_max_epi32(k, _mm256_setzero_si256()),
+            _mm256_set1_epi32(last),
+        )
+    }
+}
+
+/// The indices of 16 `f32` lanes as `i32`, clamped into `table`'s range.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+#[inline(always)]
+fn indices_f32x16<T>(table: &[T], idx: f32x16) -> __m512i {
+    let last = last_index(table);
+    // SAFETY: AVX-512F is enabled at compile time (this function's `cfg`); register
+    // operations only.
+    unsafe {
+        let k = _mm512_cvttps_epi32(bytemuck::cast(idx));
+        _mm512_min_epi32(
+            _mm512_max_epi32(k, _mm512_setzero_si512()),
+            _mm512_set1_epi32(last),
+        )
+    }
+}
+
+/// The indices of 4 `f64` lanes as `i32`, clamped into `table`'s range.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+#[inline(always)]
+fn indices_f64x4<T>(table: &[T], idx: f64x4) -> __m128i {
+    let last = last_index(table);
+    // SAFETY: AVX2 is enabled at compile time (this function's `cfg`); register
+    // operations only.
+    unsafe {
+        let k = _mm256_cvttpd_epi32(bytemuck::cast(idx));
+        _mm_min_epi32(_mm_max_epi32(k, _mm_setzero_si128()), _mm_set1_epi32(last))
+    }
+}
+
+/// The indices of 8 `f64` lanes as `i32`, clamped into `table`'s range.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+#[inline(always)]
+fn indices_f64x8<T>(table: &[T], idx: f64x8) -> __m256i {
+    let last = last_index(table);
+    // SAFETY: AVX-512F is enabled at compile time (this function's `cfg`); register
+    // operations only.
+    unsafe {
+        let k = _mm512_cvttpd_epi32(bytemuck::cast(idx));
+        _mm256_min_epi32(
+            _mm256_max_epi32(k, _mm256_setzero_si256()),
+            _mm256_set1_epi32(last),
+        )
+    }
+}
+
 /// `table[idx]` for 8 `f32` lanes.
 #[inline(always)]
 pub(crate) fn gather_f32x8(table: &[f32], idx: f32x8) -> f32x8 {
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
     {
-        let last = last_index(table);
-        // SAFETY: AVX2 is enabled at compile time, and every index is clamped to
-        // 0..table.len() before the gather, so each load reads an element of `table`.
-        bytemuck::cast(unsafe {
-            let k = _mm256_cvttps_epi32(bytemuck::cast(idx));
-            let k = _mm256_min_epi32(
-                _mm256_max_epi32(k, _mm256_setzero_si256()),
-                _mm256_set1_epi32(last),
-            );
-            _mm256_i32gather_ps::<4>(table.as_ptr(), k)
-        })
+        let k = indices_f32x8(table, idx);
+        // SAFETY: AVX2 is enabled at compile time, and every index is clamped into the
+        // table (`indices_f32x8`), so each load reads an element of `table`.
+        bytemuck::cast(unsafe { _mm256_i32gather_ps::<4>(table.as_ptr(), k) })
     }
     #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
     {
@@ -74,17 +128,10 @@ pub(crate) fn gather_f32x8(table: &[f32], idx: f32x8) -> f32x8 {
 pub(crate) fn gather_f32x16(table: &[f32], idx: f32x16) -> f32x16 {
     #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
     {
-        let last = last_index(table);
-        // SAFETY: AVX-512F is enabled at compile time, and every index is clamped to
-        // 0..table.len() before the gather, so each load reads an element of `table`.
-        bytemuck::cast(unsafe {
-            let k = _mm512_cvttps_epi32(bytemuck::cast(idx));
-            let k = _mm512_min_epi32(
-                _mm512_max_epi32(k, _mm512_setzero_si512()),
-                _mm512_set1_epi32(last),
-            );
-            _mm512_i32gather_ps::<4>(k, table.as_ptr())
-        })
+        let k = indices_f32x16(table, idx);
+        // SAFETY: AVX-512F is enabled at compile time, and every index is clamped into
+        // the table (`indices_f32x16`), so each load reads an element of `table`.
+        bytemuck::cast(unsafe { _mm512_i32gather_ps::<4>(k, table.as_ptr()) })
     }
     #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
     {
@@ -98,14 +145,10 @@ pub(crate) fn gather_f32x16(table: &[f32], idx: f32x16) -> f32x16 {
 pub(crate) fn gather_f64x4(table: &[f64], idx: f64x4) -> f64x4 {
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
     {
-        let last = last_index(table);
-        // SAFETY: AVX2 is enabled at compile time, and every index is clamped to
-        // 0..table.len() before the gather, so each load reads an element of `table`.
-        bytemuck::cast(unsafe {
-            let k = _mm256_cvttpd_epi32(bytemuck::cast(idx));
-            let k = _mm_min_epi32(_mm_max_epi32(k, _mm_setzero_si128()), _mm_set1_epi32(last));
-            _mm256_i32gather_pd::<8>(table.as_ptr(), k)
-        })
+        let k = indices_f64x4(table, idx);
+        // SAFETY: AVX2 is enabled at compile time, and every index is clamped into the
+        // table (`indices_f64x4`), so each load reads an element of `table`.
+        bytemuck::cast(unsafe { _mm256_i32gather_pd::<8>(table.as_ptr(), k) })
     }
     #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
     {
@@ -118,17 +161,10 @@ pub(crate) fn gather_f64x4(table: &[f64], idx: f64x4) -> f64x4 {
 pub(crate) fn gather_f64x8(table: &[f64], idx: f64x8) -> f64x8 {
     #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
     {
-        let last = last_index(table);
-        // SAFETY: AVX-512F is enabled at compile time, and every index is clamped to
-        // 0..table.len() before the gather, so each load reads an element of `table`.
-        bytemuck::cast(unsafe {
-            let k = _mm512_cvttpd_epi32(bytemuck::cast(idx));
-            let k = _mm256_min_epi32(
-                _mm256_max_epi32(k, _mm256_setzero_si256()),
-                _mm256_set1_epi32(last),
-            );
-            _mm512_i32gather_pd::<8>(k, table.as_ptr())
-        })
+        let k = indices_f64x8(table, idx);
+        // SAFETY: AVX-512F is enabled at compile time, and every index is clamped into
+        // the table (`indices_f64x8`), so each load reads an element of `table`.
+        bytemuck::cast(unsafe { _mm512_i32gather_pd::<8>(k, table.as_ptr()) })
     }
     #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
     {
@@ -142,14 +178,10 @@ pub(crate) fn gather_f64x8(table: &[f64], idx: f64x8) -> f64x8 {
 pub(crate) fn gather_f32_as_f64x4(table: &[f32], idx: f64x4) -> f64x4 {
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
     {
-        let last = last_index(table);
-        // SAFETY: AVX2 is enabled at compile time, and every index is clamped to
-        // 0..table.len() before the gather, so each load reads an element of `table`.
-        bytemuck::cast(unsafe {
-            let k = _mm256_cvttpd_epi32(bytemuck::cast(idx));
-            let k = _mm_min_epi32(_mm_max_epi32(k, _mm_setzero_si128()), _mm_set1_epi32(last));
-            _mm256_cvtps_pd(_mm_i32gather_ps::<4>(table.as_ptr(), k))
-        })
+        let k = indices_f64x4(table, idx);
+        // SAFETY: AVX2 is enabled at compile time, and every index is clamped into the
+        // table (`indices_f64x4`), so each load reads an element of `table`.
+        bytemuck::cast(unsafe { _mm256_cvtps_pd(_mm_i32gather_ps::<4>(table.as_ptr(), k)) })
     }
     #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
     {
@@ -167,17 +199,10 @@ pub(crate) fn gather_f32_as_f64x4(table: &[f32], idx: f64x4) -> f64x4 {
 pub(crate) fn gather_f32_as_f64x8(table: &[f32], idx: f64x8) -> f64x8 {
     #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
     {
-        let last = last_index(table);
-        // SAFETY: AVX-512F is enabled at compile time, and every index is clamped to
-        // 0..table.len() before the gather, so each load reads an element of `table`.
-        bytemuck::cast(unsafe {
-            let k = _mm512_cvttpd_epi32(bytemuck::cast(idx));
-            let k = _mm256_min_epi32(
-                _mm256_max_epi32(k, _mm256_setzero_si256()),
-                _mm256_set1_epi32(last),
-            );
-            _mm512_cvtps_pd(_mm256_i32gather_ps::<4>(table.as_ptr(), k))
-        })
+        let k = indices_f64x8(table, idx);
+        // SAFETY: AVX-512F is enabled at compile time, and every index is clamped into
+        // the table (`indices_f64x8`), so each load reads an element of `table`.
+        bytemuck::cast(unsafe { _mm512_cvtps_pd(_mm256_i32gather_ps::<4>(table.as_ptr(), k)) })
     }
     #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
     {
@@ -191,15 +216,10 @@ pub(crate) fn gather_f32_as_f64x8(table: &[f32], idx: f64x8) -> f64x8 {
 pub(crate) fn gather_where_f64x8(table: &[f64], idx: f64x8, mask: f64x8, src: f64x8) -> f64x8 {
     #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
     {
-        let last = last_index(table);
-        // SAFETY: AVX-512F is enabled at compile time, and every index is clamped to
-        // 0..table.len() before the gather, so each load reads an element of `table`.
+        let k = indices_f64x8(table, idx);
+        // SAFETY: AVX-512F is enabled at compile time, and every index is clamped into
+        // the table (`indices_f64x8`), so each load reads an element of `table`.
         bytemuck::cast(unsafe {
-            let k = _mm512_cvttpd_epi32(bytemuck::cast(idx));
-            let k = _mm256_min_epi32(
-                _mm256_max_epi32(k, _mm256_setzero_si256()),
-                _mm256_set1_epi32(last),
-            );
             let m = mask.to_bitmask() as u8;
             _mm512_mask_i32gather_pd::<8>(bytemuck::cast(src), m, k, table.as_ptr())
         })
@@ -215,15 +235,10 @@ pub(crate) fn gather_where_f64x8(table: &[f64], idx: f64x8, mask: f64x8, src: f6
 pub(crate) fn gather_where_f32x16(table: &[f32], idx: f32x16, mask: f32x16, src: f32x16) -> f32x16 {
     #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
     {
-        let last = last_index(table);
-        // SAFETY: AVX-512F is enabled at compile time, and every index is clamped to
-        // 0..table.len() before the gather, so each load reads an element of `table`.
+        let k = indices_f32x16(table, idx);
+        // SAFETY: AVX-512F is enabled at compile time, and every index is clamped into
+        // the table (`indices_f32x16`), so each load reads an element of `table`.
         bytemuck::cast(unsafe {
-            let k = _mm512_cvttps_epi32(bytemuck::cast(idx));
-            let k = _mm512_min_epi32(
-                _mm512_max_epi32(k, _mm512_setzero_si512()),
-                _mm512_set1_epi32(last),
-            );
             let m = mask.to_bitmask() as u16;
             _mm512_mask_i32gather_ps::<4>(bytemuck::cast(src), m, k, table.as_ptr())
         })
