@@ -50,7 +50,7 @@ pub enum Kernel {
     /// integrators and batches take the `f64` packets of the same width.
     F64Runs,
     /// As [`Kernel::F64Runs`] in `f32` lanes (16 with AVX-512, else 8); images within
-    /// `1e-5` of the largest pixel. The rest takes the `f32` packets of the same width.
+    /// `2e-5` of the largest pixel. The rest takes the `f32` packets of the same width.
     F32Runs,
     /// The fastest kernel of this build that reproduces the scalar walker bit for bit
     /// ([`Kernel::resolve`]): `f64x8` where it is one AVX-512 register, the scalar walker
@@ -125,9 +125,7 @@ impl Kernel {
             Kernel::F32x8 | Kernel::F32x16 | Kernel::F32Runs
         )
     }
-}
 
-impl Kernel {
     /// Whether the kernel renders orthographic projections from closed-form runs
     /// ([`Kernel::F64Runs`], [`Kernel::F32Runs`]): images within their bound of the
     /// scalar walker's, not bit for bit.

@@ -12,8 +12,8 @@
 //!   the extremum's and the exit's; each crossing is the root of the cone's quadratic on
 //!   its side of `tau*`.
 //!
-//! Each event is stored with the offset contribution of the bin it enters. A line these
-//! forms cannot place to the `f64` bound is left to the scalar walker ([`Line::Walk`]):
+//! Each run stores its events' times; the bin each enters follows from its position in
+//! the run ([`Bins`]). A line these forms cannot place to the `f64` bound is left to the scalar walker ([`Line::Walk`]):
 //! within `1e-12 r_max` of the centre or of a fan's axis, within `1e-8` (relative, in
 //! `r^2`) of tangent to a shell, with the extremum of `cos theta` within `1e-8` of a
 //! cone's, crossing a fan boundary whose plane is within `1e-4` rad of the view, or lying
@@ -69,7 +69,7 @@ pub(super) struct Bins {
 
 impl Bins {
     /// One segment: `c + d p` everywhere.
-    fn affine(c: f64, d: f64) -> Self {
+    const fn affine(c: f64, d: f64) -> Self {
         Bins {
             mid: NEVER,
             c1: c,
@@ -98,6 +98,7 @@ impl<T: Copy> Runs<T> {
         push_sentinels::<L>(self);
     }
 
+    /// Each run's length.
     fn lens(&self) -> [usize; 3] {
         [
             self.shells.t.len(),
@@ -130,13 +131,7 @@ impl Start {
         t: 0.0,
         at: [0; 3],
         bin: [-1.0; 3],
-        bins: [Bins {
-            mid: NEVER,
-            c1: 0.0,
-            d1: 0.0,
-            c2: 0.0,
-            d2: 0.0,
-        }; 3],
+        bins: [Bins::affine(0.0, 0.0); 3],
     };
 }
 
@@ -194,11 +189,7 @@ fn place<L: Lanes>(view: &View, origin: DVec3, runs: &mut Runs<L::Scalar>) -> Op
     }
     let r2 = &view.r2;
     let n = r2.len() - 1;
-    let at = [
-        runs.shells.t.len(),
-        runs.polar.t.len(),
-        runs.azimuthal.t.len(),
-    ];
+    let at = runs.lens();
     if b2 >= r2[n] {
         return Some(Start { at, ..Start::IDLE });
     }
@@ -279,8 +270,7 @@ impl Chord {
     }
 
     /// Appends the line's crossings of `fan` to `run`; the bin (gap) it starts in and the
-    /// bins its crossings enter, or `None` where the scalar walker is
-    /// to walk it.
+    /// bins its crossings enter, or `None` where the scalar walker is to walk it.
     fn fan<L: Lanes>(&self, fan: &FanView, run: &mut Run<L::Scalar>) -> Option<(f64, Bins)> {
         let none = Bins::affine(0.0, 0.0);
         if fan.m == 0 {
@@ -364,8 +354,7 @@ impl Chord {
     }
 
     /// Appends the line's crossings of the cones to `run`; the bin it starts in and the
-    /// bins its crossings enter, or `None` where the scalar
-    /// walker is to walk it.
+    /// bins its crossings enter, or `None` where the scalar walker is to walk it.
     fn cones<L: Lanes>(&self, cones: &ConeView, run: &mut Run<L::Scalar>) -> Option<(f64, Bins)> {
         let o = self.o;
         if o.z == 0.0 && cones.dz == 0.0 {

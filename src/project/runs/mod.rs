@@ -5,9 +5,9 @@
 //! crossings have closed forms whose direction-dependent terms are the image's
 //! ([`view`]): each line's crossings are computed family by family as sorted runs
 //! ([`line`]), then merged in lanes, each lane its own line, with the integrator's state
-//! in the lanes ([`merge`]). No walker state is stepped: a visit costs three table
-//! lookups of next times, the entered bins' lookups where a family crosses, the field's
-//! lookup and the integrator's arithmetic. Lines the closed forms cannot place to the
+//! in the lanes ([`merge`]). No walker state is stepped: a visit costs the lookups of the
+//! crossing families' next times, the entered bins' arithmetic, the field's lookup and the
+//! integrator's arithmetic. Lines the closed forms cannot place to the
 //! `f64` bound (near the centre, a fan's axis, tangent to a shell or a cone, along a fan
 //! plane) are walked by the scalar walker.
 //!

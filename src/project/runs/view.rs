@@ -27,9 +27,10 @@ pub(super) struct FanView {
     /// The view's components in the fan's plane.
     pub d: DVec2,
     /// Over three turns (entry `g + m` is boundary `g` of the first turn): each boundary's
-    /// pseudo-angle ([`pseudo_angle`]) from `lo`'s (plus the turn, 4), its unit vector, `1 / (d . n)` with `n` its normal,
-    /// the offset contributions of the gaps after and before it, and the number of
-    /// ill-conditioned boundaries before it.
+    /// pseudo-angle ([`pseudo_angle`]) from `lo`'s (plus the turn, 4), its unit vector,
+    /// `1 / (d . n)` with `n` its normal, and the number of ill-conditioned boundaries
+    /// before it; in tests, the offset contribution of the gap after it from the axis's
+    /// ring, against which [`Family::contribution`] is checked.
     pub rel: Vec<f64>,
     pub cos: Vec<f64>,
     pub sin: Vec<f64>,
@@ -245,31 +246,35 @@ const SYMMETRIC: f64 = 8.0 * f64::EPSILON;
 const NO_TURN: f64 = (1u64 << 30) as f64;
 
 impl Family {
+    /// A fan's gap over three turns as a gap of one turn (whole turns subtracted).
+    #[inline(always)]
+    fn in_one_turn<L: Lanes>(&self, bin: L) -> L {
+        let (zero, turn) = (L::splat(0.0), L::splat(self.turn));
+        bin - (L::select(turn.le(bin), turn, zero) + L::select((turn + turn).le(bin), turn, zero))
+    }
+
+    /// `value`'s offset contribution where `bin` is one of the family's bins, `OUT`
+    /// elsewhere.
+    #[inline(always)]
+    fn offset_where_inside<L: Lanes>(&self, bin: L, value: L) -> L {
+        let inside = L::splat(0.0).le(bin) & bin.lt(L::splat(self.bins));
+        L::select(inside, value * L::splat(self.stride), L::splat(OUT))
+    }
+
     /// The offset contribution of bin `bin` (`OUT` outside), in every lane; `wraps`:
     /// whether the bins may be a fan's gaps over three turns (false for shells).
     #[inline(always)]
     pub fn contribution<L: Lanes>(&self, bin: L, wraps: bool) -> L {
-        let (zero, turn) = (L::splat(0.0), L::splat(self.turn));
-        let bin = if wraps {
-            let wrap =
-                L::select(turn.le(bin), turn, zero) + L::select((turn + turn).le(bin), turn, zero);
-            bin - wrap
-        } else {
-            bin
-        };
-        let inside = zero.le(bin) & bin.lt(L::splat(self.bins));
-        L::select(inside, bin * L::splat(self.stride), L::splat(OUT))
+        let bin = if wraps { self.in_one_turn(bin) } else { bin };
+        self.offset_where_inside(bin, bin)
     }
 
     /// The offset contribution of the mirror image ([`Family::mirror`], which must be
     /// set) of bin `bin`, in every lane.
     #[inline(always)]
     pub fn mirrored_contribution<L: Lanes>(&self, bin: L) -> L {
-        let (zero, turn, n) = (L::splat(0.0), L::splat(self.turn), L::splat(self.bins));
-        let wrap =
-            L::select(turn.le(bin), turn, zero) + L::select((turn + turn).le(bin), turn, zero);
-        let bin = bin - wrap;
-        let inside = zero.le(bin) & bin.lt(n);
+        let bin = self.in_one_turn(bin);
+        let n = L::splat(self.bins);
         let image = match self.mirror {
             Some(Mirror::Reverse) => n - L::splat(1.0) - bin,
             Some(Mirror::HalfTurn) => {
@@ -278,7 +283,7 @@ impl Family {
             }
             _ => bin,
         };
-        L::select(inside, image * L::splat(self.stride), L::splat(OUT))
+        self.offset_where_inside(bin, image)
     }
 }
 
