@@ -3,7 +3,8 @@
 - ``walk_spherical_volume``: the seed document's function, a drop-in for its Cython one.
 - ``SphericalGrid``: a grid of radial shells x polar sections x azimuthal sections, with
   ``walk`` (one ray), ``walk_many`` (a batch, on all cores) and ``project`` (an image of a
-  field, integrated along parallel lines of sight).
+  field integrated along lines of sight, parallel or from an eye).
+- ``KERNELS`` and ``INTEGRATORS``: the names ``kernel=`` and ``integrator=`` take.
 
 Bad input raises ``ValueError`` with the library's message; the interpreter is released
 while rays are walked.
@@ -24,9 +25,10 @@ else:
     # The module compiled for this CPU's level where the wheel has one.
     _native = importlib.import_module(_cpu.module_name(), __name__)
 KERNELS = _native.KERNELS
+INTEGRATORS = _native.INTEGRATORS
 walk_spherical_volume = _native.walk_spherical_volume
 
-__all__ = ["KERNELS", "SphericalGrid", "Walk", "WalkMany", "walk_spherical_volume"]
+__all__ = ["INTEGRATORS", "KERNELS", "SphericalGrid", "Walk", "WalkMany", "walk_spherical_volume"]
 
 
 class Walk(NamedTuple):
@@ -58,7 +60,7 @@ class WalkMany(NamedTuple):
 class SphericalGrid(_native.SphericalGrid):
     """A spherical grid: radial shells x polar sections x azimuthal sections around ``center``.
 
-    ``SphericalGrid(radial, polar=None, azimuthal=None, center=(0, 0, 0), convention="physics")``
+    ``SphericalGrid(radial, polar=None, azimuthal=None, center=None, convention="physics")``
 
     Each axis is an array of strictly increasing edges or a tuple ``(lo, hi, n)`` (``n`` an
     int) of ``n`` uniform bins; ``polar`` and ``azimuthal`` default to one bin over their
@@ -93,7 +95,7 @@ class SphericalGrid(_native.SphericalGrid):
     def project(
         self,
         field,
-        view=(0.0, 0.0, 1.0),
+        view=None,
         up=None,
         look_at=None,
         extent=None,
@@ -104,17 +106,26 @@ class SphericalGrid(_native.SphericalGrid):
         threads=None,
         window=None,
         stop_below=0.0,
+        eye=None,
+        fov_y=None,
     ) -> np.ndarray:
-        """An image of ``field`` integrated along parallel lines of sight: ``(PY, PX)`` float64.
+        """An image of ``field`` integrated along every pixel's line of sight: ``(PY, PX)`` float64.
 
         ``field`` (and ``absorption``) have shape ``grid.shape``; ``float32`` arrays are used as
-        they are, every other dtype as float64. The camera looks along ``view`` (any length);
-        ``up`` (default +y, or +x when the view is along y) sets the image's vertical;
-        ``look_at`` (default the grid's centre) is the centre of the image, ``extent`` its
-        world width and height (a number for a square; default the grid's outer diameter),
-        ``size = (PX, PY)`` its pixels. Row 0 is at the top.
+        they are, every other dtype as float64. The orthographic camera looks along ``view``
+        (any length; default ``(0, 0, 1)``); ``up`` (default +y, or +x when the view is along
+        y) sets the image's vertical; ``look_at`` (default the grid's centre) is the centre of
+        the image, ``extent`` its world width and height (a number for a square; default the
+        grid's outer diameter), ``size = (PX, PY)`` its pixels. Row 0 is at the top.
 
-        ``integrator``, with ``dl`` the world length of each visit of the line:
+        With ``eye`` the camera is a pinhole one: every pixel sees the half-line from ``eye``
+        through its point of an image plane facing ``look_at``, ``fov_y`` radians (default 30
+        degrees) from the image's top edge to its bottom; ``view`` and ``extent`` are then
+        not taken. ``eye`` may lie inside the grid (a view from within a disc, or from a
+        planet's surface).
+
+        ``integrator``, one of ``INTEGRATORS``, with ``dl`` the world length of each visit of
+        the line:
         ``"sum"`` (the column, ``sum f dl``; 0 off the grid), ``"mean"`` (``sum f dl / sum
         dl``), ``"max"``, ``"min"`` (over the voxels the line passes; NaN off the grid), or
         ``"emission-absorption"`` (front to back: ``I += T f (1 - exp(-k dl)) / k``, ``T *=
@@ -131,12 +142,14 @@ class SphericalGrid(_native.SphericalGrid):
         transmittance ``T`` falls below it, leaving out at most ``T`` times the largest
         ``f / k`` behind; 0 (the default) runs every line to its end, exactly.
 
-        ``kernel``: ``"auto"`` is ``"f64-runs"`` here (each line's crossings in closed form,
-        merged in lanes: within ``1e-12`` of the largest pixel of the scalar walker's image,
-        the same voxels); ``"f32-runs"`` is the fastest (within ``2e-5``); ``"scalar"``,
-        ``"f64x4"`` and ``"f64x8"`` give the scalar walker's image bit for bit.
+        ``kernel``, one of ``KERNELS``: ``"auto"`` is ``"f64-runs"`` for orthographic cameras
+        (each line's crossings in closed form, merged in lanes: within ``1e-12`` of the
+        largest pixel of the scalar walker's image, the same voxels); ``"f32-runs"`` is the
+        fastest (within ``2e-5``); ``"scalar"``, ``"f64x4"`` and ``"f64x8"`` give the scalar
+        walker's image bit for bit. Pinhole cameras take the packets of the kernel's
+        precision.
         """
         return super().project(
             field, view, up, look_at, extent, size, integrator, absorption, kernel, threads,
-            window, stop_below,
+            window, stop_below, eye, fov_y,
         )

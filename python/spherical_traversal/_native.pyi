@@ -1,4 +1,8 @@
-"""Type stubs of the extension module; the documented API is the package's."""
+"""Type stubs of the extension module; the documented API, and its defaults, are the package's.
+
+``tests/test_package.py`` checks that every function and method here has the extension
+module's parameters, in order, with its defaults.
+"""
 
 from typing import Any, List, Optional, Sequence, Tuple, Union
 
@@ -6,6 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 KERNELS: List[str]
+INTEGRATORS: List[str]
 
 Axis = Union[Tuple[float, float, int], ArrayLike]
 
@@ -45,29 +50,31 @@ class SphericalGrid:
     @property
     def azimuthal_edges(self) -> NDArray[np.float64]: ...
     def walk(
-        self, origin: ArrayLike, direction: ArrayLike, t_begin: float = 0.0, t_end: float = ...
+        self, origin: ArrayLike, direction: ArrayLike, t_begin: float, t_end: float
     ) -> Tuple[NDArray[np.uint32], NDArray[np.float64], NDArray[np.float64]]: ...
     def walk_many(
         self,
         origins: ArrayLike,
         directions: ArrayLike,
-        t_begin: Union[float, ArrayLike, None] = None,
-        t_end: Union[float, ArrayLike, None] = None,
-        kernel: str = "auto",
-        threads: Optional[int] = None,
+        t_begin: Union[float, ArrayLike],
+        t_end: Union[float, ArrayLike],
+        kernel: str,
+        threads: Optional[int],
     ) -> Tuple[Any, ...]: ...
     def project(
         self,
         field: ArrayLike,
-        view: Optional[Sequence[float]] = None,
-        up: Optional[Sequence[float]] = None,
-        look_at: Optional[Sequence[float]] = None,
-        extent: Union[float, Tuple[float, float], None] = None,
-        size: Tuple[int, int] = (512, 512),
-        integrator: str = "sum",
-        absorption: Optional[ArrayLike] = None,
-        kernel: str = "auto",
-        threads: Optional[int] = None,
-        window: Optional[Tuple[Tuple[int, int], Tuple[int, int]]] = None,
-        stop_below: float = 0.0,
+        view: Optional[Sequence[float]],
+        up: Optional[Sequence[float]],
+        look_at: Optional[Sequence[float]],
+        extent: Union[float, Tuple[float, float], None],
+        size: Tuple[int, int],
+        integrator: str,
+        absorption: Optional[ArrayLike],
+        kernel: str,
+        threads: Optional[int],
+        window: Optional[Tuple[Tuple[int, int], Tuple[int, int]]],
+        stop_below: float,
+        eye: Optional[Sequence[float]],
+        fov_y: Optional[float],
     ) -> NDArray[np.float64]: ...

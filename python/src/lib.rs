@@ -500,8 +500,9 @@ impl Grid {
 
     /// The voxels of one ray `origin + t * direction`, `t` in `[t_begin, t_end]`, in
     /// order: `(index, t_enter, t_exit)`, `index` an `(m, 3)` uint32 array of
-    /// `(radial, polar, azimuthal)` bins (0 is the innermost shell).
-    #[pyo3(signature = (origin, direction, t_begin = 0.0, t_end = f64::INFINITY))]
+    /// `(radial, polar, azimuthal)` bins (0 is the innermost shell). Every argument is
+    /// required: the defaults are the package's (`SphericalGrid.walk`).
+    #[pyo3(signature = (origin, direction, t_begin, t_end))]
     fn walk<'py>(
         &self,
         py: Python<'py>,
@@ -528,25 +529,19 @@ impl Grid {
     /// Many rays at once, on `threads` threads (None: all cores), with `kernel`:
     /// `(indptr, index, t_enter, t_exit, errors)`, ray `i`'s visits at
     /// `indptr[i]:indptr[i + 1]`, `errors` a list of `(ray, message)` for invalid rays.
-    #[pyo3(signature = (
-        origins, directions, t_begin = None, t_end = None, kernel = "auto", threads = None,
-    ))]
+    /// Every argument is required: the defaults are the package's.
+    #[pyo3(signature = (origins, directions, t_begin, t_end, kernel, threads))]
     #[allow(clippy::too_many_arguments)]
     fn walk_many<'py>(
         &self,
         py: Python<'py>,
         origins: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
         directions: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
-        t_begin: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
-        t_end: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
+        t_begin: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+        t_end: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
         kernel: &str,
         threads: Option<usize>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let number = |x: f64| -> PyResult<PyArrayLikeDyn<'py, f64, AllowTypeChange>> {
-            x.into_pyobject(py)?.into_any().extract()
-        };
-        let t_begin = t_begin.map_or_else(|| number(0.0), Ok)?;
-        let t_end = t_end.map_or_else(|| number(f64::INFINITY), Ok)?;
         let rays = rays(&origins, &directions, &t_begin, &t_end)?;
         let batch = self
             .grid
@@ -573,16 +568,16 @@ impl Grid {
         )
     }
 
-    /// An orthographic projection of `field` (shape `grid.shape`) along `view` (default
-    /// `(0, 0, 1)`): a
-    /// `(PY, PX)` float64 array, row 0 at the top, `size = (PX, PY)`; with `window =
-    /// ((row_start, row_stop), (col_start, col_stop))` only those pixels of it; `stop_below`
-    /// stops emission-absorption lines below that transmittance. See the package's
-    /// documentation for the camera and the integrators.
+    /// A projection of `field` (shape `grid.shape`): orthographic along `view` (None:
+    /// `(0, 0, 1)`), or pinhole from `eye` towards `look_at` with a vertical field of view
+    /// `fov_y` (radians); a `(PY, PX)` float64 array, row 0 at the top, `size = (PX, PY)`;
+    /// with `window = ((row_start, row_stop), (col_start, col_stop))` only those pixels of
+    /// it; `stop_below` stops emission-absorption lines below that transmittance. Every
+    /// argument is required: the defaults and the documentation are the package's
+    /// (`SphericalGrid.project`).
     #[pyo3(signature = (
-        field, view = None, up = None, look_at = None, extent = None,
-        size = (512, 512), integrator = "sum", absorption = None, kernel = "auto",
-        threads = None, window = None, stop_below = 0.0,
+        field, view, up, look_at, extent, size, integrator, absorption, kernel, threads,
+        window, stop_below, eye, fov_y,
     ))]
     #[allow(clippy::too_many_arguments)]
     fn project<'py>(
@@ -600,28 +595,62 @@ impl Grid {
         threads: Option<usize>,
         window: Option<((usize, usize), (usize, usize))>,
         stop_below: f64,
+        eye: Option<PyArrayLike1<'py, f64, AllowTypeChange>>,
+        fov_y: Option<f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let builtin: st::Builtin = integrator.parse().map_err(value_error)?;
         if stop_below != 0.0 && integrator != "emission-absorption" {
             return Err(value_error(format!(
                 "stop_below is only for emission-absorption, not {integrator:?}"
             )));
         }
-        let view = view.as_ref().map_or(Ok(DVec3::Z), |v| vec3("view", v))?;
-        let mut camera = st::Camera::orthographic(view).size(size.0, size.1);
+        let look_at = look_at.as_ref().map(|p| vec3("look_at", p)).transpose()?;
+        let mut camera = match &eye {
+            Some(eye) => {
+                if view.is_some() {
+                    return Err(value_error(
+                        "view is for orthographic cameras: a pinhole camera (eye) looks at \
+                         look_at",
+                    ));
+                }
+                if extent.is_some() {
+                    return Err(value_error(
+                        "extent is for orthographic cameras: a pinhole camera (eye) has fov_y",
+                    ));
+                }
+                let camera = st::Camera::perspective(
+                    vec3("eye", eye)?,
+                    look_at.unwrap_or(self.grid.center()),
+                );
+                match fov_y {
+                    Some(radians) => camera.fov_y(radians),
+                    None => camera,
+                }
+            }
+            None => {
+                if fov_y.is_some() {
+                    return Err(value_error("fov_y is for pinhole cameras: give eye too"));
+                }
+                let view = view.as_ref().map_or(Ok(DVec3::Z), |v| vec3("view", v))?;
+                let mut camera = st::Camera::orthographic(view);
+                if let Some(p) = look_at {
+                    camera = camera.look_at(p);
+                }
+                if let Some(e) = extent {
+                    let (w, h) = match e.extract::<f64>() {
+                        Ok(side) => (side, side),
+                        Err(_) => e.extract::<(f64, f64)>().map_err(|_| {
+                            value_error("extent must be a number or (width, height)")
+                        })?,
+                    };
+                    camera = camera.extent(w, h);
+                }
+                camera
+            }
+        };
+        camera = camera.size(size.0, size.1);
         if let Some(up) = &up {
             camera = camera.up(vec3("up", up)?);
-        }
-        if let Some(p) = &look_at {
-            camera = camera.look_at(vec3("look_at", p)?);
-        }
-        if let Some(e) = extent {
-            let (w, h) = match e.extract::<f64>() {
-                Ok(side) => (side, side),
-                Err(_) => e
-                    .extract::<(f64, f64)>()
-                    .map_err(|_| value_error("extent must be a number or (width, height)"))?,
-            };
-            camera = camera.extent(w, h);
         }
         let mut projection = self
             .grid
@@ -648,12 +677,6 @@ impl Grid {
             }
             (_, None) => None,
         };
-        let builtin: st::Builtin = integrator.parse().map_err(|_| {
-            value_error(format!(
-                "unknown integrator {integrator:?}: expected sum, mean, max, min, \
-                 emission-absorption or voxel-sum"
-            ))
-        })?;
         let values = field.values()?;
         let absorption = absorption.as_ref().map(Field::values).transpose()?;
         let mut chosen = builtin.over(values.as_field()).stop_below(stop_below);
@@ -675,6 +698,13 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add(
         "KERNELS",
         st::Kernel::ALL.iter().map(|k| k.name()).collect::<Vec<_>>(),
+    )?;
+    m.add(
+        "INTEGRATORS",
+        st::Builtin::ALL
+            .iter()
+            .map(|b| b.name())
+            .collect::<Vec<_>>(),
     )?;
     Ok(())
 }

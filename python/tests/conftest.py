@@ -1,5 +1,5 @@
-"""Shared fixtures: the repository's Rust command-line examples, as the reference the
-Python results must equal bit for bit, and misaligned copies of arrays."""
+"""Shared fixtures: the repository's Rust program, `spherical-traversal`, as the reference
+the Python results must equal bit for bit, and misaligned copies of arrays."""
 
 import os
 import subprocess
@@ -12,18 +12,21 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="session")
-def rust_example():
-    """``rust_example(name)``: the path of the Rust example ``name``, built once."""
-    built = {}
+def rust_program():
+    """``rust_program(command)``: the argument list that runs the Rust program's
+    ``command`` (``project``, ``walk``), the program built once."""
+    built = []
 
-    def path(name):
-        if name not in built:
+    def command(name):
+        if not built:
             cargo = os.environ.get("CARGO", "cargo")
-            subprocess.run([cargo, "build", "--quiet", "--example", name], cwd=ROOT, check=True)
-            built[name] = ROOT / "target" / "debug" / "examples" / name
-        return built[name]
+            subprocess.run(
+                [cargo, "build", "--quiet", "-p", "spherical-traversal-cli"], cwd=ROOT, check=True
+            )
+            built.append(ROOT / "target" / "debug" / "spherical-traversal")
+        return [built[0], name]
 
-    return path
+    return command
 
 
 @pytest.fixture(scope="session")

@@ -1,8 +1,11 @@
 """The package itself: what it exports, and the choice of a distribution wheel's build."""
 
+import ast
 import importlib
 import importlib.util
+import inspect
 import platform
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,6 +19,72 @@ V3 = ("avx", "avx2", "fma", "bmi1", "bmi2", "movbe", "f16c", "abm", "xsave")
 def test_exports():
     assert set(st.__all__) <= set(dir(st))
     assert {"scalar", "f64x4", "f32x8", "f64x8", "f32x16", "auto"} <= set(st.KERNELS)
+    assert {"sum", "mean", "max", "min", "voxel-sum", "emission-absorption"} == set(
+        st.INTEGRATORS
+    )
+
+
+def _native():
+    return importlib.import_module(_cpu.module_name(), "spherical_traversal")
+
+
+def _stub_parameters(function):
+    """``(name, default)`` of a stub function's parameters (``inspect.Parameter.empty``
+    where it has none), leaving out ``self`` and ``cls``."""
+    args = function.args.args
+    defaults = [inspect.Parameter.empty] * (len(args) - len(function.args.defaults))
+    defaults += [ast.literal_eval(d) for d in function.args.defaults]
+    return [(a.arg, d) for a, d in zip(args, defaults) if a.arg not in ("self", "cls")]
+
+
+def _parameters(signature):
+    return [
+        (p.name, p.default) for p in signature.parameters.values() if p.name not in ("self", "cls")
+    ]
+
+
+def test_the_stub_has_the_extension_modules_signatures():
+    native = _native()
+    tree = ast.parse(Path(st.__file__).with_name("_native.pyi").read_text())
+    checked = []
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef):
+            got = _parameters(inspect.signature(getattr(native, node.name)))
+            assert _stub_parameters(node) == got, node.name
+            checked.append(node.name)
+        if isinstance(node, ast.ClassDef):
+            cls = getattr(native, node.name)
+            for method in node.body:
+                if not isinstance(method, ast.FunctionDef) or any(
+                    isinstance(d, ast.Name) and d.id == "property" for d in method.decorator_list
+                ):
+                    continue
+                # The constructor's signature is the class's.
+                target = cls if method.name == "__new__" else getattr(cls, method.name)
+                got = _parameters(inspect.signature(target))
+                assert _stub_parameters(method) == got, f"{node.name}.{method.name}"
+                checked.append(f"{node.name}.{method.name}")
+    assert {"walk_spherical_volume", "SphericalGrid.__new__", "SphericalGrid.project"} <= set(
+        checked
+    )
+    # Every public method of the extension's class is in the stub.
+    public = {f"SphericalGrid.{n}" for n in vars(native.SphericalGrid) if not n.startswith("_")}
+    properties = {
+        f"SphericalGrid.{n}"
+        for n, v in vars(native.SphericalGrid).items()
+        if inspect.isdatadescriptor(v)
+    }
+    assert public - properties <= set(checked)
+
+
+@pytest.mark.parametrize("method", ["walk", "walk_many", "project"])
+def test_the_package_passes_every_parameter_and_holds_the_defaults(method):
+    # The extension's methods take every argument (no defaults of their own); the
+    # package's methods have the same parameters, in order, and the defaults.
+    native = inspect.signature(getattr(_native().SphericalGrid, method))
+    package = inspect.signature(getattr(st.SphericalGrid, method))
+    assert [n for n, _ in _parameters(native)] == [n for n, _ in _parameters(package)]
+    assert all(d is inspect.Parameter.empty for _, d in _parameters(native))
 
 
 @pytest.mark.skipif(platform.machine().lower() not in ("x86_64", "amd64"), reason="x86-64 only")

@@ -1,5 +1,5 @@
 """Projections: analytic images, every kernel against the reference, bit for bit against
-the Rust command line, and every bad camera or field an error."""
+the Rust program, and every bad camera or field an error."""
 
 import subprocess
 
@@ -103,12 +103,12 @@ def test_fields_of_any_layout_and_float32(misaligned):
     )
 
 
-def rust_image(rust_example, tmp_path, grid, field, absorption, *options):
+def rust_image(rust_program, tmp_path, grid, field, absorption, *options):
     """The image of the Rust `project` command line with the scalar kernel at 24 x 18
     pixels, for `field` (and `absorption`, if any) on `grid` (`hollow_grid()`) and `options`."""
     np.save(tmp_path / "field.npy", field)
     args = [
-        rust_example("project"), "--convention", "physics",
+        *rust_program("project"), "--convention", "physics",
         "--radial-edges", ",".join(repr(float(e)) for e in grid.radial_edges),
         "--polar", f"0,{np.pi!r},6", "--azimuthal", f"0,{2 * np.pi!r},12",
         "--field", tmp_path / "field.npy", "--size", "24x18", "--kernel", "scalar",
@@ -123,11 +123,11 @@ def rust_image(rust_example, tmp_path, grid, field, absorption, *options):
 
 @pytest.mark.parametrize("integrator", ["sum", "mean", "max", "min", "emission-absorption"])
 @pytest.mark.parametrize("dtype", [np.float64, np.float32])
-def test_images_equal_the_rust_command_line(rust_example, tmp_path, integrator, dtype):
+def test_images_equal_the_rust_command_line(rust_program, tmp_path, integrator, dtype):
     grid = hollow_grid()
     field, kappa = random_field(grid, 3, dtype), random_field(grid, 4, dtype)
     absorption = kappa if integrator == "emission-absorption" else None
-    want = rust_image(rust_example, tmp_path, grid, field, absorption,
+    want = rust_image(rust_program, tmp_path, grid, field, absorption,
                       "--integrator", integrator, "--view", "1,-2,0.5", "--up", "0,0,1",
                       "--look-at", "0.1,0,0", "--extent", "2,1.5")
     got = grid.project(field, view=(1, -2, 0.5), up=(0, 0, 1), look_at=(0.1, 0, 0),
@@ -136,10 +136,10 @@ def test_images_equal_the_rust_command_line(rust_example, tmp_path, integrator, 
     assert np.array_equal(got, want, equal_nan=True)
 
 
-def test_emission_absorption_stops_as_the_rust_command_line_does(rust_example, tmp_path):
+def test_emission_absorption_stops_as_the_rust_command_line_does(rust_program, tmp_path):
     grid = hollow_grid()
     field, kappa = random_field(grid, 5), 20.0 * random_field(grid, 6)
-    want = rust_image(rust_example, tmp_path, grid, field, kappa,
+    want = rust_image(rust_program, tmp_path, grid, field, kappa,
                       "--integrator", "emission-absorption", "--stop-below", "0.01",
                       "--view", "1,-2,0.5")
     kwargs = dict(view=(1, -2, 0.5), size=(24, 18), integrator="emission-absorption",
@@ -174,6 +174,14 @@ def test_emission_absorption_stops_as_the_rust_command_line_does(rust_example, t
         (dict(extent=(1, 2, 3)), "extent"),
         (dict(size=(0, 8)), "pixels|size"),
         (dict(look_at=(np.inf, 0, 0)), "finite"),
+        (dict(eye=(0, 0, 5), view=(0, 0, 1)), "view is for orthographic cameras"),
+        (dict(eye=(0, 0, 5), extent=2.0), "extent is for orthographic cameras"),
+        (dict(fov_y=0.5), "fov_y is for pinhole cameras"),
+        (dict(eye=(0, 0, 5), fov_y=np.pi), "field of view"),
+        (dict(eye=(0, 0, 5), fov_y=0.0), "field of view"),
+        (dict(eye=(0, 0, np.nan)), "finite"),
+        (dict(eye=(0, 0)), "eye must have 3 elements"),
+        (dict(eye=(0, 0, 0), look_at=(0, 0, 0)), "view"),
     ],
 )
 def test_bad_projections_raise_value_error(change, message):
@@ -196,3 +204,74 @@ def test_voxel_sum_counts_each_visit_once():
     assert np.array_equal(image, np.where(b < 1, 2 * (4 - k) - 1, 0.0))
     with pytest.raises(ValueError, match="field value at offset 2 is not finite"):
         grid.project(np.array([1.0, 1.0, np.inf, 1.0]).reshape(4, 1, 1), integrator="voxel-sum")
+
+
+def pinhole_reference(grid, field, eye, look_at, fov_y, size):
+    """The pinhole image by SPEC section 6's camera written out here, each pixel's ray
+    walked with ``walk_many`` and ``field * dl`` added up along it."""
+    eye, look_at = np.asarray(eye, float), np.asarray(look_at, float)
+    (px, py) = size
+    view = (look_at - eye) / np.linalg.norm(look_at - eye)
+    right = np.cross(view, (0.0, 1.0, 0.0))
+    right /= np.linalg.norm(right)
+    up = np.cross(right, view)
+    h = 2 * np.tan(fov_y / 2)
+    w = h * px / py
+    u = (np.arange(px) + 0.5 - px / 2) * (w / px)
+    v = (py / 2 - np.arange(py) - 0.5) * (h / py)
+    points = view + u[None, :, None] * right + v[:, None, None] * up
+    directions = (points / np.linalg.norm(points, axis=-1, keepdims=True)).reshape(-1, 3)
+    walks = grid.walk_many(eye, directions, kernel="scalar")
+    assert not walks.errors
+    dl = walks.t_exit - walks.t_enter
+    values = field[tuple(walks.index.T)] * dl
+    sums = np.add.reduceat(np.append(values, 0.0), walks.indptr[:-1])
+    sums[walks.indptr[:-1] == walks.indptr[1:]] = 0.0
+    return sums.reshape(py, px)
+
+
+@pytest.mark.parametrize(
+    "eye, look_at, fov_y",
+    [
+        ((0.3, -0.2, 0.1), (1.0, 0.5, 0.2), 1.2),  # inside the grid, looking outwards
+        ((0.0, -0.6, 0.05), (0.0, 0.0, 0.0), 1.6),  # inside, across the hollow core
+        ((0.4, -3.0, 1.0), (0.0, 0.0, 0.0), None),  # outside, the default field of view
+    ],
+)
+def test_pinhole_images_are_the_cameras_rays_walked(eye, look_at, fov_y):
+    grid = hollow_grid()
+    field = random_field(grid, 7)
+    kwargs = dict(eye=eye, look_at=look_at, size=(20, 14))
+    if fov_y is not None:
+        kwargs["fov_y"] = fov_y
+    want = pinhole_reference(grid, field, eye, look_at, fov_y or np.radians(30.0), (20, 14))
+    assert np.count_nonzero(want) > 100
+    for kernel in ["scalar", "f64x8", "auto"]:
+        got = grid.project(field, kernel=kernel, **kwargs)
+        assert np.allclose(got, want, rtol=0, atol=1e-12 * want.max()), kernel
+    got = grid.project(field, kernel="f32x8", **kwargs)
+    assert np.allclose(got, want, rtol=0, atol=2e-5 * want.max())
+
+
+def test_pinhole_images_equal_the_rust_program(rust_program, tmp_path):
+    grid = hollow_grid()
+    field = random_field(grid, 8)
+    want = rust_image(rust_program, tmp_path, grid, field, None, "--eye", "0.3,-0.2,0.1",
+                      "--look-at", "1,0.5,0.2", "--fov", "100", "--up", "0,0,1")
+    got = grid.project(field, eye=(0.3, -0.2, 0.1), look_at=(1, 0.5, 0.2), up=(0, 0, 1),
+                       fov_y=np.radians(100.0), size=(24, 18), kernel="scalar")
+    assert np.allclose(got, want, rtol=0, atol=1e-12 * want.max())
+    assert np.count_nonzero(want) > 200
+
+
+def test_every_integrator_is_documented_and_rendered():
+    grid = hollow_grid()
+    field = random_field(grid, 9)
+    doc = st.SphericalGrid.project.__doc__
+    for name in st.INTEGRATORS:
+        assert f'``"{name}"``' in doc, name
+        absorption = field if name == "emission-absorption" else None
+        image = grid.project(field, integrator=name, absorption=absorption, size=(8, 8))
+        assert np.nanmax(image) > 0, name
+    with pytest.raises(ValueError, match="expected one of: " + ", ".join(st.INTEGRATORS)):
+        grid.project(field, integrator="median")

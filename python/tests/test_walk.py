@@ -1,4 +1,4 @@
-"""Single and batch walks: equal to each other, to the Rust command line bit for bit, and
+"""Single and batch walks: equal to each other, to the Rust program bit for bit, and
 every bad input an error."""
 
 import pickle
@@ -188,7 +188,7 @@ def test_grids_pickle():
     assert all(np.array_equal(a, b) for a, b in zip(one, two))
 
 
-def test_walks_equal_the_rust_command_line(rust_example):
+def test_walks_equal_the_rust_command_line(rust_program):
     grid = physics_grid()
     origins, directions = random_rays(200)
     edges = ",".join(repr(float(e)) for e in grid.radial_edges)
@@ -197,7 +197,7 @@ def test_walks_equal_the_rust_command_line(rust_example):
         for o, d in zip(origins, directions)
     )
     out = subprocess.run(
-        [rust_example("walk"), "--convention", "physics", "--radial-edges", edges,
+        [*rust_program("walk"), "--convention", "physics", "--radial-edges", edges,
          "--polar", f"0,{np.pi!r},9", "--azimuthal", f"0,{2 * np.pi!r},16"],
         input=lines, capture_output=True, text=True, check=True,
     ).stdout.splitlines()

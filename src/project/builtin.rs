@@ -63,6 +63,21 @@ impl Builtin {
         }
     }
 
+    /// What the integrator computes, in one line (`f` the field, `dl` a visit's length),
+    /// for help texts.
+    pub fn summary(self) -> &'static str {
+        match self {
+            Builtin::Sum => "sum f dl, the column (0 off the grid)",
+            Builtin::Mean => "sum f dl / sum dl (NaN off the grid)",
+            Builtin::Max => "the largest value visited (NaN off the grid)",
+            Builtin::Min => "the smallest value visited (NaN off the grid)",
+            Builtin::VoxelSum => "sum f, each visit's value once, without its length",
+            Builtin::EmissionAbsorption => {
+                "emission f and an absorption field k, front to back (0 off the grid)"
+            }
+        }
+    }
+
     /// This integrator over `field` (for emission-absorption, the emission; give the
     /// absorption with [`BuiltinIntegrator::absorption`]).
     pub fn over<'a>(self, field: impl Into<Field<'a>>) -> BuiltinIntegrator<'a> {

@@ -13,14 +13,12 @@
 //! And: the checks of a walk's invariants and chord (`checks.rs`), grids the suites use
 //! often (`grids.rs`), one random generator ([`Rng`], SplitMix64), the random and stiff rays the kernel
 //! comparisons share (`rays.rs`), the proptest
-//! strategies of random grids and rays (`strategies.rs`), the example binaries for the
-//! command-line tests ([`example_binary`]) and what the timing examples time
+//! strategies of random grids and rays (`strategies.rs`) and what the timing examples time
 //! ([`count_visits`], `timing.rs`).
 
 mod checks;
 mod classify;
 mod exact;
-mod examples;
 mod grids;
 pub mod oracle;
 mod rays;
@@ -32,7 +30,6 @@ mod timing;
 pub use checks::*;
 pub use classify::*;
 pub use exact::*;
-pub use examples::example_binary;
 pub use grids::*;
 pub use rays::{mixed_rays, stiff_rays};
 pub use reference::*;

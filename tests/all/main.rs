@@ -6,12 +6,10 @@
 mod bad_input;
 mod batch;
 mod chord;
-mod cli;
 mod layers;
 mod oracle;
 mod packets;
 mod project;
-mod project_cli;
 mod runs;
 mod scenes;
 mod seed_examples;

@@ -935,3 +935,22 @@ fn builtins_have_names_and_refuse_options_they_do_not_take() {
         })
     );
 }
+
+#[test]
+fn every_builtin_is_documented_in_the_spec_by_its_name() {
+    // The built-ins' table is the library's (`Builtin::ALL`); SPEC section 6 describes each
+    // by the name the command line and Python take.
+    let spec = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/SPEC.md"))
+        .expect("docs/SPEC.md");
+    let section = &spec[spec.find("## 6.").unwrap()..spec.find("## 7.").unwrap()];
+    let integrators = &section[section.find("**Integrators**").unwrap()..];
+    for builtin in spherical_traversal::Builtin::ALL {
+        let name = format!("`{}`", builtin.name());
+        assert!(
+            integrators.contains(&name),
+            "{name} is not in SPEC section 6"
+        );
+        assert_eq!(builtin.name().parse(), Ok(*builtin));
+        assert!(!builtin.summary().is_empty());
+    }
+}

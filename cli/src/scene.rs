@@ -15,17 +15,34 @@ pub fn demo_grid() -> SphericalGrid {
         .expect("the demo grid is valid")
 }
 
-/// The models' names, for messages.
-pub const MODELS: [&str; 3] = ["disc", "wind", "uniform"];
+/// A built-in field (`--model`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Model {
+    /// A flared disc with two spiral arms in a clumpy `r^-2` wind: the demo's.
+    #[default]
+    Disc,
+    /// `1 / r^2`.
+    Wind,
+    /// 1 everywhere.
+    Uniform,
+}
 
-/// A model's value at `(r, theta, phi)` (physics convention), or `None` for an unknown name.
-fn model(name: &str) -> Option<fn(f64, f64, f64) -> f64> {
-    Some(match name {
-        "disc" => disc,
-        "wind" => |r, _, _| 1.0 / (r * r),
-        "uniform" => |_, _, _| 1.0,
-        _ => return None,
-    })
+/// The models by name.
+pub const MODELS: &[(&str, Model)] = &[
+    ("disc", Model::Disc),
+    ("wind", Model::Wind),
+    ("uniform", Model::Uniform),
+];
+
+impl Model {
+    /// The model's value at `(r, theta, phi)` (physics convention).
+    fn at(self, r: f64, theta: f64, phi: f64) -> f64 {
+        match self {
+            Model::Disc => disc(r, theta, phi),
+            Model::Wind => 1.0 / (r * r),
+            Model::Uniform => 1.0,
+        }
+    }
 }
 
 /// A flared disc with two logarithmic spiral arms, inside a clumpy r^-2 wind.
@@ -41,15 +58,9 @@ fn disc(r: f64, theta: f64, phi: f64) -> f64 {
     disc + 0.002 * clumps / (r * r)
 }
 
-/// The field of model `name` on `grid`, sampled at each voxel's centre (mid radius, mid
+/// The field of `model` on `grid`, sampled at each voxel's centre (mid radius, mid
 /// angles), in native order; or why not.
-pub fn field(grid: &SphericalGrid, name: &str) -> Result<Vec<f64>, String> {
-    let f = model(name).ok_or_else(|| {
-        format!(
-            "unknown model '{name}' (expected one of: {})",
-            MODELS.join(", ")
-        )
-    })?;
+pub fn field(grid: &SphericalGrid, model: Model) -> Result<Vec<f64>, String> {
     if grid.convention() != Convention::Physics {
         return Err("--model needs a physics-convention grid (--convention physics)".into());
     }
@@ -67,7 +78,7 @@ pub fn field(grid: &SphericalGrid, name: &str) -> Result<Vec<f64>, String> {
     for &r in &rs {
         for &t in &ts {
             for &p in &ps {
-                out.push(f(r, t, p));
+                out.push(model.at(r, t, p));
             }
         }
     }

@@ -1,16 +1,13 @@
-//! The command-line contract of `examples/walk.rs` (SPEC section 5), run on the example
-//! binary that `cargo test` builds.
+//! The command-line contract of `spherical-traversal walk` (SPEC section 5), run on the
+//! program that `cargo test` builds.
 
 use std::io::Write;
-use std::path::PathBuf;
 use std::process::{Command, Output, Stdio};
 
-fn walk_binary() -> PathBuf {
-    test_support::example_binary("walk", env!("CARGO"), env!("CARGO_MANIFEST_DIR"))
-}
-
+/// Runs `spherical-traversal walk` with `args`, `stdin` on its standard input.
 fn run(args: &[&str], stdin: &str) -> Output {
-    let mut child = Command::new(walk_binary())
+    let mut child = Command::new(env!("CARGO_BIN_EXE_spherical-traversal"))
+        .arg("walk")
         .args(args)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
@@ -235,18 +232,12 @@ fn physics_convention_and_explicit_edges() {
 
 #[test]
 fn bad_options_exit_with_status_2_and_say_why() {
-    let cases: [(&[&str], &str); 17] = [
+    // The grid's own errors, as the library words them, and the options clap rejects, in
+    // its words (the option named, the reason after it).
+    let ours: [(&[&str], &str); 8] = [
         (
             &["--radial", "0,10,0"],
             "bad grid: the radial axis needs at least one bin",
-        ),
-        (
-            &["--radial", "0,10"],
-            "--radial expects MIN,MAX,N, got '0,10'",
-        ),
-        (
-            &["--radial", "0,x,4"],
-            "--radial: cannot parse 'x' as a number",
         ),
         (
             &["--radial-edges", "0,2,1"],
@@ -276,45 +267,106 @@ fn bad_options_exit_with_status_2_and_say_why() {
             "bad grid: the grid centre must be finite",
         ),
         (
-            &["--radial", "0,10,4", "--center", "1,2"],
-            "--center expects X,Y,Z, got '1,2'",
-        ),
-        (
-            &["--radial", "0,10,4", "--convention", "cartesian"],
-            "--convention must be seed or physics, got 'cartesian'",
-        ),
-        (
-            &["--radial", "0,10,4", "--indexing", "backwards"],
-            "--indexing must be native or seed, got 'backwards'",
-        ),
-        (
-            &["--radial", "0,10,4", "--kernel", "nonsense"],
-            "unknown kernel 'nonsense' (expected one of: scalar, f64x4, f32x8, f64x8, f32x16, f64-runs, f32-runs, auto)",
-        ),
-        (
-            &["--radial", "0,10,4", "--frobnicate"],
-            "unknown option '--frobnicate'",
-        ),
-        (
-            &["--radial", "0,10,4", "--frobnicate=1"],
-            "unknown option '--frobnicate=1'",
-        ),
-        (&["--radial"], "--radial needs a value"),
-        (
-            &["--radial", "0,10,4", "--indexing"],
-            "--indexing needs a value",
-        ),
-        (
             &[],
             "--radial MIN,MAX,N or --radial-edges E0,...,EN is required",
         ),
+        (
+            &["--polar", "0,1,2"],
+            "--radial MIN,MAX,N or --radial-edges E0,...,EN is required",
+        ),
     ];
-    for (args, reason) in cases {
+    let claps: [(&[&str], &str); 11] = [
+        (
+            &["--radial", "0,10"],
+            "invalid value '0,10' for '--radial <MIN,MAX,N>': expects MIN,MAX,N",
+        ),
+        (
+            &["--radial", "0,x,4"],
+            "'--radial <MIN,MAX,N>': cannot parse 'x' as a number",
+        ),
+        (
+            &["--radial", "0,10,4", "--center", "1,2"],
+            "'--center <X,Y,Z>': expects X,Y,Z",
+        ),
+        (
+            &["--radial", "0,10,4", "--convention", "cartesian"],
+            "invalid value 'cartesian' for '--convention <NAME>'\n  [possible values: seed, physics]",
+        ),
+        (
+            &["--radial", "0,10,4", "--indexing", "backwards"],
+            "[possible values: native, seed]",
+        ),
+        (
+            &["--radial", "0,10,4", "--kernel", "nonsense"],
+            "invalid value 'nonsense' for '--kernel <NAME>'\n  [possible values: scalar, f64x4, f32x8, f64x8, f32x16, f64-runs, f32-runs, auto]",
+        ),
+        (
+            &["--radial", "0,10,4", "--frobnicate"],
+            "unexpected argument '--frobnicate' found",
+        ),
+        (
+            &["--radial", "0,10,4", "--frobnicate=1"],
+            "unexpected argument '--frobnicate' found",
+        ),
+        (
+            &["--radial"],
+            "a value is required for '--radial <MIN,MAX,N>'",
+        ),
+        (
+            &["--radial", "0,10,4", "--indexing"],
+            "a value is required for '--indexing <NAME>'",
+        ),
+        (
+            &["--radial", "0,10,4", "--radial-edges", "0,1"],
+            "'--radial <MIN,MAX,N>' cannot be used with '--radial-edges <E0,...,EN>'",
+        ),
+    ];
+    for (args, reason) in ours {
         let out = run(args, "0 0 -20 0 0 1 0 inf\n");
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         assert!(out.stdout.is_empty(), "{args:?}");
         let stderr = String::from_utf8(out.stderr).unwrap();
-        assert_eq!(stderr, format!("walk: {reason}\n"), "{args:?}");
+        assert_eq!(stderr, format!("error: {reason}\n"), "{args:?}");
+    }
+    for (args, reason) in claps {
+        let out = run(args, "0 0 -20 0 0 1 0 inf\n");
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(out.stdout.is_empty(), "{args:?}");
+        let stderr = String::from_utf8(out.stderr).unwrap();
+        assert!(
+            stderr.starts_with("error: ") && stderr.contains(reason),
+            "{args:?}: {stderr}"
+        );
+    }
+}
+
+#[test]
+fn negative_numbers_are_values_and_help_exits_0() {
+    // A centre with a negative coordinate is a value, not an option.
+    let out = run(
+        &["--center", "-1,0,0", "--radial", "0,10,4"],
+        "-20 0 0 1 0 0 0 inf\n",
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let first = parse_groups(stdout.lines().next().unwrap());
+    // Along the x axis through the centre at x = -1: enters the outer shell at x = -11.
+    assert_eq!(first[0].0, [3, 0, 0]);
+    assert_eq!(first[0].1, 9.0);
+    let out = run(&["--help"], "");
+    assert!(out.status.success());
+    let help = String::from_utf8(out.stdout).unwrap();
+    for option in [
+        "--radial <MIN,MAX,N>",
+        "--indexing <NAME>",
+        "--list-kernels",
+        "Standard input",
+    ] {
+        assert!(help.contains(option), "{option}: {help}");
     }
 }
 
