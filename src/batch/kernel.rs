@@ -16,8 +16,10 @@ use wide::{f32x8, f32x16, f64x4, f64x8};
 ///   single precision and convert to ray time in `f64`. On the test suite's random rays
 ///   their times lie within `1.8e-6 (r_max / |d| + |t_closest|)` of the scalar walker's
 ///   (bound asserted: `4e-6`), and the voxel sequence is the same for every ray except:
-///   - two crossings closer than about `7.6e-6 r_max / |d|` (64 f32 ulps), which may swap
-///     or merge, or split a crossing that `f64` sees as one into two;
+///   - two crossings closer than about `7.6e-6 r_max / |d|` (64 f32 ulps), or, where one
+///     of them meets its boundary at a grazing angle `a` (a shell passed just off
+///     tangent), closer than about `eps_f32 / sin a` of that, which may swap or merge, or
+///     split a crossing that `f64` sees as one into two;
 ///   - rays within `1e-6 r_max` of tangent to a shell, which f32 cannot tell from tangent;
 ///   - rays within about `1e-6 r_max` of a fan's axis line, which takes in every ray
 ///     lying in one of its planes, or within rounding of one: f32 places the line only to

@@ -394,7 +394,11 @@ fn compare_f32(
         }
         return Ok(None);
     }
-    let res = F32_RESOLUTION * scale;
+    // f32 resolves crossings to 64 ulps of the scale, and one at a grazing angle `a` (a
+    // shell met just off tangent) to about `eps_f32 / sin a` of it: two crossings within
+    // that may swap or merge.
+    let grazing = (GRAZING_TIME / shell_sine(grid, impact)).min(TANGENT_TIME);
+    let res = F32_RESOLUTION.max(grazing) * scale;
     let short = |v: &[Visit]| {
         v.iter().any(|x| x.dt() < res)
             || v.windows(2)
@@ -427,6 +431,16 @@ fn compare_f32(
     }
     why.push("the voxels differ".into());
     Err(why.join("; "))
+}
+
+/// The smallest sine of the angle at which a line at distance `impact` from the grid's
+/// centre meets a shell it crosses (1 if it crosses none).
+fn shell_sine(grid: &SphericalGrid, impact: f64) -> f64 {
+    grid.radial_edges()
+        .iter()
+        .filter(|&&r| r > impact)
+        .map(|&r| (1.0 - (impact / r).powi(2)).sqrt())
+        .fold(1.0, f64::min)
 }
 
 /// How far f32 may place a crossing of a shell it passes within `1e-6 r_max` of tangent,
@@ -744,6 +758,48 @@ fn random_packets_seed_convention() {
 #[test]
 fn random_packets_physics_convention() {
     random_packets(Convention::Physics, ray_spec().boxed(), [2, 2, 2]);
+}
+
+/// A random packets case: a ray passing 1.1e-6 r_max outside tangent to a shell (just
+/// outside the near-tangent class) leaves it 3.7e-5 of its scale after crossing a phi
+/// plane, further apart than 64 f32 ulps; at that grazing angle f32 places the shell's
+/// crossing to about `eps_f32 / sin a` and crosses the two in the other order, with a
+/// visit between them of 1.4e-5 of the scale: a near tie at the grazing crossing's
+/// resolution.
+#[test]
+fn a_crossing_at_a_grazing_angle_may_swap_with_one_within_its_resolution() {
+    let grid = SphericalGrid::builder(Convention::Physics)
+        .center(DVec3::new(
+            -39.36854527815584,
+            -32.521920728787904,
+            39.803109693648686,
+        ))
+        .radial(Edges::uniform(1.4964639649303058, 5.281026348472777, 20))
+        .polar(Edges::explicit(vec![0.0, std::f64::consts::FRAC_PI_2]))
+        .azimuthal(Edges::uniform(-5.578500861113136, 0.14326610229322423, 19))
+        .build()
+        .unwrap();
+    let ray = Ray::with_range(
+        DVec3::new(-43.14127710948283, -29.868792163539737, 43.69170980709852),
+        DVec3::new(9.902277203560502, 2.017201736802544, -1.6905555236371406),
+        -0.06765384575590794,
+        0.5020478861809519,
+    );
+    // A full packet of it: a packet with few live lanes hands them to the scalar walker.
+    let rays = [ray; 8];
+    let scalar = csr(&grid, &rays, Kernel::Scalar, 1);
+    let packet = csr(&grid, &rays, Kernel::F32x8, 1);
+    let (a, b) = (scalar.visits_of(0), packet.visits_of(0));
+    assert_ne!(
+        a.iter().map(|v| v.index).collect::<Vec<_>>(),
+        b.iter().map(|v| v.index).collect::<Vec<_>>(),
+        "the case no longer differs"
+    );
+    let tol = GRAZING_CHORD.max(GRAZING_TIME / fan_sine(&grid, &ray));
+    assert_eq!(
+        compare_f32(&grid, &ray, a, b, tol, tol),
+        Ok(Some(Exception::Tie))
+    );
 }
 
 /// Rays aimed within twice a polar cone's radius of the z axis: phi sweeps fast there, so
