@@ -4,7 +4,7 @@ use crate::{Rng, oracle as reference};
 use glam::DVec3;
 use proptest::collection::vec;
 use proptest::prelude::*;
-use proptest::test_runner::Config;
+use proptest::test_runner::{Config, RngSeed};
 use spherical_traversal::{Convention, Edges, Ray, SphericalGrid};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
@@ -452,16 +452,27 @@ impl RaySpec {
     }
 }
 
-/// `cases` random cases per property, or `PROPTEST_CASES` if set (for deeper searches).
+/// `cases` random cases per property, or `PROPTEST_CASES` if set (for deeper searches),
+/// from a fixed seed unless `PROPTEST_RNG_SEED` gives another: the test command runs the
+/// same cases every time (its result depends on the code, not on the run), and a search
+/// for new ones sets a seed of its own.
 pub fn config(cases: u32) -> Config {
     let cases = std::env::var("PROPTEST_CASES")
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(cases);
+    let rng_seed = match std::env::var_os("PROPTEST_RNG_SEED") {
+        Some(_) => Config::default().rng_seed,
+        None => RngSeed::Fixed(FIXED_SEED),
+    };
     Config {
         cases,
+        rng_seed,
         // Failures are turned into named regression tests by hand.
         failure_persistence: None,
         ..Config::default()
     }
 }
+
+/// The property tests' seed when `PROPTEST_RNG_SEED` is not set.
+const FIXED_SEED: u64 = 0x5EED_F5E7;
