@@ -25,15 +25,16 @@ pub struct Args {
           help_heading = "Grid (radians for angles)")]
     convention: Convention,
     /// Voxel numbering: native (radial 0 innermost) or the seed document's (1 outermost)
-    #[arg(long, value_name = "NAME", value_parser = choice(INDEXINGS), default_value = "native")]
+    #[arg(long, value_name = "NAME", value_parser = choice(INDEXINGS), default_value = "native",
+          help_heading = "Walk")]
     indexing: Indexing,
     /// The walker: the scalar one, or packets; every kernel gives the scalar walker's
     /// visits (the f32 ones within their bound)
-    #[arg(long, value_name = "NAME", default_value = "scalar",
+    #[arg(long, value_name = "NAME", default_value = "scalar", help_heading = "Walk",
           value_parser = named::<Kernel>(Kernel::ALL.iter().map(|k| k.name())))]
     kernel: Kernel,
     /// Print the kernel names, one per line, and exit
-    #[arg(long)]
+    #[arg(long, help_heading = "Walk")]
     list_kernels: bool,
 }
 
