@@ -110,7 +110,8 @@ mod walk;
 pub use batch::{Batch, Csr, Kernel, LengthMismatch, Rays, RaysSoa, UnknownKernel};
 pub use frame::{EVENT_TOLERANCE, TIME_RESOLUTION};
 pub use grid::{
-    Axis, Convention, Edges, GridBuilder, GridError, MAX_ANGLE, MAX_BINS, SphericalGrid,
+    Axis, BoundaryTie, Convention, Edges, GridBuilder, GridError, LYING_TOLERANCE, MAX_ANGLE,
+    MAX_BINS, SphericalGrid, UnknownBoundaryTie,
 };
 pub use project::{
     Builtin, BuiltinIntegrator, Camera, EmissionAbsorption, Field, Image, Integrator, Max, Mean,

@@ -1,7 +1,7 @@
 //! The seed document's entry point, `walk_spherical_volume`, with its signature and
 //! conventions (SPEC section 4).
 
-use crate::grid::{Convention, Edges, GridError, SphericalGrid};
+use crate::grid::{BoundaryTie, Convention, Edges, GridError, SphericalGrid};
 use crate::ray::{Ray, WalkError};
 use glam::DVec3;
 use std::fmt;
@@ -44,6 +44,9 @@ impl From<WalkError> for SeedError {
 /// Bounds are `[radial, polar, azimuthal]`; `max_bound[0]` is the sphere's radius. The
 /// angles follow the seed convention ([`Convention::Seed`]) and the indices the seed
 /// numbering: radial 1 is the outermost shell, angular bins count from 0 at `min_bound`.
+/// A ray lying in an angular boundary belongs to the bin below it, as in the seed's
+/// implementation ([`BoundaryTie::Below`]); SPEC section 4 lists where this function
+/// still differs from the seed's.
 ///
 /// ```
 /// use spherical_traversal::walk_spherical_volume;
@@ -95,7 +98,8 @@ pub fn walk_spherical_volume(
 
 /// The grid [`walk_spherical_volume`] walks: the seed convention, centred at
 /// `sphere_center`, with `sections[i]` uniform bins from `min_bound[i]` to `max_bound[i]`
-/// on the axes `[radial, polar, azimuthal]`. Walk it with [`SphericalGrid::walk`] for
+/// on the axes `[radial, polar, azimuthal]`, rays lying in an angular boundary in the bin
+/// below it ([`BoundaryTie::Below`]). Walk it with [`SphericalGrid::walk`] for
 /// the visits' times as well; [`VoxelIndex::to_seed`](crate::VoxelIndex::to_seed) gives
 /// the seed numbering.
 ///
@@ -124,5 +128,6 @@ pub fn seed_grid(
         .radial(axis(0))
         .polar(axis(1))
         .azimuthal(axis(2))
+        .boundary_tie(BoundaryTie::Below)
         .build()
 }

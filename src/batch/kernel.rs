@@ -21,6 +21,9 @@ use wide::{f32x8, f32x16, f64x4, f64x8};
 ///     tangent), closer than about `eps_f32 / sin a` of that, which may swap or merge, or
 ///     split a crossing that `f64` sees as one into two;
 ///   - rays within `1e-6 r_max` of tangent to a shell, which f32 cannot tell from tangent;
+///   - rays lying in an angular boundary that is not a coordinate plane
+///     ([`BoundaryTie`](crate::BoundaryTie)): f32 places them only to its own rounding,
+///     on either side of the boundary;
 ///   - rays within about `1e-6 r_max` of a fan's axis line, which takes in every ray
 ///     lying in one of its planes, or within rounding of one: f32 places the line only to
 ///     about `1e-7 r_max`, so it may pass the axis on the other side and sweep the bins

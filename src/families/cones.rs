@@ -24,6 +24,7 @@ use super::{Family, LaneFamily};
 use crate::frame::LocalRay;
 use crate::frame::lanes::{Column, Frames};
 use crate::grid::cone_axis::ConeAxis;
+use crate::grid::{BoundaryTie, LYING_TOLERANCE};
 use crate::simd::exact::diff_of_products;
 use crate::simd::{Int, Lanes, MAX_LANES, Real};
 
@@ -66,6 +67,66 @@ impl ConeAxis {
         let last = R::Int::select(strictly_above, n, n - one);
         let bin = R::Int::select((lo - one).eq(n), last, lo - one);
         R::Int::select(lo.eq(R::Int::splat(0)), -one, bin)
+    }
+}
+
+impl ConeAxis {
+    /// [`ConeAxis::bin_of`] of a point along which the line lies in a cone (a line
+    /// through the centre, in the direction of `p`), or of a point of a line lying in the
+    /// equatorial plane: where `p` lies in an edge's cone (exactly in the equatorial
+    /// plane, within [`LYING_TOLERANCE`] of the others), the grid's [`BoundaryTie`] picks
+    /// the bin on one side of it. The range's lowest edge opens the first bin, and its top
+    /// edge closes the last, under either rule.
+    #[inline(always)]
+    pub fn bin_of_lying<R: Real>(&self, p: [R; 3], live: R::Mask) -> R::Int {
+        let bin = self.bin_of(p, live);
+        let (lower, upper) = self.lying_on(p, bin);
+        let (one, n) = (R::Int::splat(1), R::Int::splat(self.n));
+        let (up, down) = match self.tie {
+            // Up across an upper edge it lies in, unless that is the top (which closes the
+            // last bin); down to the last bin from within the tolerance past the top.
+            BoundaryTie::Above => (upper & (bin + one).lt(n), lower & bin.eq(n)),
+            // Down across a lower edge it lies in, unless that is the lowest; up to the
+            // first bin from within the tolerance before the lowest edge.
+            BoundaryTie::Below => (upper & bin.eq(-one), lower & R::Int::splat(0).lt(bin)),
+        };
+        R::Int::select(up, bin + one, R::Int::select(down, bin - one, bin))
+    }
+
+    /// Whether the point `p`, in bin `bin` of [`ConeAxis::bin_of`], lies in the bin's
+    /// lower edge (exactly, or within its slack) and, if not, whether it lies within the
+    /// slack of its upper edge.
+    #[inline(always)]
+    fn lying_on<R: Real>(&self, p: [R; 3], bin: R::Int) -> (R::Mask, R::Mask) {
+        let zero = R::splat(0.0);
+        let rho = p[0].per_lane2(p[1], f64::hypot);
+        let z = p[2];
+        let size = rho.max(z.abs());
+        let n = R::Int::splat(self.n);
+        let on = |k: R::Int| {
+            let k_in = !k.lt(R::Int::splat(0)) & !n.lt(k);
+            let k = k.at_least(R::Int::splat(0)).at_most(n);
+            let (c, s, slack) = (self.cos.at(k), self.sin.at(k), self.slack.at(k));
+            // On the cone's own nappe (a pole edge is the half-axis of its sign).
+            let nappe = !s.eq(zero) | zero.lt(c * z);
+            k_in & nappe & (s * z - c * rho).abs().le(slack * size)
+        };
+        let lower = on(bin);
+        (lower, !lower & on(bin + R::Int::splat(1)))
+    }
+
+    /// Whether the direction `p` lies within the slack of a cone that is not the
+    /// equatorial plane: a line along it passing within [`LYING_TOLERANCE`] of the centre
+    /// lies in that cone.
+    #[inline(always)]
+    fn lies_near_cone<R: Real>(&self, p: [R; 3], live: R::Mask) -> R::Mask {
+        let bin = self.bin_of(p, live);
+        let (lower, upper) = self.lying_on(p, bin);
+        let k = bin
+            .at_least(R::Int::splat(0))
+            .at_most(R::Int::splat(self.n));
+        let inexact = R::splat(0.0).lt(self.slack.at(k));
+        (lower & inexact) | upper
     }
 }
 
@@ -236,7 +297,16 @@ impl<'g, R: Real> Cone<'g, R, R::Int, R::Mask> {
         );
         let x = diff_of_products(fx, dy, fy, dx);
         let h2 = fx * fx + fy * fy + z0 * z0;
-        let through = h2.eq(zero);
+        let mut through = h2.eq(zero);
+        // A line within the tolerance of the centre along a cone that is not the equatorial
+        // plane lies in that cone: it goes through the centre.
+        let near = live & !through & h2.le(R::splat(LYING_TOLERANCE * LYING_TOLERANCE));
+        if R::any(near) {
+            let dir = ray.dir;
+            let back = dir.map(|x| -x);
+            let along = axis.lies_near_cone(dir, near) | axis.lies_near_cone(back, near);
+            through = through | (near & along);
+        }
         // d(cos theta)/ds has the sign of (dz h2 - z0 b) - s (a z0 - b dz): theta is
         // monotone where the second term vanishes, constant where both do. Before the
         // extremum cos theta moves with sign(k); theta the other way.
@@ -278,6 +348,12 @@ impl<'g, R: Real> Cone<'g, R, R::Int, R::Mask> {
                 next: inf,
             },
         };
+        // A line in the equatorial plane: its bin by the tie rule.
+        let flat = live & constant & !through;
+        if R::any(flat) {
+            let lying = axis.bin_of_lying(ray.at(s0), flat);
+            cone.now.idx = R::Int::select(flat, lying, cone.now.idx);
+        }
         if R::any(live & through) {
             cone.start_through_center(ray, s0, live & through);
         }
@@ -294,8 +370,8 @@ impl<'g, R: Real> Cone<'g, R, R::Int, R::Mask> {
     /// -d before, of d after.
     #[inline(always)]
     fn start_through_center(&mut self, ray: &LocalRay<R>, s0: R, through: R::Mask) {
-        let after = self.axis.bin_of(ray.dir, through);
-        let before = self.axis.bin_of(ray.dir.map(|x| -x), through);
+        let after = self.axis.bin_of_lying(ray.dir, through);
+        let before = self.axis.bin_of_lying(ray.dir.map(|x| -x), through);
         let first = through & s0.lt(ray.s_closest);
         let now = &mut self.now;
         now.idx = R::Int::select(through, R::Int::select(first, before, after), now.idx);

@@ -24,6 +24,7 @@ use crate::frame::LocalRay;
 use crate::frame::lanes::{Column, Frames};
 use crate::grid::edges::search_from;
 use crate::grid::fan_axis::{FanAxis, FanPlane, OUTSIDE};
+use crate::grid::{BoundaryTie, LYING_TOLERANCE};
 use crate::simd::angle::approx_atan2;
 use crate::simd::exact::diff_of_products;
 use crate::simd::{Int, Lanes, MAX_LANES, Real};
@@ -103,6 +104,67 @@ impl FanAxis {
             g = R::Int::select(on_top, self.prev_gap(g), g);
         }
         g
+    }
+
+    /// [`FanAxis::classify`] of a direction along which the line lies in the fan's
+    /// boundaries (a line through the axis, or the foot of a line parallel to it): where
+    /// it lies in a bin-changing edge (exactly in a coordinate half-plane, within
+    /// [`LYING_TOLERANCE`] of the others), the grid's [`BoundaryTie`] picks the gap on one
+    /// side of the edge. The range's lowest edge opens the first bin, and a sector's top
+    /// edge closes the last, under either rule.
+    #[inline(always)]
+    pub fn classify_lying<R: Real>(&self, x: R, y: R, live: R::Mask) -> R::Int {
+        let g = self.classify(x, y, live);
+        let (lower, upper) = self.lying_on(x, y, g);
+        let one = R::Int::splat(1);
+        let next = g + one;
+        let changes = |e: R::Int| self.changes.at(e + R::Int::splat(self.len)).eq(one);
+        let top = R::Int::splat(self.top.unwrap_or(-1));
+        let (up, down) = match self.tie {
+            // Up across an upper edge the direction lies in, unless it is a sector's top;
+            // down to the last bin from within the tolerance above a sector's top.
+            BoundaryTie::Above => (upper & changes(next) & !next.eq(top), lower & g.eq(top)),
+            // Down across a lower edge it lies in, unless it is the range's lowest; up to
+            // the first bin from within the tolerance below the lowest edge.
+            BoundaryTie::Below => (
+                upper & next.eq(R::Int::splat(self.len)),
+                lower & changes(g) & !g.eq(R::Int::splat(0)),
+            ),
+        };
+        R::Int::select(
+            up,
+            self.next_gap(g),
+            R::Int::select(down, self.prev_gap(g), g),
+        )
+    }
+
+    /// Whether the direction `(x, y)`, in ring gap `g`, lies in the gap's lower edge
+    /// (exactly, or within its slack) and, if not, whether it lies within the slack below
+    /// its upper edge.
+    #[inline(always)]
+    fn lying_on<R: Real>(&self, x: R, y: R, g: R::Int) -> (R::Mask, R::Mask) {
+        let size = x.abs().max(y.abs());
+        let on = |e: R::Int| {
+            let (ex, ey) = self.entry(e);
+            let slack = self.slack.at(e + R::Int::splat(self.len));
+            (ex * y - ey * x).abs().le(slack * size)
+        };
+        let lower = on(g);
+        (lower, !lower & on(g + R::Int::splat(1)))
+    }
+
+    /// Whether the direction `(x, y)` lies within the slack of an edge that is not a
+    /// coordinate half-plane and changes the bin: a line along it passing within
+    /// [`LYING_TOLERANCE`] of the axis lies in that edge's half-plane.
+    #[inline(always)]
+    fn lies_near_edge<R: Real>(&self, x: R, y: R, live: R::Mask) -> R::Mask {
+        let g = self.classify(x, y, live);
+        let (lower, upper) = self.lying_on(x, y, g);
+        let len = R::Int::splat(self.len);
+        let one = R::Int::splat(1);
+        let inexact = R::splat(0.0).lt(self.slack.at(g + len));
+        let changes = |e: R::Int| self.changes.at(e + len).eq(one);
+        (lower & inexact & changes(g)) | (upper & changes(g + one))
     }
 
     /// Ring entry `g`'s unit vector, for any `g` in `-len..2 * len`.
@@ -258,7 +320,15 @@ impl<'g, R: Real, Q: Borrow<FanLine<R>>> Fan<'g, R, R::Int, R::Mask, Q> {
         // Parallel to the axis: a constant angle, that of `p0` (0 on the axis itself).
         let parallel = dx.eq(zero) & dy.eq(zero);
         let c = diff_of_products(p0x, dy, p0y, dx);
-        let through = !parallel & c.eq(zero);
+        let mut through = !parallel & c.eq(zero);
+        // A line within the tolerance of the axis along an edge that is not a coordinate
+        // half-plane lies in that edge's half-plane: it goes through the axis.
+        let reach = R::splat(LYING_TOLERANCE) * dx.abs().max(dy.abs());
+        let near = live & !parallel & !through & c.abs().le(reach);
+        if R::any(near) {
+            let along = axis.lies_near_edge(dx, dy, near) | axis.lies_near_edge(-dx, -dy, near);
+            through = through | (near & along);
+        }
         let sweeps = !parallel & !through;
         let one = R::Int::splat(1);
         let sense = R::Int::select(
@@ -270,7 +340,11 @@ impl<'g, R: Real, Q: Borrow<FanLine<R>>> Fan<'g, R, R::Int, R::Mask, Q> {
             R::select(parallel, p0x, p0x + dx * s0),
             R::select(parallel, p0y, p0y + dy * s0),
         );
-        let gap = axis.classify(start.0, start.1, live & !through);
+        let mut gap = axis.classify(start.0, start.1, live & !through & !parallel);
+        if R::any(live & parallel) {
+            let lying = axis.classify_lying(p0x, p0y, live & parallel);
+            gap = R::Int::select(parallel, lying, gap);
+        }
         let mut fan = Fan {
             axis,
             line,
@@ -286,8 +360,8 @@ impl<'g, R: Real, Q: Borrow<FanLine<R>>> Fan<'g, R, R::Int, R::Mask, Q> {
             // Through the axis: the angle of -D before, of D after.
             let through = live & through;
             let s_axis = -(p0x * dx + p0y * dy) / (dx * dx + dy * dy);
-            let after = axis.classify(dx, dy, through);
-            let before = axis.classify(-dx, -dy, through);
+            let after = axis.classify_lying(dx, dy, through);
+            let before = axis.classify_lying(-dx, -dy, through);
             let first = through & s0.lt(s_axis);
             fan.gap = R::Int::select(through, R::Int::select(first, before, after), fan.gap);
             fan.jump_gap = R::Int::select(first, after, fan.jump_gap);
@@ -592,7 +666,8 @@ mod tests {
             &uneven[..],
             &narrow[..],
         ] {
-            let axis = FanAxis::new(FanPlane::Xy, edges, Axis::Azimuthal).expect("valid");
+            let axis = FanAxis::new(FanPlane::Xy, edges, Axis::Azimuthal, BoundaryTie::Above)
+                .expect("valid");
             let mut probes = points(20_000);
             probes.push((0.0, 0.0));
             // Points on every ring entry, a hair to either side, and an ulp away in either

@@ -2,6 +2,7 @@
 //! exact at 0, pi/2 and pi, and their squares.
 
 use super::error::{Axis, GridError};
+use super::{BoundaryTie, LYING_TOLERANCE};
 use crate::simd::Table;
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -16,6 +17,11 @@ pub(crate) struct ConeAxis {
     pub sin: Table,
     pub cos2: Table,
     pub sin2: Table,
+    /// How far (the sine of the angle) a direction may lie off edge `k` and still lie in
+    /// its cone: 0 at 0, pi/2 and pi (exact), [`LYING_TOLERANCE`] otherwise.
+    pub slack: Table,
+    /// The bin of directions lying in a cone.
+    pub tie: BoundaryTie,
     /// Whether the axis is one bin from `theta = 0` to `pi`: its edges are the poles,
     /// lines no ray crosses, so the walkers leave the family out
     /// (`crate::families::whole`).
@@ -24,7 +30,7 @@ pub(crate) struct ConeAxis {
 
 impl ConeAxis {
     /// Builds the cone list for validated, strictly increasing `edges` in `[0, pi]`.
-    pub fn new(edges: &[f64], axis: Axis) -> Result<Self, GridError> {
+    pub fn new(edges: &[f64], axis: Axis, tie: BoundaryTie) -> Result<Self, GridError> {
         let lo = edges[0];
         let hi = edges[edges.len() - 1];
         let top = PI + 4.0 * f64::EPSILON * PI;
@@ -62,6 +68,19 @@ impl ConeAxis {
             n: edges.len() as i32 - 1,
             whole: edges.len() == 2 && cos[0] == 1.0 && cos[1] == -1.0,
             cos2: Table::new(cos.iter().map(|c| c * c).collect()),
+            slack: Table::new(
+                cos.iter()
+                    .zip(&sin)
+                    .map(|(&c, &s)| {
+                        if c == 0.0 || s == 0.0 {
+                            0.0
+                        } else {
+                            LYING_TOLERANCE
+                        }
+                    })
+                    .collect(),
+            ),
+            tie,
             sin2: Table::new(sin.iter().map(|s| s * s).collect()),
             cos: Table::new(cos),
             sin: Table::new(sin),

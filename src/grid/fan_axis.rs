@@ -7,6 +7,7 @@
 
 use super::error::{Axis, GridError};
 use super::limits::MAX_ANGLE;
+use super::{BoundaryTie, LYING_TOLERANCE};
 use crate::simd::angle::APPROX_ATAN2_ERROR;
 use crate::simd::{IntTable, Table};
 use glam::DVec2;
@@ -77,6 +78,11 @@ pub(crate) struct FanAxis {
     pub gap_bin: IntTable,
     /// Whether crossing ring entry `g` changes the bin (1) or not (0).
     pub changes: IntTable,
+    /// How far (the sine of the angle) a direction may lie off ring entry `g` and still
+    /// lie in it: 0 for a coordinate half-plane (exact), [`LYING_TOLERANCE`] otherwise.
+    pub slack: Table,
+    /// The bin of directions lying in an edge.
+    pub tie: BoundaryTie,
     /// Ring position of a sector's top edge (whose own points belong to the last bin).
     pub top: Option<i32>,
     /// Whether every ring entry is a bin boundary (no extra entries to skip).
@@ -103,7 +109,12 @@ fn three_turns<T: Clone>(values: &[T]) -> Vec<T> {
 
 impl FanAxis {
     /// Builds the ring for validated, strictly increasing `edges` (radians).
-    pub fn new(plane: FanPlane, edges: &[f64], axis: Axis) -> Result<Self, GridError> {
+    pub fn new(
+        plane: FanPlane,
+        edges: &[f64],
+        axis: Axis,
+        tie: BoundaryTie,
+    ) -> Result<Self, GridError> {
         let lo = edges[0];
         let hi = edges[edges.len() - 1];
         if lo.abs().max(hi.abs()) > MAX_ANGLE {
@@ -169,6 +180,13 @@ impl FanAxis {
             .map(|g| (gap_bin[(g + len - 1) % len] != gap_bin[g]) as i32)
             .collect();
         let ring_xy: Vec<f64> = ring.iter().flat_map(|e| [e.x, e.y]).collect();
+        let slack: Vec<f64> = ring
+            .iter()
+            .map(|e| {
+                let exact = e.x == 0.0 || e.y == 0.0;
+                if exact { 0.0 } else { LYING_TOLERANCE }
+            })
+            .collect();
         Ok(FanAxis {
             plane,
             n: n as i32,
@@ -177,6 +195,8 @@ impl FanAxis {
             ring: Table::new(three_turns(&ring_xy)),
             gap_bin: IntTable::new(three_turns(&gap_bin)),
             changes: IntTable::new(three_turns(&changes)),
+            slack: Table::new(three_turns(&slack)),
+            tie,
             simple: changes.iter().all(|&c| c == 1),
             gaps_per_radian: len as f64 / TAU,
             fast_angle: (0..len).all(|g| {

@@ -35,6 +35,80 @@ pub enum Convention {
     Physics,
 }
 
+/// Which bin a ray lying in an angular boundary surface belongs to (SPEC section 1): a
+/// fan's half-plane (a ray through the fan's axis, or parallel to it, in the plane of an
+/// edge), the physics equatorial plane, or a physics cone (a ray through the centre along
+/// one of its lines). Points off the boundaries, and rays that cross them, are classified
+/// by the half-open bins under either rule.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum BoundaryTie {
+    /// The bin above the boundary, whose lower edge it is: the half-open rule that every
+    /// point follows.
+    #[default]
+    Above,
+    /// The bin below it, which the boundary closes (the seed document's rule): an angle on
+    /// an interior edge belongs to the bin under the edge. The range's lowest edge still
+    /// belongs to the first bin (angle 0 of a full circle to bin 0), and a sector's top
+    /// edge closes the last bin under either rule.
+    Below,
+}
+
+impl BoundaryTie {
+    /// Both rules, the default first.
+    pub const ALL: &'static [BoundaryTie] = &[BoundaryTie::Above, BoundaryTie::Below];
+
+    /// The rule's name on the command line and in Python: `above` or `below`.
+    pub fn name(self) -> &'static str {
+        match self {
+            BoundaryTie::Above => "above",
+            BoundaryTie::Below => "below",
+        }
+    }
+}
+
+impl std::fmt::Display for BoundaryTie {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A name that no [`BoundaryTie`] has (its `FromStr`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UnknownBoundaryTie(pub String);
+
+impl std::fmt::Display for UnknownBoundaryTie {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "unknown boundary tie '{}' (expected above or below)",
+            self.0
+        )
+    }
+}
+
+impl std::error::Error for UnknownBoundaryTie {}
+
+impl std::str::FromStr for BoundaryTie {
+    type Err = UnknownBoundaryTie;
+
+    /// The rule called `name` ([`BoundaryTie::name`]).
+    fn from_str(name: &str) -> Result<Self, UnknownBoundaryTie> {
+        BoundaryTie::ALL
+            .iter()
+            .copied()
+            .find(|t| t.name() == name)
+            .ok_or_else(|| UnknownBoundaryTie(name.to_string()))
+    }
+}
+
+/// How close a ray must come to an angular boundary that is not a coordinate plane to lie
+/// in it ([`BoundaryTie`]): the sine of its angle to the boundary at most this, and its
+/// distance from the boundary's axis line (a fan's) or point (the centre, for a cone) at
+/// most this many units of the grid's local frame (`r_max` rounded up to a power of two).
+/// 64 ulps: the rounding of the edges' directions and of the ray's line, many times over.
+/// A ray's side of a coordinate plane is exact (SPEC section 1).
+pub const LYING_TOLERANCE: f64 = 64.0 * f64::EPSILON;
+
 /// The polar family's precomputed geometry.
 #[derive(Clone, Debug)]
 pub(crate) enum PolarAxis {
@@ -67,6 +141,7 @@ pub struct SphericalGrid {
     pub(crate) polar: PolarAxis,
     pub(crate) azimuthal: FanAxis,
     specialised: bool,
+    boundary_tie: BoundaryTie,
 }
 
 impl SphericalGrid {
@@ -80,6 +155,7 @@ impl SphericalGrid {
             polar: None,
             azimuthal: None,
             specialise: true,
+            boundary_tie: BoundaryTie::Above,
         }
     }
 
@@ -143,6 +219,23 @@ impl SphericalGrid {
         self.specialised
     }
 
+    /// The bin of rays lying in an angular boundary ([`GridBuilder::boundary_tie`]).
+    pub fn boundary_tie(&self) -> BoundaryTie {
+        self.boundary_tie
+    }
+
+    /// The same grid with rays lying in an angular boundary in the bin `tie` gives
+    /// ([`GridBuilder::boundary_tie`]).
+    pub fn with_boundary_tie(mut self, tie: BoundaryTie) -> Self {
+        self.boundary_tie = tie;
+        self.azimuthal.tie = tie;
+        match &mut self.polar {
+            PolarAxis::Fan(axis) => axis.tie = tie,
+            PolarAxis::Cone(axis) => axis.tie = tie,
+        }
+        self
+    }
+
     /// Outer radius `r_N`.
     pub fn r_max(&self) -> f64 {
         self.radial_edges[self.radial_edges.len() - 1]
@@ -158,6 +251,7 @@ pub struct GridBuilder {
     polar: Option<Edges>,
     azimuthal: Option<Edges>,
     specialise: bool,
+    boundary_tie: BoundaryTie,
 }
 
 impl GridBuilder {
@@ -194,6 +288,14 @@ impl GridBuilder {
         self
     }
 
+    /// Which bin a ray lying in an angular boundary surface belongs to (default
+    /// [`BoundaryTie::Above`], the half-open rule; the seed-compatible function uses
+    /// [`BoundaryTie::Below`]).
+    pub fn boundary_tie(mut self, tie: BoundaryTie) -> Self {
+        self.boundary_tie = tie;
+        self
+    }
+
     /// Validates everything and precomputes the boundary geometry.
     pub fn build(self) -> Result<SphericalGrid, GridError> {
         if !self.center.is_finite() {
@@ -226,14 +328,15 @@ impl GridBuilder {
             .azimuthal
             .unwrap_or(Edges::uniform(0.0, TAU, 1))
             .resolve(Axis::Azimuthal)?;
+        let tie = self.boundary_tie;
         let (mut polar, mut azimuthal) = match self.convention {
             Convention::Seed => (
-                PolarAxis::Fan(FanAxis::new(FanPlane::Xy, &polar_edges, Axis::Polar)?),
-                FanAxis::new(FanPlane::Xz, &azimuthal_edges, Axis::Azimuthal)?,
+                PolarAxis::Fan(FanAxis::new(FanPlane::Xy, &polar_edges, Axis::Polar, tie)?),
+                FanAxis::new(FanPlane::Xz, &azimuthal_edges, Axis::Azimuthal, tie)?,
             ),
             Convention::Physics => (
-                PolarAxis::Cone(ConeAxis::new(&polar_edges, Axis::Polar)?),
-                FanAxis::new(FanPlane::Xy, &azimuthal_edges, Axis::Azimuthal)?,
+                PolarAxis::Cone(ConeAxis::new(&polar_edges, Axis::Polar, tie)?),
+                FanAxis::new(FanPlane::Xy, &azimuthal_edges, Axis::Azimuthal, tie)?,
             ),
         };
         if !self.specialise {
@@ -262,6 +365,7 @@ impl GridBuilder {
             polar,
             azimuthal,
             specialised: self.specialise,
+            boundary_tie: tie,
         })
     }
 }

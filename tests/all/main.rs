@@ -5,6 +5,7 @@
 
 mod bad_input;
 mod batch;
+mod boundary_tie;
 mod chord;
 mod layers;
 mod oracle;
@@ -13,5 +14,6 @@ mod project;
 mod runs;
 mod scenes;
 mod seed_examples;
+mod seed_suite;
 mod seed_workload;
 mod stiff;
