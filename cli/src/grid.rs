@@ -3,7 +3,7 @@
 
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use glam::DVec3;
-use spherical_traversal::{Convention, Edges, SphericalGrid};
+use spherical_traversal::{BoundaryTie, Convention, Edges, SphericalGrid};
 use std::str::FromStr;
 
 /// The grid: its centre and the edges of its three axes. The convention is each command's
@@ -35,6 +35,11 @@ pub struct GridArgs {
     /// The azimuthal edges, strictly increasing
     #[arg(long, value_name = "E0,...,EN", value_parser = explicit, allow_hyphen_values = true)]
     pub azimuthal_edges: Option<Edges>,
+    /// The bin of a ray lying in an angular boundary: above it (the half-open rule) or
+    /// below it (the seed's)
+    #[arg(long, value_name = "RULE", default_value = "above",
+          value_parser = named::<BoundaryTie>(BoundaryTie::ALL.iter().map(|t| t.name())))]
+    pub boundary_tie: BoundaryTie,
 }
 
 impl GridArgs {
@@ -59,7 +64,8 @@ impl GridArgs {
             .ok_or("--radial MIN,MAX,N or --radial-edges E0,...,EN is required")?;
         let mut builder = SphericalGrid::builder(convention)
             .center(self.center.unwrap_or(DVec3::ZERO))
-            .radial(radial);
+            .radial(radial)
+            .boundary_tie(self.boundary_tie);
         if let Some(p) = self.polar.clone().or_else(|| self.polar_edges.clone()) {
             builder = builder.polar(p);
         }

@@ -187,7 +187,7 @@ fn scene(args: &Args) -> Result<Scene, String> {
         args.grid
             .build(args.convention.unwrap_or(Convention::Physics))?
     } else {
-        scene::demo_grid()
+        scene::demo_grid().with_boundary_tie(args.grid.boundary_tie)
     };
     let ea = args.integrator == Builtin::EmissionAbsorption;
     if args.absorption.is_some() && !ea {

@@ -60,14 +60,18 @@ class WalkMany(NamedTuple):
 class SphericalGrid(_native.SphericalGrid):
     """A spherical grid: radial shells x polar sections x azimuthal sections around ``center``.
 
-    ``SphericalGrid(radial, polar=None, azimuthal=None, center=None, convention="physics")``
+    ``SphericalGrid(radial, polar=None, azimuthal=None, center=None, convention="physics",
+    boundary_tie="above")``
 
     Each axis is an array of strictly increasing edges or a tuple ``(lo, hi, n)`` (``n`` an
     int) of ``n`` uniform bins; ``polar`` and ``azimuthal`` default to one bin over their
     whole range. ``convention="physics"``: polar angle theta from +z in ``[0, pi]``, azimuth
     phi from +x towards +y in ``[0, 2 pi)`` (yt's spherical geometry); ``"seed"``: the seed
-    document's angles. Fields on the grid have shape ``grid.shape``, ``(n_radial, n_polar,
-    n_azimuthal)``. Grids pickle.
+    document's angles. ``boundary_tie`` is the bin of a ray lying in an angular boundary (a
+    fan's half-plane, the equatorial plane, a cone through the centre): ``"above"`` it, the
+    half-open rule every point follows, or ``"below"`` it, the seed's rule (which
+    ``walk_spherical_volume`` follows unless given ``boundary_tie="above"``). Fields on the
+    grid have shape ``grid.shape``, ``(n_radial, n_polar, n_azimuthal)``. Grids pickle.
     """
 
     __slots__ = ()

@@ -26,6 +26,7 @@ def walk_spherical_volume(
     t_begin: float,
     t_end: float,
     return_times: bool = False,
+    boundary_tie: str = "below",
 ) -> Union[NDArray[np.int64], Tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]]: ...
 
 class SphericalGrid:
@@ -36,11 +37,14 @@ class SphericalGrid:
         azimuthal: Optional[Axis] = None,
         center: Optional[ArrayLike] = None,
         convention: str = "physics",
+        boundary_tie: str = "above",
     ) -> "SphericalGrid": ...
     @property
     def shape(self) -> Tuple[int, int, int]: ...
     @property
     def convention(self) -> str: ...
+    @property
+    def boundary_tie(self) -> str: ...
     @property
     def center(self) -> Tuple[float, float, float]: ...
     @property

@@ -128,12 +128,13 @@ fn rows<'py, T: numpy::Element>(py: Python<'py>, rows: Vec<[T; 3]>) -> Bound<'py
 /// ray `ray_origin + t * ray_direction`, `t` in `[t_begin, t_end]`, passes through, as an
 /// `(N, 3)` int64 array of `[radial, polar, azimuthal]` in the seed's numbering (radial 1
 /// is the outermost shell). With `return_times=True`, also the `t_enter` and `t_exit`
-/// arrays of the visits.
+/// arrays of the visits. A ray lying in an angular boundary belongs to the bin below it,
+/// as in the seed (`boundary_tie="below"`; `"above"` for the half-open rule).
 #[pyfunction]
 #[pyo3(signature = (
     ray_origin, ray_direction, min_bound, max_bound, num_radial_sections,
     num_polar_sections, num_azimuthal_sections, sphere_center, t_begin, t_end,
-    return_times = false,
+    return_times = false, boundary_tie = "below",
 ))]
 #[allow(clippy::too_many_arguments)]
 fn walk_spherical_volume<'py>(
@@ -149,7 +150,9 @@ fn walk_spherical_volume<'py>(
     t_begin: f64,
     t_end: f64,
     return_times: bool,
+    boundary_tie: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let tie = self::boundary_tie(boundary_tie)?;
     let grid = st::seed_grid(
         vec3("min_bound", &min_bound)?.to_array(),
         vec3("max_bound", &max_bound)?.to_array(),
@@ -160,7 +163,8 @@ fn walk_spherical_volume<'py>(
         ],
         vec3("sphere_center", &sphere_center)?.to_array(),
     )
-    .map_err(|e| value_error(st::SeedError::Grid(e)))?;
+    .map_err(|e| value_error(st::SeedError::Grid(e)))?
+    .with_boundary_tie(tie);
     let ray = st::Ray::with_range(
         vec3("ray_origin", &ray_origin)?,
         vec3("ray_direction", &ray_direction)?,
@@ -228,7 +232,9 @@ fn edges_to_python<'py>(py: Python<'py>, edges: &Option<st::Edges>) -> PyResult<
 /// Each axis is an array of strictly increasing edges or a tuple `(lo, hi, n)` of `n`
 /// uniform bins; `polar` and `azimuthal` default to one bin over their whole range.
 /// `convention` is `"physics"` (polar theta from +z in [0, pi], azimuthal phi from +x
-/// around +z) or `"seed"` (the seed document's angles). Grids pickle.
+/// around +z) or `"seed"` (the seed document's angles). `boundary_tie`: the bin of a ray
+/// lying in an angular boundary, `"above"` it (the half-open rule) or `"below"` (the
+/// seed's). Grids pickle.
 #[pyclass(
     name = "SphericalGrid",
     module = "spherical_traversal._native",
@@ -250,6 +256,11 @@ fn convention(name: &str) -> PyResult<st::Convention> {
             "unknown convention {name:?}: expected \"physics\" or \"seed\""
         ))),
     }
+}
+
+/// The boundary tie rule called `name`.
+fn boundary_tie(name: &str) -> PyResult<st::BoundaryTie> {
+    name.parse().map_err(value_error)
 }
 
 /// The kernel called `name`.
@@ -402,6 +413,7 @@ impl Grid {
     #[new]
     #[pyo3(signature = (
         radial, polar = None, azimuthal = None, center = None, convention = "physics",
+        boundary_tie = "above",
     ))]
     fn new(
         radial: &Bound<'_, PyAny>,
@@ -409,13 +421,15 @@ impl Grid {
         azimuthal: Option<&Bound<'_, PyAny>>,
         center: Option<PyArrayLike1<'_, f64, AllowTypeChange>>,
         convention: &str,
+        boundary_tie: &str,
     ) -> PyResult<Self> {
         let axes = [
             Some(edges("radial", radial)?),
             polar.map(|p| edges("polar", p)).transpose()?,
             azimuthal.map(|a| edges("azimuthal", a)).transpose()?,
         ];
-        let mut builder = st::SphericalGrid::builder(self::convention(convention)?);
+        let mut builder = st::SphericalGrid::builder(self::convention(convention)?)
+            .boundary_tie(self::boundary_tie(boundary_tie)?);
         if let Some(c) = &center {
             builder = builder.center(vec3("center", c)?);
         }
@@ -445,6 +459,12 @@ impl Grid {
             st::Convention::Physics => "physics",
             st::Convention::Seed => "seed",
         }
+    }
+
+    /// `"above"` or `"below"`: the bin of a ray lying in an angular boundary.
+    #[getter]
+    fn boundary_tie(&self) -> &'static str {
+        self.grid.boundary_tie().name()
     }
 
     /// The centre `(x, y, z)`.
@@ -493,6 +513,7 @@ impl Grid {
                 edges_to_python(py, a)?,
                 me.center().into_pyobject(py)?.into_any(),
                 me.convention().into_pyobject(py)?.into_any(),
+                me.boundary_tie().into_pyobject(py)?.into_any(),
             ],
         )?;
         PyTuple::new(py, [slf.get_type().into_any(), args.into_any()])

@@ -430,3 +430,38 @@ fn every_listed_kernel_gives_the_same_output() {
         }
     }
 }
+
+#[test]
+fn the_boundary_tie_rule() {
+    // Along the x axis, 8 polar sections: the line's first half lies in the polar
+    // half-plane at pi, bin 4 above it (the default), 3 below it (the seed's rule).
+    let mut args = SEED_GRID.to_vec();
+    args[3] = "0,6.283185307179586,8";
+    let polar = |extra: &[&str]| -> Vec<u32> {
+        let mut all = args.clone();
+        all.extend(extra);
+        let out = run(&all, "-15 0 0 1 0 0 0 inf\n");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let stdout = String::from_utf8(out.stdout).unwrap();
+        parse_groups(stdout.lines().next().unwrap())
+            .iter()
+            .map(|g| g.0[1])
+            .collect()
+    };
+    assert_eq!(polar(&[]), [4, 4, 4, 4, 0, 0, 0, 0]);
+    assert_eq!(
+        polar(&["--boundary-tie", "above"]),
+        [4, 4, 4, 4, 0, 0, 0, 0]
+    );
+    assert_eq!(
+        polar(&["--boundary-tie", "below"]),
+        [3, 3, 3, 3, 0, 0, 0, 0]
+    );
+    let out = run(&["--radial", "0,1,1", "--boundary-tie", "sideways"], "");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("[possible values: above, below]"));
+}
