@@ -4,8 +4,9 @@
 //! is generated from this file by cbindgen (`tests/header.rs` fails when it is stale).
 //!
 //! Every call returns a status (`ST_OK`, or a negative `ST_ERROR_*`) and, on failure, leaves
-//! a message that `st_last_error` returns on the same thread. Nothing crosses the boundary
-//! as a panic: a panic inside a call is caught and returned as `ST_ERROR_INTERNAL`.
+//! a message that `st_last_error` returns on the same thread. No panic crosses the
+//! boundary: a panic inside a call is caught and returned as `ST_ERROR_INTERNAL` (running
+//! out of memory aborts, as it does in C++ without exceptions).
 //!
 //! Thread safety: a grid is immutable once created and may be used by any number of
 //! threads at once; a CSR result likewise. The batch calls run on the library's thread
@@ -122,7 +123,7 @@ pub struct st_ray {
 pub struct st_visit {
     /// `[radial, polar, azimuthal]`.
     pub index: [u32; 3],
-    /// Unspecified.
+    /// Indeterminate (padding): never read it, nor compare or hash whole `st_visit`s.
     pub reserved: u32,
     /// Where the ray enters the voxel.
     pub t_enter: f64,
@@ -168,7 +169,9 @@ pub type st_ray8 = st_rays<8>;
 /// A packet of 16 rays.
 pub type st_ray16 = st_rays<16>;
 
-/// A camera (SPEC section 6). Zeros ask for the defaults.
+/// A camera (SPEC section 6). Zeros ask for the defaults of `up` (all three zero), `extent`
+/// (both zero) and `fov_y`; `view` (orthographic), `eye` (pinhole), `width` and `height`
+/// must be given.
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct st_camera {
@@ -205,7 +208,8 @@ pub struct st_csr {
 /// Called once per ray of `st_walk_batch_each`, from the library's worker threads
 /// (concurrently, in no particular order): `error` is null and `visits[0..count]` the
 /// ray's visits, or `error` is the reason the ray is invalid (and `count` 0). The pointers
-/// are valid during the call only.
+/// are valid during the call only. The callback must not throw (C++) or `longjmp` out: it
+/// returns into the library's threads.
 pub type st_ray_callback = Option<
     unsafe extern "C" fn(
         user: *mut c_void,
@@ -246,7 +250,7 @@ fn call(body: impl FnOnce() -> Result<(), Failure>) -> i32 {
         Ok(()) => ST_OK,
         Err(Failure(code, message)) => {
             let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
-            LAST_ERROR.with(|e| *e.borrow_mut() = message);
+            let _ = LAST_ERROR.try_with(|e| *e.borrow_mut() = message);
             code
         }
     }
@@ -256,7 +260,10 @@ fn call(body: impl FnOnce() -> Result<(), Failure>) -> i32 {
 /// next failing call on this thread.
 #[unsafe(no_mangle)]
 pub extern "C" fn st_last_error() -> *const c_char {
-    LAST_ERROR.with(|e| e.borrow().as_ptr())
+    // `try_with`: a call during the thread's teardown gets an empty message, not an abort.
+    LAST_ERROR
+        .try_with(|e| e.borrow().as_ptr())
+        .unwrap_or(c"".as_ptr())
 }
 
 /// The library's version, e.g. `"0.1.0"` (static).
@@ -301,6 +308,19 @@ unsafe fn name(name: *const c_char, default: &str) -> Result<&str, Failure> {
     unsafe { CStr::from_ptr(name) }
         .to_str()
         .map_err(|_| Failure::invalid("a name is not UTF-8"))
+}
+
+/// The most threads a batch may ask for.
+const MAX_THREADS: usize = 4096;
+
+/// `threads`, or why not.
+fn threads(threads: usize) -> Result<usize, Failure> {
+    if threads > MAX_THREADS {
+        return Err(Failure::invalid(format!(
+            "threads must be at most {MAX_THREADS}, got {threads}"
+        )));
+    }
+    Ok(threads)
 }
 
 /// The kernel called `kernel` (null: `auto`).
@@ -474,7 +494,8 @@ unsafe fn deliver(
 
 /// Walks one ray with the scalar walker into `visits` (room for `capacity`): `ST_OK` with
 /// `*count` visits; `ST_ERROR_BUFFER` with `*count` the number needed (the first `capacity`
-/// written); `ST_ERROR_INVALID` for a bad ray.
+/// written); `ST_ERROR_INVALID` for a bad ray (`*count` 0). `capacity` 0 (and `visits`
+/// null) asks for the count: `ST_ERROR_BUFFER` with it, or `ST_OK` for a ray with none.
 ///
 /// # Safety
 /// `grid`, `ray` and `count` are null or valid; `visits` is valid for `capacity` writes
@@ -493,6 +514,11 @@ pub unsafe extern "C" fn st_walk(
         if count.is_null() {
             return Err(Failure::null("count"));
         }
+        if capacity > 0 && visits.is_null() {
+            return Err(Failure::null("visits"));
+        }
+        // SAFETY: `count` is non-null and writable by the caller's contract.
+        unsafe { count.write(0) };
         let walked = grid.grid.walk_vec(&ray.ray()).map_err(Failure::invalid)?;
         // SAFETY: the caller's contract.
         unsafe { deliver(&walked, visits, capacity, count) }
@@ -531,7 +557,7 @@ pub unsafe extern "C" fn st_walk_batch(
             .grid
             .batch()
             .kernel(kernel)
-            .threads(threads)
+            .threads(self::threads(threads)?)
             .walk_csr(&CRays(rays));
         let messages = csr
             .errors
@@ -662,7 +688,11 @@ pub unsafe extern "C" fn st_walk_batch_each(
         };
         let callback = callback.ok_or_else(|| Failure::null("callback"))?;
         let user = User(user);
-        let batch = grid.grid.batch().kernel(kernel).threads(threads);
+        let batch = grid
+            .grid
+            .batch()
+            .kernel(kernel)
+            .threads(self::threads(threads)?);
         batch.for_each_ray(&CRays(rays), |i, visits| {
             let user = &user;
             match visits {
@@ -682,13 +712,7 @@ pub unsafe extern "C" fn st_walk_batch_each(
     })
 }
 
-/// Walks the valid lanes of a packet of `N` rays (Embree's `rtcIntersectN` layout and
-/// masks): lane `i`'s visits go to `visits[i * capacity ..]`, their number to `counts[i]`
-/// and its status to `status[i]` (`ST_OK`, `ST_ERROR_BUFFER` with the count needed, or
-/// `ST_ERROR_INVALID`); invalid lanes get count 0 and `ST_OK`. The call returns `ST_OK` if
-/// every valid lane did, else the first failing lane's status (its message in
-/// `st_last_error`). The lanes are walked as one packet of the `f64` kernel of their
-/// width, the scalar walker's visits bit for bit.
+/// [`st_walk4`] for `N` lanes.
 ///
 /// # Safety
 /// `valid`, `counts` and `status` point to `N` values; `grid` and `rays` are valid;
@@ -716,6 +740,15 @@ unsafe fn walk_packet<const N: usize>(
         }
         if capacity > 0 && visits.is_null() {
             return Err(Failure::null("visits"));
+        }
+        let room = N
+            .checked_mul(capacity)
+            .and_then(|v| v.checked_mul(size_of::<st_visit>()))
+            .filter(|&bytes| bytes <= isize::MAX as usize);
+        if room.is_none() {
+            return Err(Failure::invalid(format!(
+                "capacity {capacity} per lane is more than memory holds"
+            )));
         }
         let lanes: Vec<usize> = (0..N).filter(|&i| valid[i] == ST_LANE_VALID).collect();
         let batch: Vec<Ray> = lanes
@@ -752,11 +785,12 @@ unsafe fn walk_packet<const N: usize>(
             let outcome = match errors.next_if(|e| e.0 == k) {
                 Some((_, e)) => Err(Failure::invalid(format!("lane {lane}: {e}"))),
                 // SAFETY: lane `lane`'s part of `visits` holds `capacity` values (the
-                // caller's contract); `counts` holds `N`.
+                // caller's contract; `N * capacity` values fit in memory, checked above);
+                // `counts` holds `N`. A null `visits` has `capacity` 0: offset 0.
                 None => unsafe {
                     deliver(
                         csr.visits_of(k),
-                        visits.wrapping_add(lane * capacity),
+                        visits.add(lane * capacity),
                         capacity,
                         counts.add(lane),
                     )
@@ -772,8 +806,17 @@ unsafe fn walk_packet<const N: usize>(
     })
 }
 
-/// A packet of 4 rays; see `walk_packet` in the crate documentation: lane `i` is walked
-/// where `valid[i]` is `-1`, its visits written to `visits[i * capacity ..]`.
+/// Walks the valid lanes of a packet of 4 rays (Embree's `rtcIntersect4` layout and masks:
+/// lane `i` is walked where `valid[i]` is `-1`): lane `i`'s visits go to
+/// `visits[i * capacity ..]` (room for `capacity` each; `visits` may be null when
+/// `capacity` is 0, to ask for the counts), their number to `counts[i]` and its status to
+/// `status[i]`: `ST_OK`, `ST_ERROR_BUFFER` with the count needed (the first `capacity`
+/// written), or `ST_ERROR_INVALID` (count 0); invalid lanes get count 0 and `ST_OK`. The
+/// call returns `ST_OK` if every valid lane did, else the first failing lane's status (its
+/// message in `st_last_error`); on a null or oversized argument it returns at once,
+/// `counts` and `status` unwritten. The lanes are walked as one packet of the `f64` packet
+/// kernel (4 lanes here, 8 for `st_walk8`, two of 8 for `st_walk16`): the scalar walker's
+/// visits bit for bit.
 ///
 /// # Safety
 /// `valid`, `counts` and `status` point to 4 values; `grid` and `rays` are valid;
@@ -862,7 +905,7 @@ fn camera(c: &st_camera, grid: &SphericalGrid) -> Result<Camera, Failure> {
 /// Renders the projection of SPEC section 6 into `image` (`width * height` doubles, row 0
 /// at the top): `field` has one value per voxel in native C order (`field_len` of them),
 /// `integrator` is a built-in's name (`"sum"`, `"mean"`, `"max"`, `"min"`, `"voxel-sum"`,
-/// `"emission-absorption"`), `absorption` (same length; null unless emission-absorption)
+/// `"emission-absorption"`; null: `"sum"`), `absorption` (same length; null unless emission-absorption)
 /// and `stop_below` (emission-absorption's transmittance cutoff, 0 for none) as there,
 /// `kernel` a kernel's name (null: `"auto"`), `threads` 0 for every core.
 ///
@@ -917,10 +960,16 @@ pub unsafe extern "C" fn st_project(
             .grid
             .projection(camera)
             .kernel(kernel)
-            .threads(threads)
+            .threads(self::threads(threads)?)
             .render_builtin(&chosen)
             .map_err(Failure::invalid)?;
         let out = rendered.pixels();
+        if out.len() != image_len {
+            return Err(Failure(
+                ST_ERROR_INTERNAL,
+                format!("{} pixels rendered", out.len()),
+            ));
+        }
         // SAFETY: `image` holds `image_len == out.len()` writable doubles.
         unsafe { std::ptr::copy_nonoverlapping(out.as_ptr(), image, out.len()) };
         Ok(())

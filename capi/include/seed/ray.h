@@ -16,6 +16,15 @@ struct Ray final {
                    : direction.y() != 0.0 ? Y_DIRECTION
                                           : Z_DIRECTION) {}
   BoundVec3 pointAtParameter(double t) const noexcept { return origin_ + direction_ * t; }
+  // The time at which the ray has moved `distance` along its unit direction's non-zero
+  // coordinate, as the seed's `Ray` computes it.
+  double timeOfIntersectionAt(double distance) const noexcept {
+    return unit_direction_[nzd_index_] * distance * inverse_direction_[nzd_index_];
+  }
+  // The time at which the ray's non-zero coordinate reaches `p`'s.
+  double timeOfIntersectionAt(const Vec3 &p) const noexcept {
+    return (p[nzd_index_] - origin_[nzd_index_]) * inverse_direction_[nzd_index_];
+  }
   const BoundVec3 &origin() const noexcept { return origin_; }
   const FreeVec3 &direction() const noexcept { return direction_; }
   const FreeVec3 &invDirection() const noexcept { return inverse_direction_; }

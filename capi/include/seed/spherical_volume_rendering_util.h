@@ -1,8 +1,10 @@
 // The seed's C++ API, as a drop-in over spherical-traversal's C ABI:
 // `svr::walkSphericalVolume` in both of the seed's forms, the seed document's version with
-// `t_begin` and `t_end`. Code written for the seed compiles unchanged with
-// `-I<spherical-traversal>/capi/include/seed -I<spherical-traversal>/capi/include` and links
-// with `-lspherical_traversal_c`.
+// `t_begin` and `t_end`. Code written against the seed's public API (these functions, `Ray`,
+// the vector types, `svr::SphereBound`, `svr::SphericalVoxelGrid`'s constructor and section
+// and radius accessors) compiles unchanged with `-I<spherical-traversal>/capi/include/seed
+// -I<spherical-traversal>/capi/include` and links with `-lspherical_traversal_c`; the grid's
+// precomputed internals (`pMaxPolar` and the like) are not offered.
 //
 // The voxels are the seed's numbering (radial 1 is the outermost shell, angular bins from 0
 // at the lower bound) and follow the seed's rule for rays lying in an angular boundary (the

@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "spherical_traversal.h"
 #include "vec3.h"
@@ -24,6 +25,17 @@ struct SphereBound {
   double radial;
   double polar;
   double azimuthal;
+};
+
+// Two of the seed's helper types, for code that names them.
+struct LineSegment {
+  double P1;
+  double P2;
+};
+
+struct TrigonometricValues {
+  double cosine;
+  double sine;
 };
 
 struct SphericalVoxelGrid {

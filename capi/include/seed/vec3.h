@@ -4,9 +4,11 @@
 #ifndef SPHERICAL_VOLUME_RENDERING_VEC3_H
 #define SPHERICAL_VOLUME_RENDERING_VEC3_H
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <numeric>
 
 // The coordinate a ray's direction is non-zero in (`Ray::NonZeroDirectionIndex`).
 enum DirectionIndex { X_DIRECTION = 0, Y_DIRECTION = 1, Z_DIRECTION = 2 };

@@ -1,7 +1,7 @@
 // From C++: the packet calls against single-ray calls (every lane's visits bit for bit,
 // masks respected), the per-ray callback against single-ray calls, and the seed's C++ API
 // drop-in on the seed document's worked examples.
-#include <atomic>
+#include <cstdlib>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -55,17 +55,32 @@ static void check_packets(const st_grid *grid, Walk walk, std::mt19937_64 &rng) 
       packet.t_begin[i] = r.t_begin, packet.t_end[i] = r.t_end;
       valid[i] = (rng() % 5 == 0) ? 0 : ST_LANE_VALID;
     }
-    const std::size_t capacity = 256;
+    // Now and then a lane with a zero direction, which fails alone.
+    const std::size_t bad = round % 3 == 0 ? rng() % N : N;
+    if (bad < N) {
+      packet.dir_x[bad] = packet.dir_y[bad] = packet.dir_z[bad] = 0.0;
+      rays[bad].direction[0] = rays[bad].direction[1] = rays[bad].direction[2] = 0.0;
+    }
+    // Every other round, room for 3 visits a lane: the longer lanes report their counts.
+    const std::size_t capacity = round % 2 ? 3 : 256;
     std::vector<st_visit> visits(N * capacity);
     std::size_t counts[N];
     int32_t status[N];
-    CHECK(walk(valid, grid, &packet, visits.data(), capacity, counts, status) == ST_OK);
+    walk(valid, grid, &packet, visits.data(), capacity, counts, status);
     for (std::size_t i = 0; i < N; i++) {
-      CHECK(status[i] == ST_OK);
-      if (valid[i] == ST_LANE_VALID) {
-        CHECK(same(&visits[i * capacity], walk_one(grid, rays[i]), counts[i]));
+      if (valid[i] != ST_LANE_VALID) {
+        CHECK(counts[i] == 0 && status[i] == ST_OK);
+        continue;
+      }
+      const auto want = walk_one(grid, rays[i]);
+      if (i == bad) {
+        CHECK(status[i] == ST_ERROR_INVALID && counts[i] == 0);
+      } else if (want.size() > capacity) {
+        CHECK(status[i] == ST_ERROR_BUFFER && counts[i] == want.size());
+        const std::vector<st_visit> head(want.begin(), want.begin() + capacity);
+        CHECK(same(&visits[i * capacity], head, capacity));
       } else {
-        CHECK(counts[i] == 0);
+        CHECK(status[i] == ST_OK && same(&visits[i * capacity], want, counts[i]));
       }
     }
   }
@@ -74,17 +89,27 @@ static void check_packets(const st_grid *grid, Walk walk, std::mt19937_64 &rng) 
 struct Collected {
   std::mutex lock;
   std::vector<std::vector<st_visit>> visits;
-  std::atomic<int> calls{0};
+  std::vector<int> calls;
+  std::vector<bool> failed;
 };
 
+// The callback must not throw: it returns into the library's threads.
 static void collect(void *user, std::size_t ray, const st_visit *visits, std::size_t count,
-                    const char *error) {
+                    const char *error) noexcept {
   auto *c = static_cast<Collected *>(user);
-  std::lock_guard<std::mutex> guard(c->lock);
-  c->visits[ray].assign(visits, visits + count);
-  if (error != nullptr) c->visits[ray].clear();
-  c->calls++;
+  try {
+    std::lock_guard<std::mutex> guard(c->lock);
+    c->visits[ray].assign(visits, visits + count);
+    c->calls[ray]++;
+    c->failed[ray] = error != nullptr;
+  } catch (...) {
+    std::abort();
+  }
 }
+
+// Defined in seed_second_unit.cpp, which includes the drop-in's headers too (they must link
+// from several translation units): the seed document's first example's voxel count.
+std::size_t seed_example_voxels_elsewhere();
 
 int main() {
   // A physics grid with a hollow core and a sector: the packets' kernels on a general grid.
@@ -112,12 +137,18 @@ int main() {
   rays[17].direction[0] = rays[17].direction[1] = rays[17].direction[2] = 0.0;
   Collected collected;
   collected.visits.resize(rays.size());
+  collected.calls.assign(rays.size(), 0);
+  collected.failed.assign(rays.size(), false);
   CHECK(st_walk_batch_each(grid, rays.data(), rays.size(), "f64x8", 2, collect, &collected) == ST_OK);
-  CHECK(collected.calls == 500);
+  int hits = 0;
   for (std::size_t i = 0; i < rays.size(); i++) {
+    CHECK(collected.calls[i] == 1);
+    CHECK(collected.failed[i] == (i == 17));
     auto want = walk_one(grid, rays[i]);
     CHECK(same(collected.visits[i].data(), want, collected.visits[i].size()));
+    hits += !want.empty();
   }
+  CHECK(hits > 100);
   st_grid_destroy(grid);
 
   // The seed's C++ API: the seed document's two worked examples, in both forms.
@@ -156,6 +187,11 @@ int main() {
                                       BoundVec3(0.0, 0.0, 0.0));
   CHECK(!empty.valid() && !empty.error().empty());
   CHECK(svr::walkSphericalVolume(first, empty, 0.0, 30.0).empty());
+  CHECK(seed_example_voxels_elsewhere() == 8);
+  // The seed's Ray helpers.
+  CHECK(first.NonZeroDirectionIndex() == X_DIRECTION);
+  CHECK(first.timeOfIntersectionAt(Vec3(0.0, 0.0, 0.0)) == 13.0);
+  CHECK(first.pointAtParameter(13.0) == BoundVec3(0.0, 0.0, 0.0));
 
   if (failures) {
     std::fprintf(stderr, "%d checks failed\n", failures);
