@@ -1,6 +1,5 @@
 //! The kernels a batch can run, by name.
 
-use crate::grid::SphericalGrid;
 use crate::simd::{Lanes, RegisterF32, RegisterF64};
 use std::fmt;
 use std::str::FromStr;
@@ -112,13 +111,6 @@ impl Kernel {
             Kernel::Auto => Kernel::Scalar,
             k => k,
         }
-    }
-
-    /// The concrete kernel `Auto` stands for in this build on `grid` (the same for every
-    /// grid at present: [`Kernel::resolve`]); others are themselves.
-    pub fn resolve_for(self, grid: &SphericalGrid) -> Kernel {
-        let _ = grid;
-        self.resolve()
     }
 
     /// Whether the kernel computes in double precision: its walks are the scalar

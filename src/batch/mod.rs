@@ -116,14 +116,14 @@ impl<'g> Batch<'g> {
         self.grid
     }
 
-    /// The concrete kernel the batch runs ([`Kernel::resolve_for`]).
+    /// The kernel as chosen ([`Kernel::Auto`] included).
     pub(crate) fn chosen_kernel(&self) -> Kernel {
         self.kernel
     }
 
-    /// The concrete kernel the batch runs.
+    /// The concrete kernel the batch runs ([`Kernel::resolve`]).
     pub(crate) fn resolved_kernel(&self) -> Kernel {
-        self.kernel.resolve_for(self.grid)
+        self.kernel.resolve()
     }
 
     /// Runs `job` with the configured parallelism.

@@ -6,7 +6,7 @@
 
 use super::{Clip, DirectionTerms, GridFrame, LocalRay, Prepared, prepare_with, tolerance};
 use crate::ray::{Ray, WalkError};
-use crate::simd::exact::pow2;
+use crate::simd::exact::{PLAIN_POW2, pow2};
 use crate::simd::{Lanes, MAX_LANES, lanes_of};
 
 /// The widest lanes for the set-up of packets of eight lanes or more: `f64x8` where
@@ -125,7 +125,7 @@ pub(crate) fn frames<G: Lanes>(
     // Lanes to compute in groups; the others go the scalar way.
     let mut grouped = 0u32;
     let mut scalar = 0u32;
-    let scale_in_range = (-1000..=1000).contains(&grid.scale_exp);
+    let scale_in_range = PLAIN_POW2.contains(&grid.scale_exp);
     let terms_of = |ray: &Ray| match shared {
         Some(t) => *t,
         None => DirectionTerms::new(grid, ray.direction),

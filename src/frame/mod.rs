@@ -23,7 +23,7 @@ pub(crate) mod lanes;
 
 use crate::ray::{Ray, WalkError};
 use crate::simd::Real;
-use crate::simd::exact::{cross_accurate, exponent, pow2, scale_pow2};
+use crate::simd::exact::{PLAIN_POW2, cross_accurate, exponent, pow2, scale_pow2};
 use glam::DVec3;
 
 /// Relative event tolerance: crossings closer than
@@ -368,7 +368,7 @@ impl DirectionTerms {
         // Grid-unit position at ray time t is q + t * dir * 2^(e_d + ks); local tau = t * 2^(e_d + ks).
         let a = dir.length_squared();
         let k_t = -(e_d + grid.scale_exp);
-        let in_range = (-1000..=1000).contains(&k_t);
+        let in_range = PLAIN_POW2.contains(&k_t);
         DirectionTerms {
             dir,
             k_t,
@@ -381,7 +381,7 @@ impl DirectionTerms {
 
     /// Whether local and ray times convert by `2^+-k_t` within the exponent range.
     pub fn in_range(&self) -> bool {
-        (-1000..=1000).contains(&self.k_t)
+        PLAIN_POW2.contains(&self.k_t)
     }
 }
 

@@ -17,7 +17,7 @@ pub use limits::{MAX_ANGLE, MAX_BINS};
 
 use crate::frame::GridFrame;
 use crate::simd::Table;
-use crate::simd::exact::{pow2, scale_pow2};
+use crate::simd::exact::{PLAIN_POW2, pow2, scale_pow2};
 use cone_axis::ConeAxis;
 use fan_axis::{FanAxis, FanPlane};
 use glam::DVec3;
@@ -214,7 +214,9 @@ impl SphericalGrid {
         (self.radial_edges.len() - 1) as u32
     }
 
-    /// Whether walks leave out what the grid does not need ([`GridBuilder::specialise`]).
+    /// Whether walks leave out what the grid does not need (`GridBuilder::specialise`, a
+    /// switch for tests and measurements).
+    #[doc(hidden)]
     pub fn is_specialised(&self) -> bool {
         self.specialised
     }
@@ -282,7 +284,9 @@ impl GridBuilder {
     /// Whether walks through the grid may leave out what it does not need (default
     /// `true`): the family of an angular axis with one bin over its whole range (a full
     /// circle, or `[0, pi]` of physics theta), which has no boundary. The walks are the same
-    /// bit for bit either way; `false` runs the general walk, for tests and measurements.
+    /// bit for bit either way; `false` runs the general walk. A switch for the library's
+    /// tests and measurements, hidden from the documentation and not part of the stable API.
+    #[doc(hidden)]
     pub fn specialise(mut self, on: bool) -> Self {
         self.specialise = on;
         self
@@ -355,7 +359,7 @@ impl GridBuilder {
             frame,
             shells: ShellAxis {
                 uniform: match radial_spec {
-                    Edges::Uniform { lo, hi, n } if (-1000..=1000).contains(&scale_exp) => {
+                    Edges::Uniform { lo, hi, n } if PLAIN_POW2.contains(&scale_exp) => {
                         Some(UniformRadii::new(lo, hi, n, pow2(scale_exp), scaled[n]))
                     }
                     _ => None,

@@ -24,7 +24,7 @@ use crate::families::fans::Fan;
 use crate::families::shells::Shells;
 use crate::families::whole::Whole;
 use crate::frame::DirectionTerms;
-use crate::frame::lanes::{self as setup, Frames, Wide};
+use crate::frame::lanes::{self, Frames, Wide};
 use crate::grid::{PolarAxis, SphericalGrid};
 use crate::ray::{Ray, WalkError};
 use crate::simd::{Lanes, MAX_LANES, Real, lanes_of};
@@ -74,7 +74,7 @@ fn walk_packet_with<L: Lanes, G: Lanes, O: LaneSink>(
         .iter()
         .all(|r| r.direction == first.direction)
         .then(|| DirectionTerms::new(&grid.frame, first.direction));
-    let frames = setup::frames::<G>(&grid.frame, rays, shared.as_ref(), status);
+    let frames = lanes::frames::<G>(&grid.frame, rays, shared.as_ref(), status);
     let lanes = LaneState::new(&frames);
     // The families' first states at each lane's start, in lanes where the scalar cases
     // allow it.
@@ -417,7 +417,7 @@ mod tests {
         let ray = past_the_centre(2.0);
         let rays = [ray, ray];
         let mut status = [Ok(()), Ok(())];
-        let fr = setup::frames::<f64x4>(&grid.frame, &rays, None, &mut status);
+        let fr = lanes::frames::<f64x4>(&grid.frame, &rays, None, &mut status);
         let mut lanes = LaneState::new(&fr);
         lanes.t_enter[0] = ray.t_end;
         lanes.inside = 0b11;

@@ -3,6 +3,11 @@
 
 use super::Real;
 
+/// Exponents `k` for which scaling by `2^k` (and `2^-k`) is a plain multiplication: both
+/// powers are normal with room to spare for the values they scale, so the products are exact
+/// whenever the results are normal. Outside it, [`scale_pow2`] scales in steps.
+pub(crate) const PLAIN_POW2: std::ops::RangeInclusive<i32> = -1000..=1000;
+
 /// `2^k` for `k` in the normal exponent range `[-1022, 1023]`.
 pub(crate) fn pow2(k: i32) -> f64 {
     debug_assert!((-1022..=1023).contains(&k));

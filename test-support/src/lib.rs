@@ -13,17 +13,20 @@
 //! And: the checks of a walk's invariants and chord (`checks.rs`), grids the suites use
 //! often (`grids.rs`), one random generator ([`Rng`], SplitMix64), the random and stiff rays the kernel
 //! comparisons share (`rays.rs`), the proptest
-//! strategies of random grids and rays (`strategies.rs`) and what the timing examples time
+//! strategies of random grids and rays (`strategies.rs`), the seed document's worked
+//! examples ([`SEED_EXAMPLES`]) and what the timing examples time
 //! ([`count_visits`], `timing.rs`).
 
 mod checks;
 mod classify;
 mod exact;
 mod grids;
+mod kernels;
 pub mod oracle;
 mod rays;
 mod reference;
 mod rng;
+mod seed_examples;
 pub mod strategies;
 mod timing;
 
@@ -31,7 +34,9 @@ pub use checks::*;
 pub use classify::*;
 pub use exact::*;
 pub use grids::*;
+pub use kernels::{bits, f32_packet_kernels, f64_packet_kernels, same_bits, same_csr_bits};
 pub use rays::{mixed_rays, stiff_rays};
 pub use reference::*;
 pub use rng::Rng;
+pub use seed_examples::{SEED_EXAMPLES, SeedExample, seed_document_grid};
 pub use timing::count_visits;

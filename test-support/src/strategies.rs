@@ -1,6 +1,6 @@
 //! Random grids and rays for the property suites (`tests/all/oracle.rs`, `tests/all/packets.rs`),
 //! as proptest strategies over specs that print reproducibly.
-use crate::{Rng, oracle as reference};
+use crate::{Rng, oracle};
 use glam::DVec3;
 use proptest::collection::vec;
 use proptest::prelude::*;
@@ -247,7 +247,7 @@ fn point_in_grid_where(grid: &SphericalGrid, seed: u64, want: impl Fn(DVec3) -> 
     let (mut first, mut last) = (None, DVec3::ZERO);
     for _ in 0..2000 {
         last = rng.in_cube(1.0);
-        if reference::classify(grid, grid.center() + last * grid.r_max()).is_some() {
+        if oracle::classify(grid, grid.center() + last * grid.r_max()).is_some() {
             if want(last) {
                 return last;
             }

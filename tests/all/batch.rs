@@ -126,7 +126,7 @@ fn single_precision_kernels_do_not_depend_on_threads() {
     for grid in grids() {
         let rays = rays(1500, 0xf32);
         let expected = one_by_one(&grid, &rays);
-        for kernel in [Kernel::F32x8, Kernel::F32x16] {
+        for kernel in test_support::f32_packet_kernels() {
             for chunk in [7, 256] {
                 let run = |threads| {
                     grid.batch()
@@ -430,13 +430,10 @@ fn empty_input_and_kernel_names() {
         Kernel::Scalar
     };
     assert_eq!(Kernel::Auto.resolve(), auto);
-    for grid in grids() {
-        // Auto stands for a double-precision kernel on every grid; others for themselves.
-        let auto = Kernel::Auto.resolve_for(&grid);
-        assert!(auto != Kernel::Auto && auto.is_double(), "{auto:?}");
-        for k in Kernel::CONCRETE {
-            assert_eq!(k.resolve_for(&grid), *k);
-        }
+    // Auto stands for a double-precision kernel; the others for themselves.
+    assert!(auto != Kernel::Auto && auto.is_double(), "{auto:?}");
+    for k in Kernel::CONCRETE {
+        assert_eq!(k.resolve(), *k);
     }
 }
 

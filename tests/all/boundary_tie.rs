@@ -153,7 +153,7 @@ fn parallel(
 }
 
 /// The seed grids of the fan cases: `polar` and `azimuthal` uniform bins over the circle.
-fn seed_grid(polar: usize, azimuthal: usize) -> impl Fn(BoundaryTie) -> SphericalGrid {
+fn seed_fans(polar: usize, azimuthal: usize) -> impl Fn(BoundaryTie) -> SphericalGrid {
     move |tie| {
         grid(
             Convention::Seed,
@@ -174,17 +174,17 @@ fn seed_fans_coordinate_planes_through_the_axes() {
     let both = |v, a| about_y(about_z(v, a), a);
     check_fan(
         "polar",
-        seed_grid(8, 3),
+        seed_fans(8, 3),
         through(DVec3::ZERO, d, about_z),
         true,
     );
     check_fan(
         "azimuthal",
-        seed_grid(3, 4),
+        seed_fans(3, 4),
         through(DVec3::ZERO, d, about_y),
         true,
     );
-    check_fan("both", seed_grid(8, 4), through(DVec3::ZERO, d, both), true);
+    check_fan("both", seed_fans(8, 4), through(DVec3::ZERO, d, both), true);
 }
 
 #[test]
@@ -192,7 +192,7 @@ fn the_lowest_edge_opens_the_first_bin_under_both_rules() {
     // Along the x axis: the polar half-planes at pi and 0 (edges 4 and 0 of 8), the
     // azimuthal ones at pi and 0 (edges 2 and 0 of 4). Angle 0 is bin 0 under either rule;
     // pi is the bin above edge 4 (or 2), or the one below.
-    let g = seed_grid(8, 4);
+    let g = seed_fans(8, 4);
     let ray = Ray::with_range(DVec3::new(-15.0, 0.0, 0.0), DVec3::X, 0.0, 30.0);
     for (tie, polar, azimuthal) in [(BoundaryTie::Above, 4, 2), (BoundaryTie::Below, 3, 1)] {
         let grid = g(tie);
@@ -211,7 +211,7 @@ fn the_lowest_edge_opens_the_first_bin_under_both_rules() {
 fn seed_fans_an_edge_that_is_not_a_coordinate_plane() {
     // 40 polar sections: the line (1, 1, 1) through the centre lies in the half-planes at
     // 225 and 45 degrees, edges 25 and 5, which no exact sign test decides.
-    let g = seed_grid(40, 4);
+    let g = seed_fans(40, 4);
     check_fan(
         "225 degrees",
         &g,
@@ -233,11 +233,11 @@ fn seed_fans_an_edge_that_is_not_a_coordinate_plane() {
 fn seed_fans_lines_parallel_to_the_axis() {
     // Parallel to the polar fan's axis (z) in its half-plane at pi: a constant polar angle.
     let ray = parallel(DVec3::new(-3.0, 0.0, -15.0), DVec3::Z, about_z);
-    check_fan("parallel, at pi", seed_grid(8, 4), ray, true);
+    check_fan("parallel, at pi", seed_fans(8, 4), ray, true);
     // In the half-plane at 225 degrees of 40 sections.
     let foot = about_z(DVec3::new(3.0, 0.0, -15.0), 25.0 * TAU / 40.0);
     let ray = parallel(foot, DVec3::Z, about_z);
-    check_fan("parallel, at 225 degrees", seed_grid(40, 4), ray, false);
+    check_fan("parallel, at 225 degrees", seed_fans(40, 4), ray, false);
 }
 
 #[test]

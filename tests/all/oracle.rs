@@ -1,4 +1,4 @@
-//! The scalar walker against an independent reference implementation (`tests/reference`),
+//! The scalar walker against an independent plain-`f64` walker (`test_support::oracle`),
 //! on random grids and rays of both conventions.
 //!
 //! # Properties
@@ -48,9 +48,10 @@ use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 use proptest::test_runner::TestRunner;
 use spherical_traversal::{Convention, Edges, Ray, SphericalGrid, Visit};
-use std::f64::consts::{FRAC_PI_2, PI, TAU};
-use test_support::oracle as reference;
+use std::f64::consts::{FRAC_PI_2, PI};
+use test_support::oracle;
 use test_support::strategies::*;
+use test_support::{SEED_EXAMPLES, seed_document_grid};
 
 /// See the module documentation.
 const TIME_AGREEMENT: f64 = 3e-11;
@@ -62,7 +63,7 @@ fn time_agreement(grid: &SphericalGrid, ray: &Ray, t: f64) -> f64 {
 
 /// Compares the walker with the oracle on one ray; the error describes the first mismatch.
 fn compare(grid: &SphericalGrid, ray: &Ray) -> Result<(), String> {
-    let expected = reference::walk(grid, ray);
+    let expected = oracle::walk(grid, ray);
     let got = grid
         .walk_vec(ray)
         .map_err(|e| format!("walker error {e:?}"))?;
@@ -188,7 +189,7 @@ fn walk_invariants(ray: &Ray, visits: &[Visit]) -> Result<(), String> {
 /// (which the coarse comparison alone would accept) and one that leaves `[t_begin, t_end]`.
 #[test]
 fn the_comparison_rejects_split_visits_and_visits_out_of_range() {
-    let grid = seed_grid();
+    let grid = seed_document_grid();
     let ray = Ray::with_range(DVec3::splat(-13.0), DVec3::ONE, 0.0, 30.0);
     let visits = grid.walk_vec(&ray).unwrap();
     assert_eq!(walk_invariants(&ray, &visits), Ok(()));
@@ -221,34 +222,13 @@ fn show(visits: &[Visit]) -> String {
 // ---------------------------------------------------------------------------------------
 // The seed document's examples, through the oracle.
 
-fn seed_grid() -> SphericalGrid {
-    SphericalGrid::builder(Convention::Seed)
-        .radial(Edges::uniform(0.0, 10.0, 4))
-        .polar(Edges::uniform(0.0, TAU, 4))
-        .azimuthal(Edges::uniform(0.0, TAU, 4))
-        .build()
-        .unwrap()
-}
-
 #[test]
 fn oracle_reproduces_first_seed_example() {
-    let grid = seed_grid();
-    let ray = Ray::with_range(DVec3::splat(-13.0), DVec3::ONE, 0.0, 30.0);
-    let visits = reference::walk(&grid, &ray);
+    let grid = seed_document_grid();
+    let ray = SEED_EXAMPLES[0].ray();
+    let visits = oracle::walk(&grid, &ray);
     let seed: Vec<[u32; 3]> = visits.iter().map(|v| v.index.to_seed(4)).collect();
-    assert_eq!(
-        seed,
-        [
-            [1, 2, 2],
-            [2, 2, 2],
-            [3, 2, 2],
-            [4, 2, 2],
-            [4, 0, 0],
-            [3, 0, 0],
-            [2, 0, 0],
-            [1, 0, 0]
-        ]
-    );
+    assert_eq!(seed, SEED_EXAMPLES[0].voxels);
     // Shell r is crossed at 13 -/+ r / sqrt(3), the centre at 13.
     let s3 = 3f64.sqrt();
     let crossings = [-10.0, -7.5, -5.0, -2.5, 0.0, 2.5, 5.0, 7.5, 10.0].map(|r| 13.0 + r / s3);
@@ -261,28 +241,11 @@ fn oracle_reproduces_first_seed_example() {
 
 #[test]
 fn oracle_reproduces_second_seed_example() {
-    let grid = seed_grid();
-    let ray = Ray::with_range(
-        DVec3::new(-15.0, 15.0, 15.0),
-        DVec3::new(1.0, -1.0, -1.0),
-        0.01,
-        30.0,
-    );
-    let visits = reference::walk(&grid, &ray);
+    let grid = seed_document_grid();
+    let ray = SEED_EXAMPLES[1].ray();
+    let visits = oracle::walk(&grid, &ray);
     let seed: Vec<[u32; 3]> = visits.iter().map(|v| v.index.to_seed(4)).collect();
-    assert_eq!(
-        seed,
-        [
-            [1, 1, 1],
-            [2, 1, 1],
-            [3, 1, 1],
-            [4, 1, 1],
-            [4, 3, 3],
-            [3, 3, 3],
-            [2, 3, 3],
-            [1, 3, 3]
-        ]
-    );
+    assert_eq!(seed, SEED_EXAMPLES[1].voxels);
     compare(&grid, &ray).unwrap();
 }
 
@@ -297,7 +260,7 @@ fn oracle_classifies_by_coordinates() {
         .build()
         .unwrap();
     let at = |x: f64, y: f64, z: f64| {
-        reference::classify(&grid, grid.center() + DVec3::new(x, y, z)).map(|v| v.to_array())
+        oracle::classify(&grid, grid.center() + DVec3::new(x, y, z)).map(|v| v.to_array())
     };
     assert_eq!(at(0.1, 0.1, 0.1), None); // hollow core
     assert_eq!(at(1.5, 0.1, 0.1), Some([1, 1, 1])); // theta just below pi/2, phi > 0
@@ -377,7 +340,7 @@ fn random_cases_are_a_useful_mix() {
                 continue;
             };
             total += 1;
-            let visits = reference::walk(&grid, &ray);
+            let visits = oracle::walk(&grid, &ray);
             if visits.is_empty() {
                 continue;
             }
@@ -436,9 +399,9 @@ fn nearly_flat_cone_is_crossed() {
     // The crossing, from z = cos(theta) r at t = 0.5 + dt, to first order in cos(theta).
     let r = DVec3::new(0.5, 0.125, 0.0).length();
     let exact = 0.5 + flat.cos() * r;
-    let oracle = reference::walk(&grid, &ray);
-    assert_eq!(oracle.len(), 2);
-    approx::assert_relative_eq!(oracle[0].t_exit, exact, max_relative = 1e-14);
+    let expected = oracle::walk(&grid, &ray);
+    assert_eq!(expected.len(), 2);
+    approx::assert_relative_eq!(expected[0].t_exit, exact, max_relative = 1e-14);
 
     let visits = grid.walk_vec(&ray).unwrap();
     let idx: Vec<[u32; 3]> = visits.iter().map(|v| v.index.to_array()).collect();
@@ -478,11 +441,11 @@ fn a_line_starting_near_a_fan_plane_is_compared_accurately() {
         0.16849162943350793,
     );
     let exact = 0.05469766418599916;
-    let oracle = reference::walk(&grid, &ray);
+    let expected = oracle::walk(&grid, &ray);
     assert!(
-        (oracle[0].t_exit - exact).abs() < 1e-15,
+        (expected[0].t_exit - exact).abs() < 1e-15,
         "{}",
-        show(&oracle)
+        show(&expected)
     );
     compare(&grid, &ray).unwrap();
 }
@@ -505,10 +468,10 @@ fn narrow_cone_crossing_is_accurate() {
     // x^2 + y^2 = (z tan theta)^2 at z = 0.5; accurate to a few ulps of h.
     let h = ((0.5 * theta.tan()).powi(2) - y * y).sqrt();
     let exact = [0.5 - h, 0.5 + h];
-    let oracle = reference::walk(&grid, &ray);
-    assert_eq!(oracle.len(), 2);
-    approx::assert_abs_diff_eq!(oracle[0].t_exit, exact[0], epsilon = 1e-15);
-    approx::assert_abs_diff_eq!(oracle[1].t_enter, exact[1], epsilon = 1e-15);
+    let expected = oracle::walk(&grid, &ray);
+    assert_eq!(expected.len(), 2);
+    approx::assert_abs_diff_eq!(expected[0].t_exit, exact[0], epsilon = 1e-15);
+    approx::assert_abs_diff_eq!(expected[1].t_enter, exact[1], epsilon = 1e-15);
 
     let visits = grid.walk_vec(&ray).unwrap();
     assert_eq!(visits.len(), 2, "{}", show(&visits));

@@ -13,7 +13,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use test_support::strategies::{
     GridSpec, RaySpec, config, grid_spec, ray_spec, ray_spec_near_axis,
 };
-use test_support::{Rng, mixed_rays, stiff_rays, voxel_at};
+use test_support::{
+    Rng, bits, f32_packet_kernels, f64_packet_kernels, mixed_rays, same_csr_bits, stiff_rays,
+    voxel_at,
+};
 
 fn grids() -> Vec<(&'static str, SphericalGrid)> {
     let b = SphericalGrid::builder;
@@ -61,18 +64,6 @@ fn grids() -> Vec<(&'static str, SphericalGrid)> {
 
 /// Every visit's index and the bits of its times: `==` on `f64` does not tell `-0.0` from
 /// `0.0`, and the f64 kernels promise the scalar walker's very bits.
-fn bits(visits: &[Visit]) -> Vec<([u32; 3], u64, u64)> {
-    visits
-        .iter()
-        .map(|v| (v.index.to_array(), v.t_enter.to_bits(), v.t_exit.to_bits()))
-        .collect()
-}
-
-/// Whether two batch results are the same, bit for bit.
-fn same_bits(a: &Csr, b: &Csr) -> bool {
-    a.offsets == b.offsets && a.errors == b.errors && bits(&a.visits) == bits(&b.visits)
-}
-
 fn csr(grid: &SphericalGrid, rays: &[Ray], kernel: Kernel, threads: usize) -> Csr {
     grid.batch()
         .kernel(kernel)
@@ -91,7 +82,7 @@ fn double_precision_kernels_reproduce_the_scalar_walker_bit_for_bit() {
             .filter(|&i| !scalar.visits_of(i).is_empty())
             .count();
         assert!(hits > 800, "{name}: only {hits} hits");
-        for kernel in [Kernel::F64x4, Kernel::F64x8] {
+        for kernel in f64_packet_kernels() {
             for threads in [1, 2] {
                 let packet = csr(&grid, &rays, kernel, threads);
                 assert_eq!(packet.errors, scalar.errors, "{name} {kernel:?}");
@@ -127,7 +118,7 @@ fn a_tie_of_signed_zeros_is_resolved_as_the_scalar_walker_does() {
             scalar.visits.iter().any(|v| v.t_enter == 0.0),
             "the walk has a transition at time zero"
         );
-        for kernel in [Kernel::F64x4, Kernel::F64x8] {
+        for kernel in f64_packet_kernels() {
             let packet = csr(&grid, &rays, kernel, 1);
             assert_eq!(bits(&packet.visits), bits(&scalar.visits), "{kernel:?}");
         }
@@ -165,9 +156,9 @@ fn full_packets_ending_within_the_tolerance_after_a_crossing_end_before_it() {
         );
         assert_eq!(last.t_exit, ray.t_end, "ray {i}");
     }
-    for kernel in [Kernel::F64x4, Kernel::F64x8] {
+    for kernel in f64_packet_kernels() {
         let packet = csr(&grid, &rays, kernel, 1);
-        assert!(same_bits(&packet, &scalar), "{kernel:?}");
+        assert!(same_csr_bits(&packet, &scalar), "{kernel:?}");
     }
 }
 
@@ -193,13 +184,13 @@ fn packets_of_rays_crossing_many_shells_at_their_own_times_walk_to_their_ends() 
         let n = scalar.visits_of(i).len();
         assert!(n > 100, "ray {i}: {n} visits");
     }
-    for kernel in [Kernel::F64x4, Kernel::F64x8] {
+    for kernel in f64_packet_kernels() {
         assert!(
-            same_bits(&csr(&grid, &rays, kernel, 1), &scalar),
+            same_csr_bits(&csr(&grid, &rays, kernel, 1), &scalar),
             "{kernel:?}"
         );
     }
-    for kernel in [Kernel::F32x8, Kernel::F32x16] {
+    for kernel in f32_packet_kernels() {
         let packet = csr(&grid, &rays, kernel, 1);
         assert!(packet.errors.is_empty(), "{kernel:?}: {:?}", packet.errors);
         assert_eq!(packet.offsets, scalar.offsets, "{kernel:?}");
@@ -282,11 +273,11 @@ fn assert_packets_walk_as_the_scalar_walker(
     rays: &[Ray],
     scalar: &Csr,
 ) {
-    for kernel in [Kernel::F64x4, Kernel::F64x8] {
+    for kernel in f64_packet_kernels() {
         let packet = csr(grid, rays, kernel, 1);
-        assert!(same_bits(&packet, scalar), "{what}, {kernel:?}");
+        assert!(same_csr_bits(&packet, scalar), "{what}, {kernel:?}");
     }
-    for kernel in [Kernel::F32x8, Kernel::F32x16] {
+    for kernel in f32_packet_kernels() {
         let packet = csr(grid, rays, kernel, 1);
         assert!(
             packet.errors.is_empty(),
@@ -457,7 +448,7 @@ fn single_precision_kernels_agree_within_their_error_bound() {
     for (name, grid) in grids() {
         let rays = mixed_rays(&grid, 3001, 0xbeef);
         let scalar = csr(&grid, &rays, Kernel::Scalar, 1);
-        for kernel in [Kernel::F32x8, Kernel::F32x16] {
+        for kernel in f32_packet_kernels() {
             let packet = csr(&grid, &rays, kernel, 2);
             assert_eq!(packet.errors, scalar.errors, "{name} {kernel:?}");
             let mut exceptions = std::collections::BTreeMap::new();
@@ -501,7 +492,7 @@ fn rays_walked_alone_by_f32_kernels_keep_the_seed_conventions_shared_plane_one_c
             Ray::new(origin, target - origin)
         })
         .collect();
-    for kernel in [Kernel::F32x8, Kernel::F32x16] {
+    for kernel in f32_packet_kernels() {
         let mut differing = 0;
         for (i, ray) in rays.iter().enumerate() {
             let a = grid.walk_vec(ray).unwrap();
@@ -575,15 +566,15 @@ fn stiff_and_extreme_rays_through_every_kernel() {
         let rays: Vec<Ray> = tagged.iter().map(|t| t.0).collect();
         let scalar = csr(&grid, &rays, Kernel::Scalar, 1);
         assert!(scalar.visits.len() > 20, "{name}: too few hits");
-        for kernel in [Kernel::F64x4, Kernel::F64x8] {
+        for kernel in f64_packet_kernels() {
             let packet = csr(&grid, &rays, kernel, 1);
             assert_eq!(packet, scalar, "{name} {kernel:?}");
             assert!(
-                same_bits(&packet, &scalar),
+                same_csr_bits(&packet, &scalar),
                 "{name} {kernel:?}: signs of zero"
             );
         }
-        for kernel in [Kernel::F32x8, Kernel::F32x16] {
+        for kernel in f32_packet_kernels() {
             let packet = csr(&grid, &rays, kernel, 1);
             assert_eq!(packet.errors, scalar.errors, "{name} {kernel:?}");
             let mut exceptions = std::collections::BTreeMap::new();
@@ -689,12 +680,17 @@ fn check_packet(spec: &GridSpec, specs: &[RaySpec]) -> Result<([usize; 3], usize
     let grid = spec.build();
     let rays: Vec<Ray> = specs.iter().filter_map(|r| r.ray(&grid)).collect();
     let scalar = csr(&grid, &rays, Kernel::Scalar, 1);
-    for kernel in [Kernel::F64x4, Kernel::F64x8] {
+    for kernel in f64_packet_kernels() {
         let packet = csr(&grid, &rays, kernel, 1);
-        prop_assert!(same_bits(&packet, &scalar), "{:?} on {:?}", kernel, spec);
+        prop_assert!(
+            same_csr_bits(&packet, &scalar),
+            "{:?} on {:?}",
+            kernel,
+            spec
+        );
     }
     let mut differing = [0; 3];
-    for kernel in [Kernel::F32x8, Kernel::F32x16] {
+    for kernel in f32_packet_kernels() {
         let packet = csr(&grid, &rays, kernel, 1);
         prop_assert_eq!(&packet.errors, &scalar.errors);
         for (i, ray) in rays.iter().enumerate() {

@@ -3,10 +3,10 @@
 
 use glam::DVec3;
 use spherical_traversal::{
-    Camera, Convention, Csr, Edges, GridBuilder, Kernel, Ray, SphericalGrid, Sum, Visit,
+    Camera, Convention, Csr, Edges, GridBuilder, Kernel, Ray, SphericalGrid, Sum,
 };
 use std::f64::consts::{PI, TAU};
-use test_support::{mixed_rays, stiff_rays};
+use test_support::{bits, mixed_rays, stiff_rays};
 
 /// Grids with at least one angular axis of one bin over its whole range, each built as
 /// `(specialised, general)`.
@@ -95,14 +95,6 @@ fn grids() -> Vec<(&'static str, SphericalGrid, SphericalGrid)> {
         }),
     );
     out
-}
-
-/// Every visit's index and the bits of its times.
-fn bits(visits: &[Visit]) -> Vec<([u32; 3], u64, u64)> {
-    visits
-        .iter()
-        .map(|v| (v.index.to_array(), v.t_enter.to_bits(), v.t_exit.to_bits()))
-        .collect()
 }
 
 fn csr(grid: &SphericalGrid, rays: &[Ray], kernel: Kernel) -> Csr {

@@ -1,18 +1,9 @@
 //! The two worked examples of the seed document, through the seed-compatible function and
 //! through the native API.
 
-use glam::DVec3;
-use spherical_traversal::{Convention, Edges, Ray, SphericalGrid, walk_spherical_volume};
+use spherical_traversal::walk_spherical_volume;
 use std::f64::consts::TAU;
-
-fn seed_grid() -> SphericalGrid {
-    SphericalGrid::builder(Convention::Seed)
-        .radial(Edges::uniform(0.0, 10.0, 4))
-        .polar(Edges::uniform(0.0, TAU, 4))
-        .azimuthal(Edges::uniform(0.0, TAU, 4))
-        .build()
-        .unwrap()
-}
+use test_support::{SEED_EXAMPLES, seed_document_grid};
 
 #[test]
 fn first_example_through_seed_function() {
@@ -29,19 +20,7 @@ fn first_example_through_seed_function() {
         30.0,
     )
     .unwrap();
-    assert_eq!(
-        voxels,
-        [
-            [1, 2, 2],
-            [2, 2, 2],
-            [3, 2, 2],
-            [4, 2, 2],
-            [4, 0, 0],
-            [3, 0, 0],
-            [2, 0, 0],
-            [1, 0, 0]
-        ]
-    );
+    assert_eq!(voxels, SEED_EXAMPLES[0].voxels);
 }
 
 #[test]
@@ -59,26 +38,14 @@ fn second_example_through_seed_function() {
         30.0,
     )
     .unwrap();
-    assert_eq!(
-        voxels,
-        [
-            [1, 1, 1],
-            [2, 1, 1],
-            [3, 1, 1],
-            [4, 1, 1],
-            [4, 3, 3],
-            [3, 3, 3],
-            [2, 3, 3],
-            [1, 3, 3]
-        ]
-    );
+    assert_eq!(voxels, SEED_EXAMPLES[1].voxels);
 }
 
 /// Native indexing: innermost shell 0; times are the analytic shell crossings.
 #[test]
 fn first_example_through_native_api() {
-    let grid = seed_grid();
-    let ray = Ray::with_range(DVec3::splat(-13.0), DVec3::ONE, 0.0, 30.0);
+    let grid = seed_document_grid();
+    let ray = SEED_EXAMPLES[0].ray();
     let visits = grid.walk_vec(&ray).unwrap();
     let idx: Vec<[u32; 3]> = visits.iter().map(|v| v.index.to_array()).collect();
     assert_eq!(
@@ -118,28 +85,11 @@ fn first_example_through_native_api() {
 
 #[test]
 fn second_example_through_native_api() {
-    let grid = seed_grid();
-    let ray = Ray::with_range(
-        DVec3::new(-15.0, 15.0, 15.0),
-        DVec3::new(1.0, -1.0, -1.0),
-        0.01,
-        30.0,
-    );
+    let grid = seed_document_grid();
+    let ray = SEED_EXAMPLES[1].ray();
     let visits = grid.walk_vec(&ray).unwrap();
     let seed: Vec<[u32; 3]> = visits.iter().map(|v| v.index.to_seed(4)).collect();
-    assert_eq!(
-        seed,
-        [
-            [1, 1, 1],
-            [2, 1, 1],
-            [3, 1, 1],
-            [4, 1, 1],
-            [4, 3, 3],
-            [3, 3, 3],
-            [2, 3, 3],
-            [1, 3, 3]
-        ]
-    );
+    assert_eq!(seed, SEED_EXAMPLES[1].voxels);
     // Through the centre at t = 15; total chord 20 / sqrt(3).
     let chord: f64 = visits.last().unwrap().t_exit - visits[0].t_enter;
     approx::assert_relative_eq!(chord, 20.0 / 3f64.sqrt(), max_relative = 4.0 * f64::EPSILON);

@@ -50,39 +50,23 @@ fn parse_groups(line: &str) -> Vec<([u32; 3], f64, f64)> {
 fn seed_examples_in_seed_indexing() {
     let mut args = SEED_GRID.to_vec();
     args.extend(["--indexing", "seed"]);
-    let out = run(&args, "-13 -13 -13 1 1 1 0 30\n-15 15 15 1 -1 -1 0.01 30\n");
+    let input: String = test_support::SEED_EXAMPLES
+        .iter()
+        .map(|e| {
+            let [ox, oy, oz] = e.origin;
+            let [dx, dy, dz] = e.direction;
+            format!("{ox} {oy} {oz} {dx} {dy} {dz} {} {}\n", e.t_begin, e.t_end)
+        })
+        .collect();
+    let out = run(&args, &input);
     assert!(out.status.success());
     let stdout = String::from_utf8(out.stdout).unwrap();
     let lines: Vec<&str> = stdout.lines().collect();
     assert_eq!(lines.len(), 2);
-    let first: Vec<[u32; 3]> = parse_groups(lines[0]).iter().map(|g| g.0).collect();
-    assert_eq!(
-        first,
-        [
-            [1, 2, 2],
-            [2, 2, 2],
-            [3, 2, 2],
-            [4, 2, 2],
-            [4, 0, 0],
-            [3, 0, 0],
-            [2, 0, 0],
-            [1, 0, 0]
-        ]
-    );
-    let second: Vec<[u32; 3]> = parse_groups(lines[1]).iter().map(|g| g.0).collect();
-    assert_eq!(
-        second,
-        [
-            [1, 1, 1],
-            [2, 1, 1],
-            [3, 1, 1],
-            [4, 1, 1],
-            [4, 3, 3],
-            [3, 3, 3],
-            [2, 3, 3],
-            [1, 3, 3]
-        ]
-    );
+    for (line, example) in lines.iter().zip(&test_support::SEED_EXAMPLES) {
+        let voxels: Vec<[u32; 3]> = parse_groups(line).iter().map(|g| g.0).collect();
+        assert_eq!(voxels, example.voxels);
+    }
 }
 
 #[test]

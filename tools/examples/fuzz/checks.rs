@@ -394,16 +394,6 @@ pub fn tangent_tag(g: &SphericalGrid, ray: &Ray) -> &'static str {
     }
 }
 
-/// Whether two walks agree bit for bit.
-pub fn same_bits(a: &[Visit], b: &[Visit]) -> bool {
-    a.len() == b.len()
-        && a.iter().zip(b).all(|(x, y)| {
-            x.index == y.index
-                && x.t_enter.to_bits() == y.t_enter.to_bits()
-                && x.t_exit.to_bits() == y.t_exit.to_bits()
-        })
-}
-
 /// The name of the error's variant.
 pub fn err_kind(e: &WalkError) -> String {
     let s = format!("{e:?}");

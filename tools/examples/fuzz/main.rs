@@ -29,7 +29,7 @@ mod random;
 
 use checks::{
     Findings, axis_distance, check_geometry, check_visits, clear_of_boundaries, err_kind,
-    grid_err_kind, same_bits, slen,
+    grid_err_kind, slen,
 };
 use random::{GridSpec, Rng, ray_code};
 use spherical_traversal::{
@@ -42,6 +42,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 use test_support as common;
+use test_support::same_bits;
 
 /// The message and backtrace of the last panic.
 static PANIC_INFO: Mutex<Option<String>> = Mutex::new(None);
