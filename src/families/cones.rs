@@ -80,6 +80,14 @@ impl ConeAxis {
     #[inline(always)]
     pub fn bin_of_lying<R: Real>(&self, p: [R; 3], live: R::Mask) -> R::Int {
         let bin = self.bin_of(p, live);
+        self.tie(p, bin)
+    }
+
+    /// The bin of a point along which a line lies in a cone, from its bin `bin` by
+    /// [`ConeAxis::bin_of`]: [`ConeAxis::bin_of_lying`]'s rule. Out of line: lying lines are
+    /// rare, and the walkers' set-up stays small.
+    #[inline(never)]
+    fn tie<R: Real>(&self, p: [R; 3], bin: R::Int) -> R::Int {
         let (lower, upper) = self.lying_on(p, bin);
         let (one, n) = (R::Int::splat(1), R::Int::splat(self.n));
         let (up, down) = match self.tie {
@@ -118,7 +126,7 @@ impl ConeAxis {
     /// Whether the direction `p` lies within the slack of a cone that is not the
     /// equatorial plane: a line along it passing within [`LYING_TOLERANCE`] of the centre
     /// lies in that cone.
-    #[inline(always)]
+    #[inline(never)]
     fn lies_near_cone<R: Real>(&self, p: [R; 3], live: R::Mask) -> R::Mask {
         let bin = self.bin_of(p, live);
         let (lower, upper) = self.lying_on(p, bin);
@@ -351,7 +359,7 @@ impl<'g, R: Real> Cone<'g, R, R::Int, R::Mask> {
         // A line in the equatorial plane: its bin by the tie rule.
         let flat = live & constant & !through;
         if R::any(flat) {
-            let lying = axis.bin_of_lying(ray.at(s0), flat);
+            let lying = axis.tie(ray.at(s0), cone.now.idx);
             cone.now.idx = R::Int::select(flat, lying, cone.now.idx);
         }
         if R::any(live & through) {

@@ -115,6 +115,14 @@ impl FanAxis {
     #[inline(always)]
     pub fn classify_lying<R: Real>(&self, x: R, y: R, live: R::Mask) -> R::Int {
         let g = self.classify(x, y, live);
+        self.tie(x, y, g)
+    }
+
+    /// The gap of a direction `(x, y)` along which a line lies in the fan's boundaries,
+    /// from its gap `g` by [`FanAxis::classify`]: [`FanAxis::classify_lying`]'s rule. Out of
+    /// line: lying lines are rare, and the walkers' set-up stays small.
+    #[inline(never)]
+    fn tie<R: Real>(&self, x: R, y: R, g: R::Int) -> R::Int {
         let (lower, upper) = self.lying_on(x, y, g);
         let one = R::Int::splat(1);
         let next = g + one;
@@ -156,7 +164,7 @@ impl FanAxis {
     /// Whether the direction `(x, y)` lies within the slack of an edge that is not a
     /// coordinate half-plane and changes the bin: a line along it passing within
     /// [`LYING_TOLERANCE`] of the axis lies in that edge's half-plane.
-    #[inline(always)]
+    #[inline(never)]
     fn lies_near_edge<R: Real>(&self, x: R, y: R, live: R::Mask) -> R::Mask {
         let g = self.classify(x, y, live);
         let (lower, upper) = self.lying_on(x, y, g);
@@ -340,10 +348,10 @@ impl<'g, R: Real, Q: Borrow<FanLine<R>>> Fan<'g, R, R::Int, R::Mask, Q> {
             R::select(parallel, p0x, p0x + dx * s0),
             R::select(parallel, p0y, p0y + dy * s0),
         );
-        let mut gap = axis.classify(start.0, start.1, live & !through & !parallel);
+        let mut gap = axis.classify(start.0, start.1, live & !through);
         if R::any(live & parallel) {
-            let lying = axis.classify_lying(p0x, p0y, live & parallel);
-            gap = R::Int::select(parallel, lying, gap);
+            // A line parallel to the axis lies in a half-plane where its foot is on an edge.
+            gap = R::Int::select(parallel, axis.tie(p0x, p0y, gap), gap);
         }
         let mut fan = Fan {
             axis,
