@@ -17,7 +17,8 @@
 
 use glam::DVec3;
 use spherical_traversal::{
-    BoundaryTie, Builtin, Camera, Convention, Csr, Edges, Kernel, Ray, Rays, SphericalGrid, Visit,
+    Batch, BoundaryTie, Builtin, Camera, Convention, Csr, Edges, Kernel, Ray, Rays, SphericalGrid,
+    Visit,
 };
 use std::cell::RefCell;
 use std::ffi::{CStr, CString, c_char, c_void};
@@ -465,7 +466,8 @@ impl Rays for CRays<'_> {
 /// number: `ST_ERROR_BUFFER` (with the first `capacity` written) when they do not fit.
 ///
 /// # Safety
-/// `out` is null only if `capacity` is 0, else valid for `capacity` writes; `count` valid.
+/// `out` is valid for `capacity` writes (the callers reject a null `out` with room before
+/// walking); `count` is valid.
 unsafe fn deliver(
     visits: &[Visit],
     out: *mut st_visit,
@@ -476,9 +478,6 @@ unsafe fn deliver(
     unsafe { count.write(visits.len()) };
     let n = visits.len().min(capacity);
     if n > 0 {
-        if out.is_null() {
-            return Err(Failure::null("visits"));
-        }
         // SAFETY: `st_visit` has `Visit`'s layout (asserted above); `out` holds `capacity
         // >= n` values; the buffers are distinct (the caller's and ours).
         unsafe { std::ptr::copy_nonoverlapping(visits.as_ptr().cast::<st_visit>(), out, n) };
@@ -525,6 +524,34 @@ pub unsafe extern "C" fn st_walk(
     })
 }
 
+/// The batch and the rays of a batch call: the grid, `n` rays at `rays`, the kernel called
+/// `kernel` (null: `auto`), `threads` threads (0: every core).
+///
+/// # Safety
+/// As `st_walk_batch`.
+unsafe fn batch<'a>(
+    grid: *const st_grid,
+    rays: *const st_ray,
+    n: usize,
+    kernel: *const c_char,
+    threads: usize,
+) -> Result<(Batch<'a>, CRays<'a>), Failure> {
+    // SAFETY: the caller's contract.
+    let (grid, rays, kernel) = unsafe {
+        (
+            reference(grid, "grid")?,
+            slice(rays, n, "rays")?,
+            self::kernel(kernel)?,
+        )
+    };
+    let batch = grid
+        .grid
+        .batch()
+        .kernel(kernel)
+        .threads(self::threads(threads)?);
+    Ok((batch, CRays(rays)))
+}
+
 /// Walks `n` rays on `threads` threads (0: every core) with `kernel` (null: `"auto"`) into
 /// a new CSR result `*out` (free with `st_csr_free`). Invalid rays do not fail the call:
 /// they have no visits and are listed (`st_csr_error`).
@@ -543,22 +570,11 @@ pub unsafe extern "C" fn st_walk_batch(
 ) -> i32 {
     call(|| {
         // SAFETY: the caller's contract.
-        let (grid, rays, kernel) = unsafe {
-            (
-                reference(grid, "grid")?,
-                slice(rays, n, "rays")?,
-                self::kernel(kernel)?,
-            )
-        };
+        let (batch, rays) = unsafe { self::batch(grid, rays, n, kernel, threads) }?;
         if out.is_null() {
             return Err(Failure::null("out"));
         }
-        let csr = grid
-            .grid
-            .batch()
-            .kernel(kernel)
-            .threads(self::threads(threads)?)
-            .walk_csr(&CRays(rays));
+        let csr = batch.walk_csr(&rays);
         let messages = csr
             .errors
             .iter()
@@ -679,21 +695,10 @@ pub unsafe extern "C" fn st_walk_batch_each(
 ) -> i32 {
     call(|| {
         // SAFETY: the caller's contract.
-        let (grid, rays, kernel) = unsafe {
-            (
-                reference(grid, "grid")?,
-                slice(rays, n, "rays")?,
-                self::kernel(kernel)?,
-            )
-        };
+        let (batch, rays) = unsafe { self::batch(grid, rays, n, kernel, threads) }?;
         let callback = callback.ok_or_else(|| Failure::null("callback"))?;
         let user = User(user);
-        let batch = grid
-            .grid
-            .batch()
-            .kernel(kernel)
-            .threads(self::threads(threads)?);
-        batch.for_each_ray(&CRays(rays), |i, visits| {
+        batch.for_each_ray(&rays, |i, visits| {
             let user = &user;
             match visits {
                 // SAFETY: the caller's contract for the callback; the pointers live for

@@ -38,7 +38,7 @@ pub struct GridArgs {
     /// The bin of a ray lying in an angular boundary: above it (the half-open rule) or
     /// below it (the seed's)
     #[arg(long, value_name = "RULE", default_value = "above",
-          value_parser = named::<BoundaryTie>(BoundaryTie::ALL.iter().map(|t| t.name())))]
+          value_parser = named::<BoundaryTie, _>(BoundaryTie::ALL.iter().map(|t| t.name())))]
     pub boundary_tie: BoundaryTie,
 }
 
@@ -120,13 +120,14 @@ fn explicit(value: &str) -> Result<Edges, String> {
     numbers(value).map(Edges::explicit)
 }
 
-/// A parser of the names in `names` into `T` by its `FromStr`: `--help` lists the names
-/// and clap rejects any other (the names come from the library's tables, so `T` parses
-/// each of them).
-pub fn named<T>(names: impl IntoIterator<Item = &'static str>) -> impl TypedValueParser<Value = T>
+/// A parser of the names in `names` (plain, or clap `PossibleValue`s with a help line) into
+/// `T` by its `FromStr`: `--help` lists the names and clap rejects any other (the names come
+/// from the library's tables, so `T` parses each of them).
+pub fn named<T, N>(names: impl IntoIterator<Item = N>) -> impl TypedValueParser<Value = T>
 where
     T: FromStr + Clone + Send + Sync + 'static,
     T::Err: std::error::Error + Send + Sync + 'static,
+    N: Into<clap::builder::PossibleValue>,
 {
     PossibleValuesParser::new(names).try_map(|name| name.parse::<T>())
 }

@@ -10,7 +10,7 @@ use crate::Failure;
 use crate::arrays::{self, Values};
 use crate::grid::{CONVENTIONS, GridArgs, choice, named, numbers, vector};
 use crate::{picture, scene};
-use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+use clap::builder::{PossibleValue, TypedValueParser};
 use glam::DVec3;
 use indicatif::{ProgressBar, ProgressDrawTarget};
 use spherical_traversal::{Builtin, Camera, Convention, Image, Kernel, SphericalGrid};
@@ -88,7 +88,7 @@ pub struct Args {
     /// The walker (every kernel the library has; auto: f64-runs for orthographic images,
     /// within 1e-12 of the scalar walker's; scalar, f64x4 and f64x8: bit for bit)
     #[arg(long, value_name = "NAME", default_value = "auto", help_heading = "Run",
-          value_parser = named::<Kernel>(Kernel::ALL.iter().map(|k| k.name())))]
+          value_parser = named::<Kernel, _>(Kernel::ALL.iter().map(|k| k.name())))]
     kernel: Kernel,
     /// Threads to render on [default: every core]
     #[arg(long, value_name = "N", value_parser = positive, help_heading = "Run")]
@@ -114,10 +114,11 @@ pub struct Args {
 
 /// The built-in integrators' names, each with what it computes in `--help`.
 fn integrators() -> impl TypedValueParser<Value = Builtin> {
-    let values = Builtin::ALL
-        .iter()
-        .map(|b| PossibleValue::new(b.name()).help(b.summary()));
-    PossibleValuesParser::new(values).try_map(|name| name.parse::<Builtin>())
+    named(
+        Builtin::ALL
+            .iter()
+            .map(|b| PossibleValue::new(b.name()).help(b.summary())),
+    )
 }
 
 /// `value` as `W,H` or `W` (square), positive widths, or why not.

@@ -31,7 +31,7 @@ pub struct Args {
     /// The walker: the scalar one, or packets; every kernel gives the scalar walker's
     /// visits (the f32 ones within their bound)
     #[arg(long, value_name = "NAME", default_value = "scalar", help_heading = "Walk",
-          value_parser = named::<Kernel>(Kernel::ALL.iter().map(|k| k.name())))]
+          value_parser = named::<Kernel, _>(Kernel::ALL.iter().map(|k| k.name())))]
     kernel: Kernel,
     /// Print the kernel names, one per line, and exit
     #[arg(long, help_heading = "Walk")]
