@@ -99,6 +99,7 @@ mod batch;
 mod families;
 mod frame;
 mod grid;
+mod lanewise;
 mod packet;
 mod project;
 mod ray;

@@ -22,11 +22,12 @@
 
 use super::{Family, LaneFamily};
 use crate::frame::LocalRay;
-use crate::frame::lanes::{Column, Frames};
+use crate::frame::lanes::Frames;
 use crate::grid::cone_axis::ConeAxis;
 use crate::grid::{BoundaryTie, LYING_TOLERANCE};
+use crate::lanewise::{Lanewise, lanewise};
 use crate::simd::exact::diff_of_products;
-use crate::simd::{Int, Lanes, MAX_LANES, Real};
+use crate::simd::{Int, Lanes, Real};
 
 impl ConeAxis {
     /// Whether the point `(rho, z)` (`rho >= 0`) has theta at or above edge `k`.
@@ -151,41 +152,15 @@ struct Phase<T, I, M> {
     next: T,
 }
 
-impl<T, I, M> Phase<T, I, M> {
-    /// The same phase with its number mapped by `f`, indices by `g`, mask by `m`.
-    #[inline(always)]
-    fn map<U, J, N>(
-        &self,
-        f: impl Fn(&T) -> U,
-        g: impl Fn(&I) -> J,
-        m: impl Fn(&M) -> N,
-    ) -> Phase<U, J, N> {
-        Phase {
-            second: m(&self.second),
-            dir: g(&self.dir),
-            idx: g(&self.idx),
-            next: f(&self.next),
-        }
-    }
-
-    /// Applies `f`, `g` and `m` to the number, indices and mask of `self` and `other`.
-    #[inline(always)]
-    fn zip_with<U, J, N>(
-        &mut self,
-        other: &Phase<U, J, N>,
-        f: impl Fn(&mut T, &U),
-        g: impl Fn(&mut I, &J),
-        m: impl Fn(&mut M, &N),
-    ) {
-        m(&mut self.second, &other.second);
-        g(&mut self.dir, &other.dir);
-        g(&mut self.idx, &other.idx);
-        f(&mut self.next, &other.next);
+lanewise! {
+    impl Phase<T, I, M> => Phase<U, J, N> {
+        second: mask, dir: index, idx: index, next: number,
     }
 }
 
 impl<R: Real> Phase<R, R::Int, R::Mask> {
-    /// `a` where `mask` holds, `b` elsewhere.
+    /// `a` where `mask` holds, `b` elsewhere (field by field: written through `zip_with`,
+    /// the packet walker's loop on physics grids took 0.2% more instructions).
     #[inline(always)]
     fn select(mask: R::Mask, a: Self, b: Self) -> Self {
         Phase {
@@ -199,7 +174,7 @@ impl<R: Real> Phase<R, R::Int, R::Mask> {
 
 /// The cone family's state along a ray (numbers `T = f64`, indices `I = i32`, masks
 /// `M = bool`), along the rays of a packet's lanes (all three the lane type), or as
-/// per-lane columns while a packet is set up ([`Column`]s, masks as `u32` bits).
+/// per-lane columns while a packet is set up ([`Column`](crate::frame::lanes::Column)s, masks as `u32` bits).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Cone<'g, T, I = i32, M = bool> {
     axis: &'g ConeAxis,
@@ -230,65 +205,11 @@ pub(crate) struct Cone<'g, T, I = i32, M = bool> {
     ahead: Phase<T, I, M>,
 }
 
-impl<'g, T, I, M> Cone<'g, T, I, M> {
-    /// The same state with every number mapped by `f`, every index by `g` and every mask
-    /// by `m`.
-    #[inline(always)]
-    fn map<U, J, N>(
-        &self,
-        f: impl Fn(&T) -> U,
-        g: impl Fn(&I) -> J,
-        m: impl Fn(&M) -> N,
-    ) -> Cone<'g, U, J, N> {
-        Cone {
-            axis: self.axis,
-            z0: f(&self.z0),
-            dz: f(&self.dz),
-            z0z0: f(&self.z0z0),
-            z0dz: f(&self.z0dz),
-            dzdz: f(&self.dzdz),
-            ff: f(&self.ff),
-            fd: f(&self.fd),
-            dd: f(&self.dd),
-            ww: f(&self.ww),
-            xx: f(&self.xx),
-            through_center: m(&self.through_center),
-            s_ext: f(&self.s_ext),
-            jump_idx: g(&self.jump_idx),
-            now: self.now.map(&f, &g, &m),
-            ahead: self.ahead.map(&f, &g, &m),
-        }
-    }
-
-    /// Applies `f` to every number of `self` and the same number of `other`, `g` to their
-    /// indices and `m` to their masks.
-    #[inline(always)]
-    fn zip_with<U, J, N>(
-        &mut self,
-        other: &Cone<U, J, N>,
-        f: impl Fn(&mut T, &U),
-        g: impl Fn(&mut I, &J),
-        m: impl Fn(&mut M, &N),
-    ) {
-        for (a, b) in [
-            (&mut self.z0, &other.z0),
-            (&mut self.dz, &other.dz),
-            (&mut self.z0z0, &other.z0z0),
-            (&mut self.z0dz, &other.z0dz),
-            (&mut self.dzdz, &other.dzdz),
-            (&mut self.ff, &other.ff),
-            (&mut self.fd, &other.fd),
-            (&mut self.dd, &other.dd),
-            (&mut self.ww, &other.ww),
-            (&mut self.xx, &other.xx),
-            (&mut self.s_ext, &other.s_ext),
-        ] {
-            f(a, b);
-        }
-        m(&mut self.through_center, &other.through_center);
-        g(&mut self.jump_idx, &other.jump_idx);
-        self.now.zip_with(&other.now, &f, &g, &m);
-        self.ahead.zip_with(&other.ahead, &f, &g, &m);
+lanewise! {
+    impl Cone<'g, T, I, M> => Cone<'g, U, J, N> {
+        axis: copy, z0: number, dz: number, z0z0: number, z0dz: number, dzdz: number,
+        ff: number, fd: number, dd: number, ww: number, xx: number, through_center: mask,
+        s_ext: number, jump_idx: index, now: nest, ahead: nest,
     }
 }
 
@@ -516,25 +437,9 @@ impl<'g, L: Lanes> Cone<'g, L, L::Int, L> {
             now: unset_phase,
             ahead: unset_phase,
         };
-        let mut columns: Cone<Column, Column, u32> =
-            unset.map(|&x| [x; MAX_LANES], |&i| [i as f64; MAX_LANES], |_| 0);
-        for o in (0..fr.count).step_by(G::WIDTH) {
-            let live = fr.live_in::<G>(o);
-            if live == 0 {
-                continue;
-            }
-            let m = G::mask(live);
-            let walk = fr.group::<G>(o);
-            let mut cone = Cone::<G, G::Int, G>::new(axis, &walk.local, walk.s_start, m);
-            cone.settle(walk.s_start + walk.tol, m);
-            columns.zip_with(
-                &cone,
-                |c, &x| x.store_where(m, &mut c[o..]),
-                |c, &i| i.to_real().store_where(m, &mut c[o..]),
-                |bits, &b| *bits |= (G::bits(b) & live) << o,
-            );
-        }
-        let mut cone = columns.map(|c| L::load(c), |c| L::load(c).to_int(), |&b| L::mask(b));
+        let mut cone: Self = super::start::<_, _, G, L>(&unset, fr, |walk, m| {
+            Cone::new(axis, &walk.local, walk.s_start, m)
+        });
         // The phase ahead in the lanes' own precision (lanes with no crossing left get a
         // meaningless one, never taken).
         cone.look_ahead(L::all_lanes());

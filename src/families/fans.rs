@@ -21,13 +21,14 @@
 
 use super::{Family, LaneFamily};
 use crate::frame::LocalRay;
-use crate::frame::lanes::{Column, Frames};
+use crate::frame::lanes::Frames;
 use crate::grid::edges::search_from;
 use crate::grid::fan_axis::{FanAxis, FanPlane, OUTSIDE};
 use crate::grid::{BoundaryTie, LYING_TOLERANCE};
+use crate::lanewise::{Lanewise, lanewise};
 use crate::simd::angle::approx_atan2;
 use crate::simd::exact::diff_of_products;
-use crate::simd::{Int, Lanes, MAX_LANES, Real};
+use crate::simd::{Int, Lanes, Real};
 use std::borrow::Borrow;
 use std::f64::consts::TAU;
 
@@ -218,6 +219,12 @@ pub(crate) struct FanLine<T> {
     dy: T,
 }
 
+lanewise! {
+    impl FanLine<T> => FanLine<U> {
+        p0x: number, p0y: number, dx: number, dy: number,
+    }
+}
+
 impl<R: Real> FanLine<R> {
     /// `ray` projected onto the plane of `axis`.
     #[inline(always)]
@@ -237,7 +244,7 @@ impl<R: Real> FanLine<R> {
 
 /// The fan family's state along a ray (numbers `T = f64`, indices `I = i32`, masks
 /// `M = bool`), along the rays of a packet's lanes (all three the lane type), or as
-/// per-lane columns while a packet is set up ([`Column`]s, masks as `u32` bits).
+/// per-lane columns while a packet is set up ([`Column`](crate::frame::lanes::Column)s, masks as `u32` bits).
 ///
 /// The line `Q` is held by value, or by reference where the scalar walker keeps it in
 /// memory (`walk.rs`).
@@ -265,56 +272,10 @@ pub(crate) struct Fan<'g, T, I = i32, M = bool, Q = FanLine<T>> {
     stale: M,
 }
 
-impl<'g, T, I, M> Fan<'g, T, I, M> {
-    /// The same state with every number mapped by `f`, every index by `g` and every mask
-    /// by `m`.
-    #[inline(always)]
-    fn map<U, J, N>(
-        &self,
-        f: impl Fn(&T) -> U,
-        g: impl Fn(&I) -> J,
-        m: impl Fn(&M) -> N,
-    ) -> Fan<'g, U, J, N> {
-        let l = &self.line;
-        Fan {
-            axis: self.axis,
-            line: FanLine {
-                p0x: f(&l.p0x),
-                p0y: f(&l.p0y),
-                dx: f(&l.dx),
-                dy: f(&l.dy),
-            },
-            sense: g(&self.sense),
-            gap: g(&self.gap),
-            bin: g(&self.bin),
-            jump_gap: g(&self.jump_gap),
-            next: f(&self.next),
-            after: f(&self.after),
-            stale: m(&self.stale),
-        }
-    }
-
-    /// Applies `f` to every number of `self` and the same number of `other`, `g` to their
-    /// indices and `m` to their masks.
-    #[inline(always)]
-    fn zip_with<U, J, N>(
-        &mut self,
-        other: &Fan<U, J, N>,
-        f: impl Fn(&mut T, &U),
-        g: impl Fn(&mut I, &J),
-        m: impl Fn(&mut M, &N),
-    ) {
-        f(&mut self.line.p0x, &other.line.p0x);
-        f(&mut self.line.p0y, &other.line.p0y);
-        f(&mut self.line.dx, &other.line.dx);
-        f(&mut self.line.dy, &other.line.dy);
-        g(&mut self.sense, &other.sense);
-        g(&mut self.gap, &other.gap);
-        g(&mut self.bin, &other.bin);
-        g(&mut self.jump_gap, &other.jump_gap);
-        f(&mut self.next, &other.next);
-        f(&mut self.after, &other.after);
-        m(&mut self.stale, &other.stale);
+lanewise! {
+    impl Fan<'g, T, I, M> => Fan<'g, U, J, N> {
+        axis: copy, line: nest, sense: index, gap: index, bin: index, jump_gap: index,
+        next: number, after: number, stale: mask,
     }
 }
 
@@ -543,26 +504,10 @@ impl<'g, L: Lanes> Fan<'g, L, L::Int, L> {
             after: inf,
             stale: false,
         };
-        let mut columns: Fan<Column, Column, u32> =
-            unset.map(|&x| [x; MAX_LANES], |&i| [i as f64; MAX_LANES], |_| 0);
-        for o in (0..fr.count).step_by(G::WIDTH) {
-            let live = fr.live_in::<G>(o);
-            if live == 0 {
-                continue;
-            }
-            let m = G::mask(live);
-            let walk = fr.group::<G>(o);
-            let line = FanLine::of(axis, &walk.local);
-            let mut fan = Fan::<G, G::Int, G>::new(axis, line, walk.s_start, m);
-            fan.settle(walk.s_start + walk.tol, m);
-            columns.zip_with(
-                &fan,
-                |c, &x| x.store_where(m, &mut c[o..]),
-                |c, &i| i.to_real().store_where(m, &mut c[o..]),
-                |_, _| {},
-            );
-        }
-        let mut fan = columns.map(|c| L::load(c), |c| L::load(c).to_int(), |_| !L::all_lanes());
+        let mut fan: Self = super::start::<_, _, G, L>(&unset, fr, |walk, m| {
+            Fan::new(axis, FanLine::of(axis, &walk.local), walk.s_start, m)
+        });
+        fan.stale = !L::all_lanes();
         if fan.looks_ahead() {
             fan.after = fan.crossing(fan.gap + fan.sense);
         }

@@ -11,7 +11,10 @@ pub(crate) mod fans;
 pub(crate) mod shells;
 pub(crate) mod whole;
 
-use crate::simd::Lanes;
+use crate::frame::Prepared;
+use crate::frame::lanes::{Column, Frames};
+use crate::lanewise::Lanewise;
+use crate::simd::{Int, Lanes, MAX_LANES};
 
 /// One boundary family's state along one ray.
 ///
@@ -87,4 +90,46 @@ pub(crate) trait LaneFamily<L: Lanes> {
             steps += bits.count_ones() as usize;
         }
     }
+}
+
+/// A family's state in every live lane of `fr`, as lanes of `L`, each lane's the scalar
+/// walker's own: `new` gives the state of a group of `G` lanes at its start (its walks, and
+/// the mask of its live lanes), which is brought to the start (settled within the walk's
+/// tolerance) as the scalar walker's `start` does and stored lane by lane. Lanes that are
+/// not live keep `unset`.
+#[inline(always)]
+pub(crate) fn start<S, C, G, L>(
+    unset: &S,
+    fr: &Frames,
+    new: impl Fn(&Prepared<G, G>, G) -> C::To<G, G::Int, G>,
+) -> C::To<L, L::Int, L>
+where
+    S: Lanewise<f64, i32, bool, To<Column, Column, u32> = C>,
+    C: Lanewise<Column, Column, u32>,
+    C::To<G, G::Int, G>: LaneFamily<G>,
+    G: Lanes,
+    L: Lanes,
+{
+    let mut columns: C = unset.map(|&x| [x; MAX_LANES], |&i| [i as f64; MAX_LANES], |_| 0u32);
+    for o in (0..fr.count).step_by(G::WIDTH) {
+        let live = fr.live_in::<G>(o);
+        if live == 0 {
+            continue;
+        }
+        let m = G::mask(live);
+        let walk = fr.group::<G>(o);
+        let mut state = new(&walk, m);
+        state.settle(walk.s_start + walk.tol, m);
+        columns.zip_with(
+            &state,
+            |c, &x| x.store_where(m, &mut c[o..]),
+            |c, &i| i.to_real().store_where(m, &mut c[o..]),
+            |bits, &b| *bits |= (G::bits(b) & live) << o,
+        );
+    }
+    columns.map(
+        |c| L::load(c),
+        |c| L::load(c).to_int(),
+        |&bits| L::mask(bits),
+    )
 }

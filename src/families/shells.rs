@@ -11,11 +11,12 @@
 //! for bit.
 
 use super::{Family, LaneFamily};
-use crate::frame::lanes::{Column, Frames};
+use crate::frame::lanes::Frames;
 use crate::frame::{LocalRay, dot};
 use crate::grid::edges::search_from;
 use crate::grid::shell_axis::ShellAxis;
-use crate::simd::{Int, Lanes, MAX_LANES, Real};
+use crate::lanewise::{Lanewise, lanewise};
+use crate::simd::{Int, Lanes, Real};
 use std::borrow::Borrow;
 
 /// The part of the shell family's state that the ray's line fixes: the same at every step.
@@ -31,6 +32,12 @@ pub(crate) struct ShellLine<T, I = i32> {
     s_closest: T,
     /// Innermost shell the ray reaches (the bin of `h`; `-1` for the core).
     innermost: I,
+}
+
+lanewise! {
+    impl ShellLine<T, I> => ShellLine<U, J> {
+        n: index, h: number, inv_len: number, s_closest: number, innermost: index,
+    }
 }
 
 impl<R: Real> ShellLine<R, R::Int> {
@@ -49,7 +56,7 @@ impl<R: Real> ShellLine<R, R::Int> {
 
 /// The shell family's state along a ray (numbers `T = f64`, indices `I = i32`, masks
 /// `M = bool`), along the rays of a packet's lanes (all three the lane type), or as
-/// per-lane columns while a packet is set up ([`Column`]s, masks as `u32` bits).
+/// per-lane columns while a packet is set up ([`Column`](crate::frame::lanes::Column)s, masks as `u32` bits).
 ///
 /// The line part `Q` is held by value, or by reference where the scalar walker keeps it in
 /// memory (`walk.rs`).
@@ -69,51 +76,9 @@ pub(crate) struct Shells<'g, T, I = i32, M = bool, Q = ShellLine<T, I>> {
     after: T,
 }
 
-impl<'g, T, I, M> Shells<'g, T, I, M> {
-    /// The same state with every number mapped by `f`, every index by `g` and the mask
-    /// by `m`.
-    #[inline(always)]
-    fn map<U, J, N>(
-        &self,
-        f: impl Fn(&T) -> U,
-        g: impl Fn(&I) -> J,
-        m: impl Fn(&M) -> N,
-    ) -> Shells<'g, U, J, N> {
-        Shells {
-            axis: self.axis,
-            line: ShellLine {
-                n: g(&self.line.n),
-                h: f(&self.line.h),
-                inv_len: f(&self.line.inv_len),
-                s_closest: f(&self.line.s_closest),
-                innermost: g(&self.line.innermost),
-            },
-            idx: g(&self.idx),
-            outbound: m(&self.outbound),
-            next: f(&self.next),
-            after: f(&self.after),
-        }
-    }
-
-    /// Applies `f` to every number of `self` and the same number of `other`, `g` to their
-    /// indices and `m` to their masks.
-    #[inline(always)]
-    fn zip_with<U, J, N>(
-        &mut self,
-        other: &Shells<U, J, N>,
-        f: impl Fn(&mut T, &U),
-        g: impl Fn(&mut I, &J),
-        m: impl Fn(&mut M, &N),
-    ) {
-        g(&mut self.line.n, &other.line.n);
-        f(&mut self.line.h, &other.line.h);
-        f(&mut self.line.inv_len, &other.line.inv_len);
-        f(&mut self.line.s_closest, &other.line.s_closest);
-        g(&mut self.line.innermost, &other.line.innermost);
-        g(&mut self.idx, &other.idx);
-        m(&mut self.outbound, &other.outbound);
-        f(&mut self.next, &other.next);
-        f(&mut self.after, &other.after);
+lanewise! {
+    impl Shells<'g, T, I, M> => Shells<'g, U, J, N> {
+        axis: copy, line: nest, idx: index, outbound: mask, next: number, after: number,
     }
 }
 
@@ -288,30 +253,10 @@ impl<'g, L: Lanes> Shells<'g, L, L::Int, L> {
             next: f64::INFINITY,
             after: f64::INFINITY,
         };
-        let mut columns: Shells<Column, Column, u32> =
-            unset.map(|&x| [x; MAX_LANES], |&i| [i as f64; MAX_LANES], |_| 0);
-        for o in (0..fr.count).step_by(G::WIDTH) {
-            let live = fr.live_in::<G>(o);
-            if live == 0 {
-                continue;
-            }
-            let m = G::mask(live);
-            let walk = fr.group::<G>(o);
+        super::start::<_, _, G, L>(&unset, fr, |walk, m| {
             let line = ShellLine::of(axis, &walk.local, m);
-            let mut shells = Shells::<G, G::Int, G>::new(axis, &walk.local, line, walk.s_start, m);
-            shells.settle(walk.s_start + walk.tol, m);
-            columns.zip_with(
-                &shells,
-                |c, &x| x.store_where(m, &mut c[o..]),
-                |c, &i| i.to_real().store_where(m, &mut c[o..]),
-                |bits, &b| *bits |= (G::bits(b) & live) << o,
-            );
-        }
-        columns.map(
-            |c| L::load(c),
-            |c| L::load(c).to_int(),
-            |&bits| L::mask(bits),
-        )
+            Shells::new(axis, &walk.local, line, walk.s_start, m)
+        })
     }
 }
 

@@ -5,6 +5,7 @@
 //! prepared lane by lane by the scalar code.
 
 use super::{Clip, DirectionTerms, GridFrame, LocalRay, Prepared, prepare_with, tolerance};
+use crate::lanewise::{Lanewise, no_index_pairs, no_indices};
 use crate::ray::{Ray, WalkError};
 use crate::simd::exact::{PLAIN_POW2, pow2};
 use crate::simd::{Lanes, MAX_LANES, lanes_of};
@@ -59,7 +60,7 @@ impl Frames {
             t_end: 0.0,
         };
         Frames {
-            walk: none.map(|&x| [x; MAX_LANES], |_| 0),
+            walk: none.map(|&x| [x; MAX_LANES], no_indices, |_| 0),
             live: 0,
             count,
         }
@@ -67,14 +68,15 @@ impl Frames {
 
     /// Lane `i`'s prepared walk (meaningful for a live lane).
     pub fn prepared(&self, i: usize) -> Prepared<f64> {
-        self.walk.map(|c| c[i], |bits| bits & (1 << i) != 0)
+        self.walk
+            .map(|c| c[i], no_indices, |bits| bits & (1 << i) != 0)
     }
 
     /// The walks of the `G::WIDTH` lanes from lane `o` on, as lanes of `G`.
     #[inline(always)]
     pub fn group<G: Lanes>(&self, o: usize) -> Prepared<G, G> {
         self.walk
-            .map(|c| G::load(&c[o..]), |bits| G::mask(bits >> o))
+            .map(|c| G::load(&c[o..]), no_indices, |bits| G::mask(bits >> o))
     }
 
     /// The live lanes among the `G::WIDTH` lanes from lane `o` on (bit 0: lane `o`).
@@ -85,8 +87,12 @@ impl Frames {
 
     /// Lane `i` takes the walk `p` (and is made live).
     fn set(&mut self, i: usize, p: &Prepared<f64>) {
-        self.walk
-            .zip_with(p, |c, &x| c[i] = x, |bits, &b| *bits |= u32::from(b) << i);
+        self.walk.zip_with(
+            p,
+            |c, &x| c[i] = x,
+            no_index_pairs,
+            |bits, &b| *bits |= u32::from(b) << i,
+        );
         self.live |= 1 << i;
     }
 
@@ -97,6 +103,7 @@ impl Frames {
         self.walk.zip_with(
             p,
             |c, &x| x.store_where(m, &mut c[o..]),
+            no_index_pairs,
             |bits, &b| *bits |= (G::bits(b) & walks) << o,
         );
         self.live |= walks << o;

@@ -21,6 +21,7 @@
 
 pub(crate) mod lanes;
 
+use crate::lanewise::lanewise;
 use crate::ray::{Ray, WalkError};
 use crate::simd::Real;
 use crate::simd::exact::{PLAIN_POW2, cross_accurate, exponent, pow2, scale_pow2};
@@ -81,33 +82,10 @@ pub(crate) struct LocalRay<T> {
     pub h: T,
 }
 
-impl<T> LocalRay<T> {
-    /// The same ray with every number mapped by `f`.
-    #[inline(always)]
-    pub fn map<U>(&self, f: impl Fn(&T) -> U) -> LocalRay<U> {
-        LocalRay {
-            foot: [f(&self.foot[0]), f(&self.foot[1]), f(&self.foot[2])],
-            dir: [f(&self.dir[0]), f(&self.dir[1]), f(&self.dir[2])],
-            a: f(&self.a),
-            inv_len: f(&self.inv_len),
-            b: f(&self.b),
-            s_closest: f(&self.s_closest),
-            h: f(&self.h),
-        }
-    }
-
-    /// Applies `f` to every number of `self` and the same number of `other`.
-    #[inline(always)]
-    pub fn zip_with<U>(&mut self, other: &LocalRay<U>, f: impl Fn(&mut T, &U)) {
-        for k in 0..3 {
-            f(&mut self.foot[k], &other.foot[k]);
-            f(&mut self.dir[k], &other.dir[k]);
-        }
-        f(&mut self.a, &other.a);
-        f(&mut self.inv_len, &other.inv_len);
-        f(&mut self.b, &other.b);
-        f(&mut self.s_closest, &other.s_closest);
-        f(&mut self.h, &other.h);
+lanewise! {
+    impl LocalRay<T> => LocalRay<U> {
+        foot: numbers, dir: numbers, a: number, inv_len: number, b: number,
+        s_closest: number, h: number,
     }
 }
 
@@ -167,41 +145,10 @@ pub(crate) struct Prepared<T, M = bool> {
     pub t_end: T,
 }
 
-impl<T, M> Prepared<T, M> {
-    /// The same walk with every number mapped by `f` and the mask by `m`.
-    #[inline(always)]
-    pub fn map<U, N>(&self, f: impl Fn(&T) -> U, m: impl Fn(&M) -> N) -> Prepared<U, N> {
-        Prepared {
-            local: self.local.map(&f),
-            tau_closest: f(&self.tau_closest),
-            time_scale: f(&self.time_scale),
-            s_start: f(&self.s_start),
-            starts_at_begin: m(&self.starts_at_begin),
-            s_end: f(&self.s_end),
-            tol: f(&self.tol),
-            t_begin: f(&self.t_begin),
-            t_end: f(&self.t_end),
-        }
-    }
-
-    /// Applies `f` to every number of `self` and the same number of `other`, and `m` to
-    /// their masks.
-    #[inline(always)]
-    pub fn zip_with<U, N>(
-        &mut self,
-        other: &Prepared<U, N>,
-        f: impl Fn(&mut T, &U),
-        m: impl Fn(&mut M, &N),
-    ) {
-        self.local.zip_with(&other.local, &f);
-        f(&mut self.tau_closest, &other.tau_closest);
-        f(&mut self.time_scale, &other.time_scale);
-        f(&mut self.s_start, &other.s_start);
-        m(&mut self.starts_at_begin, &other.starts_at_begin);
-        f(&mut self.s_end, &other.s_end);
-        f(&mut self.tol, &other.tol);
-        f(&mut self.t_begin, &other.t_begin);
-        f(&mut self.t_end, &other.t_end);
+lanewise! {
+    impl Prepared<T, M> => Prepared<U, N> {
+        local: nest, tau_closest: number, time_scale: number, s_start: number,
+        starts_at_begin: mask, s_end: number, tol: number, t_begin: number, t_end: number,
     }
 }
 

@@ -8,7 +8,7 @@ use std::path::Path;
 
 /// The layers, bottom to top.
 const LAYERS: &[&[&str]] = &[
-    &["simd"],
+    &["simd", "lanewise"],
     &["ray", "voxel"],
     &["frame"],
     &["grid"],
