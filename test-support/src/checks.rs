@@ -58,26 +58,16 @@ pub fn sphere_span(grid: &SphericalGrid, ray: &Ray, line: &LineDD) -> Option<(f6
 /// midpoint outside the grid.
 #[track_caller]
 pub fn check_invariants(grid: &SphericalGrid, ray: &Ray, visits: &[Visit], ctx: &str) {
-    let [nr, np, na] = grid.shape();
+    let [_, np, na] = grid.shape();
     let cl = Classifier::new(grid);
     let line = line_dd(ray, grid.center());
     let tol = grid.time_tolerance(ray).expect("valid ray");
     // Ends of visits and gaps are shell crossings, known to their conditioning in h.
     let slack = shell_slack(grid, &line);
+    if let Some(v) = visit_violations(grid, ray, visits).first() {
+        panic!("{ctx}: {}: {}", v.kind, v.detail);
+    }
     for (k, v) in visits.iter().enumerate() {
-        assert!(
-            v.t_exit > v.t_enter && v.t_enter.is_finite() && v.t_exit.is_finite(),
-            "{ctx}: visit {k} has no positive length: {v:?}"
-        );
-        assert!(
-            v.t_enter >= ray.t_begin && v.t_exit <= ray.t_end,
-            "{ctx}: visit {k} outside [t_begin, t_end]: {v:?}"
-        );
-        let i = v.index;
-        assert!(
-            (i.radial as usize) < nr && (i.polar as usize) < np && (i.azimuthal as usize) < na,
-            "{ctx}: visit {k} index out of range: {v:?}"
-        );
         if v.t_exit - v.t_enter > 16.0 * tol + 2.0 * slack {
             let mid = 0.5 * (v.t_enter + v.t_exit);
             let p = line.at_rel(mid);
@@ -103,23 +93,6 @@ pub fn check_invariants(grid: &SphericalGrid, ray: &Ray, visits: &[Visit], ctx: 
                 at,
                 Some(v.index),
                 "{ctx}: midpoint {p:?} of visit {k} {v:?} is not in its voxel"
-            );
-        }
-    }
-    for (k, w) in visits.windows(2).enumerate() {
-        assert!(
-            w[1].t_enter >= w[0].t_exit,
-            "{ctx}: visits {k} and {} overlap: {:?} {:?}",
-            k + 1,
-            w[0],
-            w[1]
-        );
-        if w[1].t_enter == w[0].t_exit {
-            assert_ne!(
-                w[0].index,
-                w[1].index,
-                "{ctx}: touching visits {k}, {} in one voxel",
-                k + 1
             );
         }
     }
@@ -154,6 +127,62 @@ pub fn check_invariants(grid: &SphericalGrid, ray: &Ray, visits: &[Visit], ctx: 
             );
         }
     }
+}
+
+/// One broken invariant of a walk: its kind (a fixed phrase, to file findings by) and what
+/// broke it.
+#[derive(Clone, Debug)]
+pub struct Violation {
+    pub kind: &'static str,
+    pub detail: String,
+}
+
+/// SPEC section 2's invariants of one walk's visits that need no geometry, each broken one
+/// as a [`Violation`]: no more visits than a line has crossings, positive finite lengths
+/// within `[t_begin, t_end]`, indices in range, order, and maximal visits (touching visits
+/// in different voxels). The tests' [`check_invariants`] and the fuzzer check these.
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN must fail each comparison
+pub fn visit_violations(grid: &SphericalGrid, ray: &Ray, visits: &[Visit]) -> Vec<Violation> {
+    let mut found = Vec::new();
+    let mut add = |kind, detail| found.push(Violation { kind, detail });
+    let [nr, np, na] = grid.shape();
+    // A line crosses each shell, plane and cone at most twice.
+    let bound = 1 + 2 * (nr + 1) + 2 * (np + 1) + 2 * (na + 1) + 2;
+    if visits.len() > bound {
+        add(
+            "more visits than crossings",
+            format!("{} visits, bound {bound}", visits.len()),
+        );
+    }
+    for (k, v) in visits.iter().enumerate() {
+        let at = || format!("visit {k}: {v:?}");
+        if !(v.t_exit > v.t_enter) {
+            add("t_exit <= t_enter (or NaN)", at());
+        }
+        if !(v.t_enter >= ray.t_begin) {
+            add("visit t_enter < t_begin", at());
+        }
+        if !(v.t_exit <= ray.t_end) {
+            add("visit t_exit > t_end", at());
+        }
+        if !v.t_enter.is_finite() || !v.t_exit.is_finite() {
+            add("non-finite visit time", at());
+        }
+        let i = v.index;
+        if !((i.radial as usize) < nr && (i.polar as usize) < np && (i.azimuthal as usize) < na) {
+            add("index out of shape", at());
+        }
+    }
+    for (k, w) in visits.windows(2).enumerate() {
+        let at = || format!("visits {k}, {}: {:?} {:?}", k + 1, w[0], w[1]);
+        if w[1].t_enter < w[0].t_exit {
+            add("visits overlap / out of order", at());
+        }
+        if w[1].t_enter == w[0].t_exit && w[1].index == w[0].index {
+            add("touching visits with the same voxel (not maximal)", at());
+        }
+    }
+    found
 }
 
 /// The largest [`LineDD::crossing_bound`] of the shells the line crosses: how far any

@@ -1,6 +1,6 @@
 //! Random grids and rays for the property suites (`tests/all/oracle.rs`, `tests/all/packets.rs`),
 //! as proptest strategies over specs that print reproducibly.
-use crate::{Rng, oracle};
+use crate::{GridSpec, Rng, oracle};
 use glam::DVec3;
 use proptest::collection::vec;
 use proptest::prelude::*;
@@ -10,28 +10,6 @@ use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 // ---------------------------------------------------------------------------------------
 // Random grids.
-
-/// A grid, kept as its builder inputs so failures print something reproducible.
-#[derive(Clone, Debug)]
-pub struct GridSpec {
-    pub convention: Convention,
-    pub center: DVec3,
-    pub radial: Edges,
-    pub polar: Edges,
-    pub azimuthal: Edges,
-}
-
-impl GridSpec {
-    pub fn build(&self) -> SphericalGrid {
-        SphericalGrid::builder(self.convention)
-            .center(self.center)
-            .radial(self.radial.clone())
-            .polar(self.polar.clone())
-            .azimuthal(self.azimuthal.clone())
-            .build()
-            .unwrap_or_else(|e| panic!("valid grid {self:?} rejected: {e}"))
-    }
-}
 
 pub fn vec3(lo: f64, hi: f64) -> impl Strategy<Value = DVec3> {
     (lo..hi, lo..hi, lo..hi).prop_map(|(x, y, z)| DVec3::new(x, y, z))
@@ -201,12 +179,8 @@ pub fn grid_spec_with(
                 angular_edges(fan_range()),
             )
         })
-        .prop_map(move |(center, radial, polar, azimuthal)| GridSpec {
-            convention,
-            center,
-            radial,
-            polar,
-            azimuthal,
+        .prop_map(move |(center, radial, polar, azimuthal)| {
+            GridSpec::new(convention, center, radial, polar, azimuthal)
         })
 }
 

@@ -8,7 +8,7 @@ use spherical_traversal::{
     WalkError, walk_spherical_volume,
 };
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
-use test_support::*;
+use test_support::{Rng, assert_close, physics_grid, seed_grid};
 
 const NAN: f64 = f64::NAN;
 const INF: f64 = f64::INFINITY;

@@ -14,7 +14,11 @@
 use glam::DVec3;
 use spherical_traversal::{Convention, Edges, Ray, SphericalGrid, Visit};
 use std::f64::consts::{PI, TAU};
-use test_support::*;
+use test_support::{
+    DD, Rng, assert_chord, assert_close, assert_contiguous, assert_same_walk, check_invariants,
+    dd_length, line_dd, physics_grid, reference_walk, reference_walk_checked, seed_grid,
+    shell_slack, visit_violations,
+};
 
 /// Tolerance for comparing crossing times with the brute-force reference: the reference
 /// solves each boundary in plain f64 from the (double-double) closest point, with an
@@ -358,4 +362,71 @@ fn chord_with_extreme_log_spaced_shells() {
         }
     }
     assert!(compared > 100, "only {compared} unambiguous rays");
+}
+
+#[test]
+fn the_invariant_checks_catch_each_kind_of_broken_walk() {
+    // A correct walk breaks none; each corruption of it breaks the invariant it targets.
+    let grid = seed_grid(Edges::uniform(0.0, 1.0, 4), 4, 4);
+    let ray = Ray::with_range(DVec3::new(-2.0, 0.1, 0.2), DVec3::X, 1.5, 2.5);
+    let walk = grid.walk_vec(&ray).unwrap();
+    assert!(walk.len() >= 3, "{walk:?}");
+    assert!(visit_violations(&grid, &ray, &walk).is_empty());
+    let kinds = |visits: &[Visit]| -> Vec<&str> {
+        visit_violations(&grid, &ray, visits)
+            .iter()
+            .map(|v| v.kind)
+            .collect()
+    };
+    let broken = |f: &dyn Fn(&mut Vec<Visit>)| {
+        let mut w = walk.clone();
+        f(&mut w);
+        w
+    };
+    let cases: [(&str, Vec<Visit>); 8] = [
+        (
+            "t_exit <= t_enter (or NaN)",
+            broken(&|w| w[1].t_exit = w[1].t_enter),
+        ),
+        ("visit t_enter < t_begin", broken(&|w| w[0].t_enter = 1.0)),
+        (
+            "visit t_exit > t_end",
+            broken(&|w| w.last_mut().unwrap().t_exit = 3.0),
+        ),
+        (
+            "non-finite visit time",
+            broken(&|w| w[0].t_enter = f64::NEG_INFINITY),
+        ),
+        ("index out of shape", broken(&|w| w[0].index.azimuthal = 4)),
+        ("visits overlap / out of order", broken(&|w| w.swap(0, 1))),
+        (
+            "touching visits with the same voxel (not maximal)",
+            broken(&|w| w[1].index = w[0].index),
+        ),
+        (
+            "more visits than crossings",
+            broken(&|w| {
+                let v = w[0];
+                let (a, b) = (v.t_enter, v.t_exit);
+                w.splice(
+                    0..1,
+                    (0..40).map(|j| {
+                        let index = spherical_traversal::VoxelIndex {
+                            radial: j % 2,
+                            ..v.index
+                        };
+                        let at = |j: f64| a + (b - a) * j / 40.0;
+                        Visit {
+                            index,
+                            t_enter: at(j as f64),
+                            t_exit: at(j as f64 + 1.0),
+                        }
+                    }),
+                );
+            }),
+        ),
+    ];
+    for (kind, visits) in &cases {
+        assert!(kinds(visits).contains(kind), "{kind}: {:?}", kinds(visits));
+    }
 }

@@ -49,9 +49,11 @@ use proptest::strategy::ValueTree;
 use proptest::test_runner::TestRunner;
 use spherical_traversal::{Convention, Edges, Ray, SphericalGrid, Visit};
 use std::f64::consts::{FRAC_PI_2, PI};
-use test_support::oracle;
-use test_support::strategies::*;
-use test_support::{SEED_EXAMPLES, seed_document_grid};
+use test_support::strategies::{
+    RaySpec, config, grid_spec, grid_spec_with, near_pole_theta_edges, nearly_flat_theta_edges,
+    ray_spec, ray_spec_near_axis,
+};
+use test_support::{GridSpec, SEED_EXAMPLES, oracle, seed_document_grid};
 
 /// See the module documentation.
 const TIME_AGREEMENT: f64 = 3e-11;

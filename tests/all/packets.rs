@@ -10,12 +10,10 @@ use spherical_traversal::{Convention, Csr, Edges, Kernel, Ray, SphericalGrid, Vi
 use std::f64::consts::{PI, TAU};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use test_support::strategies::{
-    GridSpec, RaySpec, config, grid_spec, ray_spec, ray_spec_near_axis,
-};
+use test_support::strategies::{RaySpec, config, grid_spec, ray_spec, ray_spec_near_axis};
 use test_support::{
-    Rng, bits, f32_packet_kernels, f64_packet_kernels, mixed_rays, same_csr_bits, stiff_rays,
-    voxel_at,
+    GridSpec, Rng, bits, f32_packet_kernels, f64_packet_kernels, mixed_rays, same_csr_bits,
+    stiff_rays, voxel_at,
 };
 
 fn grids() -> Vec<(&'static str, SphericalGrid)> {

@@ -7,27 +7,13 @@ use spherical_traversal::{
     Builtin, Camera, Convention, Edges, EmissionAbsorption, Field, Image, Integrator, Kernel, Max,
     Mean, Min, ProjectError, SphericalGrid, Sum, UnknownIntegrator,
 };
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::PI;
+use test_support::{physics_grid, seed_grid_at};
 
-/// A physics-convention grid with these radial edges and `np x na` angular bins.
-fn physics(radial: Edges, np: usize, na: usize) -> SphericalGrid {
-    SphericalGrid::builder(Convention::Physics)
-        .radial(radial)
-        .polar(Edges::uniform(0.0, PI, np))
-        .azimuthal(Edges::uniform(0.0, TAU, na))
-        .build()
-        .unwrap()
-}
-
-/// A seed-convention grid with these radial edges and `n x n` full-circle angular bins.
+/// A seed-convention grid off the origin with these radial edges and `n x n` full-circle
+/// angular bins.
 fn seed(radial: Edges, n: usize) -> SphericalGrid {
-    SphericalGrid::builder(Convention::Seed)
-        .center(DVec3::new(0.25, -0.5, 1.0))
-        .radial(radial)
-        .polar(Edges::uniform(0.0, TAU, n))
-        .azimuthal(Edges::uniform(0.0, TAU, n))
-        .build()
-        .unwrap()
+    seed_grid_at(DVec3::new(0.25, -0.5, 1.0), radial, n, n)
 }
 
 /// A field that is `f(shell)` in every voxel of the shell.
@@ -110,7 +96,7 @@ fn check<I: Integrator>(
 #[test]
 fn a_uniform_ball_projects_to_its_chords() {
     for grid in [
-        physics(Edges::uniform(0.0, 2.0, 8), 6, 8),
+        physics_grid(Edges::uniform(0.0, 2.0, 8), 6, 8),
         seed(Edges::uniform(0.0, 2.0, 5), 7),
     ] {
         let field = by_shell(&grid, |_| 1.5);
@@ -126,7 +112,7 @@ fn a_uniform_ball_projects_to_its_chords() {
 #[test]
 fn shell_fields_project_to_sums_of_shell_chords() {
     let radial = Edges::log_spaced(0.05, 3.0, 9);
-    let grid = physics(radial.clone(), 5, 7);
+    let grid = physics_grid(radial.clone(), 5, 7);
     let edges = grid.radial_edges().to_vec();
     let f = |k: usize| 1.0 + k as f64 * 0.5;
     let field = by_shell(&grid, f);
@@ -169,7 +155,7 @@ fn an_inverse_square_wind_projects_to_its_closed_form_column() {
     // column. Lines whose closest approach lies well inside the grid cross whole shells
     // on both sides, where the errors nearly cancel: there it is far closer.
     let (r0, r1, n) = (0.01, 1.0, 1024);
-    let grid = physics(Edges::log_spaced(r0, r1, n), 4, 4);
+    let grid = physics_grid(Edges::log_spaced(r0, r1, n), 4, 4);
     let edges = grid.radial_edges().to_vec();
     let field = by_shell(&grid, |k| 1.0 / (edges[k] * edges[k + 1]));
     let q2 = (r1 / r0).powf(2.0 / n as f64);
@@ -218,7 +204,7 @@ fn an_inverse_square_wind_projects_to_its_closed_form_column() {
 fn extremes_are_the_outermost_and_innermost_shells_reached() {
     // f grows outward: the largest value on a line is the outer shell's, the smallest
     // that of the shell its closest approach lies in; NaN off the grid.
-    let grid = physics(Edges::uniform(0.0, 1.0, 6), 3, 5);
+    let grid = physics_grid(Edges::uniform(0.0, 1.0, 6), 3, 5);
     let edges = grid.radial_edges().to_vec();
     let field = by_shell(&grid, |k| (k + 1) as f64);
     for view in views() {
@@ -281,7 +267,7 @@ fn a_uniform_emitting_absorbing_sphere_saturates() {
 fn emission_absorption_depends_on_which_half_is_in_front() {
     // Physics convention, two polar bins: z < 0 (theta > pi / 2) and z > 0. Looking along
     // +z a line crosses the lower half first.
-    let grid = physics(Edges::uniform(0.0, 1.0, 3), 2, 3);
+    let grid = physics_grid(Edges::uniform(0.0, 1.0, 3), 2, 3);
     let [_, np, na] = grid.shape();
     let upper = |k: usize| k % (np * na) < na; // polar bin 0: theta < pi / 2
     let (j1, k1, j2, k2) = (1.0, 4.0, 3.0, 0.5); // upper, lower
@@ -316,7 +302,7 @@ fn emission_absorption_depends_on_which_half_is_in_front() {
 #[test]
 fn a_pinhole_camera_sees_the_ball_within_its_angle() {
     // From distance D a line at angle a from the view passes the centre at b = D sin a.
-    let grid = physics(Edges::uniform(0.0, 1.0, 5), 4, 6);
+    let grid = physics_grid(Edges::uniform(0.0, 1.0, 5), 4, 6);
     let field = by_shell(&grid, |_| 1.0);
     let eye = DVec3::new(0.0, -4.0, 1.0);
     for camera in [
@@ -405,7 +391,7 @@ fn against_materialised<I: Integrator>(
 #[test]
 fn fused_kernels_match_the_materialised_walk() {
     let grids = [
-        physics(Edges::log_spaced(0.1, 2.0, 12), 9, 11),
+        physics_grid(Edges::log_spaced(0.1, 2.0, 12), 9, 11),
         seed(Edges::uniform(0.0, 1.0, 10), 12),
         SphericalGrid::builder(Convention::Physics)
             .radial(Edges::uniform(0.2, 1.0, 7))
@@ -452,7 +438,7 @@ fn fused_kernels_match_the_materialised_walk() {
 
 #[test]
 fn emission_absorption_stops_lines_below_its_transmittance_cutoff() {
-    let grid = physics(Edges::log_spaced(0.1, 2.0, 12), 9, 11);
+    let grid = physics_grid(Edges::log_spaced(0.1, 2.0, 12), 9, 11);
     let r = grid.r_max();
     let emission = noise(&grid, 3, 0.0);
     // About ten e-folds across the sphere: most central lines become opaque.
@@ -516,7 +502,7 @@ fn emission_absorption_stops_lines_below_its_transmittance_cutoff() {
 
 #[test]
 fn images_do_not_depend_on_threads() {
-    let grid = physics(Edges::log_spaced(0.1, 2.0, 16), 8, 16);
+    let grid = physics_grid(Edges::log_spaced(0.1, 2.0, 16), 8, 16);
     let field = noise(&grid, 3, 0.0);
     let camera = Camera::orthographic(DVec3::new(1.0, 1.0, 1.0)).size(70, 45);
     for &k in Kernel::ALL {
@@ -581,7 +567,7 @@ fn windows_tile_the_image<I: Integrator>(
 
 #[test]
 fn windows_put_together_give_the_whole_image() {
-    let grid = physics(Edges::log_spaced(0.1, 2.0, 16), 8, 16);
+    let grid = physics_grid(Edges::log_spaced(0.1, 2.0, 16), 8, 16);
     let field = noise(&grid, 4, 0.0);
     let absorption = noise(&grid, 5, 0.0);
     let ea = EmissionAbsorption::new(&field[..], &absorption[..]);
@@ -601,7 +587,7 @@ fn windows_put_together_give_the_whole_image() {
 
 #[test]
 fn empty_windows_and_windows_past_the_image_are_errors() {
-    let grid = physics(Edges::uniform(0.0, 1.0, 4), 2, 4);
+    let grid = physics_grid(Edges::uniform(0.0, 1.0, 4), 2, 4);
     let field = vec![1.0; 32];
     let camera = Camera::orthographic(DVec3::Z).size(20, 10);
     for (rows, cols) in [(0..0, 0..5), (0..10, 3..3), (0..11, 0..20), (5..10, 15..21)] {
@@ -623,7 +609,7 @@ fn empty_windows_and_windows_past_the_image_are_errors() {
 
 #[test]
 fn bad_cameras_and_fields_are_errors() {
-    let grid = physics(Edges::uniform(0.0, 1.0, 2), 2, 2);
+    let grid = physics_grid(Edges::uniform(0.0, 1.0, 2), 2, 2);
     let field = vec![1.0; 8];
     let render = |camera: Camera| grid.projection(camera).render(&Sum(&field[..]));
     let ortho = Camera::orthographic(DVec3::Z);
@@ -761,7 +747,7 @@ fn by_name<'a>(name: &str, field: Field<'a>) -> spherical_traversal::BuiltinInte
 #[test]
 fn builtins_chosen_by_name_give_the_typed_integrators_images_bit_for_bit() {
     let grids = [
-        physics(Edges::log_spaced(0.1, 2.0, 12), 9, 11),
+        physics_grid(Edges::log_spaced(0.1, 2.0, 12), 9, 11),
         seed(Edges::uniform(0.0, 1.0, 10), 12),
     ];
     for grid in &grids {
@@ -874,7 +860,7 @@ fn builtins_have_names_and_refuse_options_they_do_not_take() {
         "unknown integrator 'column' (expected one of: sum, mean, max, min, voxel-sum, \
          emission-absorption)"
     );
-    let grid = physics(Edges::uniform(0.0, 1.0, 2), 2, 2);
+    let grid = physics_grid(Edges::uniform(0.0, 1.0, 2), 2, 2);
     let field = [1.0; 8];
     let camera = Camera::orthographic(DVec3::Z).size(4, 4);
     let render =

@@ -13,7 +13,11 @@
 use glam::DVec3;
 use spherical_traversal::{Convention, Edges, Ray, SphericalGrid, Visit, VoxelIndex};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
-use test_support::*;
+use test_support::{
+    Classifier, DD, EPS, LineDD, Rng, ThetaBins, assert_chord, assert_close, assert_contiguous,
+    assert_same_walk, check_invariants, fan_angle, line_dd, physics_grid, reference_walk,
+    reference_walk_checked, seed_grid, shell_slack, theta_of, two_sum, voxel_at,
+};
 
 fn vi(r: u32, p: u32, a: u32) -> VoxelIndex {
     VoxelIndex::new(r, p, a)

@@ -24,10 +24,8 @@ impl Findings {
     }
 }
 
-/// SPEC section 2's invariants of one walk's visits that need no geometry: a bound on
-/// their number, positive finite lengths within `[t_begin, t_end]`, indices in range,
-/// order, and maximal visits (touching visits in different voxels).
-#[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN must fail each comparison
+/// SPEC section 2's invariants of one walk's visits that need no geometry
+/// ([`common::visit_violations`]), each broken one filed under `kernel`.
 pub fn check_visits(
     g: &SphericalGrid,
     ray: &Ray,
@@ -36,54 +34,8 @@ pub fn check_visits(
     fnd: &mut Findings,
     ex: &dyn Fn(&str) -> String,
 ) {
-    let [nr, np, na] = g.shape();
-    // A line crosses each shell, plane and cone at most twice.
-    let bound = 1 + 2 * (nr + 1) + 2 * (np + 1) + 2 * (na + 1) + 2;
-    if v.len() > bound {
-        fnd.add(format!("{kernel}: more visits than crossings"), || {
-            ex(&format!("{} visits, bound {bound}", v.len()))
-        });
-    }
-    for (k, x) in v.iter().enumerate() {
-        if !(x.t_exit > x.t_enter) {
-            fnd.add(format!("{kernel}: t_exit <= t_enter (or NaN)"), || {
-                ex(&format!("visit {k}: {x:?}"))
-            });
-        }
-        if !(x.t_enter >= ray.t_begin) {
-            fnd.add(format!("{kernel}: visit t_enter < t_begin"), || {
-                ex(&format!("visit {k}: {x:?}"))
-            });
-        }
-        if !(x.t_exit <= ray.t_end) {
-            fnd.add(format!("{kernel}: visit t_exit > t_end"), || {
-                ex(&format!("visit {k}: {x:?}"))
-            });
-        }
-        if !x.t_enter.is_finite() || !x.t_exit.is_finite() {
-            fnd.add(format!("{kernel}: non-finite visit time"), || {
-                ex(&format!("visit {k}: {x:?}"))
-            });
-        }
-        let i = x.index;
-        if !((i.radial as usize) < nr && (i.polar as usize) < np && (i.azimuthal as usize) < na) {
-            fnd.add(format!("{kernel}: index out of shape"), || {
-                ex(&format!("visit {k}: {x:?}"))
-            });
-        }
-    }
-    for (k, w) in v.windows(2).enumerate() {
-        if w[1].t_enter < w[0].t_exit {
-            fnd.add(format!("{kernel}: visits overlap / out of order"), || {
-                ex(&format!("visits {k},{}: {:?} {:?}", k + 1, w[0], w[1]))
-            });
-        }
-        if w[1].t_enter == w[0].t_exit && w[1].index == w[0].index {
-            fnd.add(
-                format!("{kernel}: touching visits with the same voxel (not maximal)"),
-                || ex(&format!("visits {k},{}: {:?} {:?}", k + 1, w[0], w[1])),
-            );
-        }
+    for broken in common::visit_violations(g, ray, v) {
+        fnd.add(format!("{kernel}: {}", broken.kind), || ex(&broken.detail));
     }
 }
 

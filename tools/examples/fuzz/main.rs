@@ -31,7 +31,7 @@ use checks::{
     Findings, axis_distance, check_geometry, check_visits, clear_of_boundaries, err_kind,
     grid_err_kind, slen,
 };
-use random::{GridSpec, Rng, ray_code};
+use random::{GridSpec, Rng};
 use spherical_traversal::{
     Edges, Kernel, Ray, SphericalGrid, Visit, WalkError, walk_spherical_volume,
 };
@@ -42,6 +42,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 use test_support as common;
+use test_support::ray_code;
 use test_support::same_bits;
 
 /// The message and backtrace of the last panic.
@@ -167,7 +168,7 @@ impl Run {
         let gcode = spec.code();
         let mut built = None;
         if let Err(p) = self.timed(format!("build:\n{gcode}"), &mut || {
-            built = Some(spec.build())
+            built = Some(spec.try_build())
         }) {
             let kind = format!("PANIC in build: {}", p.lines().next().unwrap_or(""));
             self.found.add(kind, || format!("{gcode}\n{p}"));
@@ -302,7 +303,7 @@ impl Run {
             let mut sp = spec.clone();
             sp.center = spec.center * 2f64.powi(k);
             sp.radial = scale_edges(&spec.radial, k);
-            match sp.build() {
+            match sp.try_build() {
                 Ok(g2) => {
                     for (ray, want) in rays.iter().zip(scalar) {
                         let r2 = Ray::with_range(

@@ -5,84 +5,9 @@
 //! invalid on purpose.
 
 use glam::DVec3;
-use spherical_traversal::{Convention, Edges, GridError, Ray, SphericalGrid};
+use spherical_traversal::{Convention, Edges, Ray, SphericalGrid};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
-pub use test_support::Rng;
-
-/// A grid as its builder calls, so that a finding can be printed as code.
-#[derive(Clone, Debug)]
-pub struct GridSpec {
-    pub conv: Convention,
-    pub center: DVec3,
-    pub radial: Edges,
-    pub polar: Option<Edges>,
-    pub azimuthal: Option<Edges>,
-    /// Why the spec is invalid, if it was made so (its build must fail).
-    pub bad: Option<&'static str>,
-}
-
-/// `e` as Rust code.
-fn edges_code(e: &Edges) -> String {
-    match e {
-        Edges::Uniform { lo, hi, n } => format!("Edges::uniform({lo:?}, {hi:?}, {n})"),
-        Edges::Explicit(v) => format!("Edges::explicit(vec!{v:?})"),
-        Edges::LogSpaced { lo, hi, n } => format!("Edges::log_spaced({lo:?}, {hi:?}, {n})"),
-    }
-}
-
-impl GridSpec {
-    /// The builder calls as Rust code.
-    pub fn code(&self) -> String {
-        let mut s = format!(
-            concat!(
-                "SphericalGrid::builder(Convention::{:?})\n",
-                "    .center(DVec3::new({:?}, {:?}, {:?}))\n",
-                "    .radial({})",
-            ),
-            self.conv,
-            self.center.x,
-            self.center.y,
-            self.center.z,
-            edges_code(&self.radial)
-        );
-        if let Some(p) = &self.polar {
-            s += &format!("\n    .polar({})", edges_code(p));
-        }
-        if let Some(a) = &self.azimuthal {
-            s += &format!("\n    .azimuthal({})", edges_code(a));
-        }
-        s += "\n    .build()";
-        s
-    }
-    /// Builds the grid.
-    pub fn build(&self) -> Result<SphericalGrid, GridError> {
-        let mut b = SphericalGrid::builder(self.conv)
-            .center(self.center)
-            .radial(self.radial.clone());
-        if let Some(p) = &self.polar {
-            b = b.polar(p.clone());
-        }
-        if let Some(a) = &self.azimuthal {
-            b = b.azimuthal(a.clone());
-        }
-        b.build()
-    }
-}
-
-/// `r` as Rust code.
-pub fn ray_code(r: &Ray) -> String {
-    format!(
-        "Ray::with_range(DVec3::new({:?}, {:?}, {:?}), DVec3::new({:?}, {:?}, {:?}), {:?}, {:?})",
-        r.origin.x,
-        r.origin.y,
-        r.origin.z,
-        r.direction.x,
-        r.direction.y,
-        r.direction.z,
-        r.t_begin,
-        r.t_end
-    )
-}
+pub use test_support::{GridSpec, Rng};
 
 /// A grid radius: mostly ordinary, often extreme.
 fn scale(rng: &mut Rng) -> f64 {
@@ -248,7 +173,7 @@ pub fn grid(rng: &mut Rng) -> GridSpec {
         Some(fan_edges(rng))
     };
     let mut g = GridSpec {
-        conv,
+        convention: conv,
         center,
         radial,
         polar,
