@@ -25,7 +25,7 @@ use crate::frame::LocalRay;
 use crate::frame::lanes::Frames;
 use crate::grid::cone_axis::ConeAxis;
 use crate::grid::{BoundaryTie, LYING_TOLERANCE};
-use crate::lanewise::{Lanewise, lanewise};
+use crate::lanewise::lanewise;
 use crate::simd::exact::diff_of_products;
 use crate::simd::{Int, Lanes, Real};
 
@@ -482,8 +482,7 @@ impl<'g, L: Lanes> LaneFamily<L> for Cone<'g, L, L::Int, L> {
     type Scalar = Cone<'g, f64>;
 
     fn lane(&self, i: usize) -> Cone<'g, f64> {
-        let int = |k: &L::Int| k.to_real().lane(i) as i32;
-        self.map(|x| x.lane(i), int, |m| m.lane_set(i))
+        super::lane_of(self, i)
     }
 
     #[inline(always)]

@@ -25,7 +25,7 @@ use crate::frame::lanes::Frames;
 use crate::grid::edges::search_from;
 use crate::grid::fan_axis::{FanAxis, FanPlane, OUTSIDE};
 use crate::grid::{BoundaryTie, LYING_TOLERANCE};
-use crate::lanewise::{Lanewise, lanewise};
+use crate::lanewise::lanewise;
 use crate::simd::angle::approx_atan2;
 use crate::simd::exact::diff_of_products;
 use crate::simd::{Int, Lanes, Real};
@@ -546,8 +546,10 @@ impl<'g, L: Lanes> LaneFamily<L> for Fan<'g, L, L::Int, L> {
     type Scalar = Fan<'g, f64>;
 
     fn lane(&self, i: usize) -> Fan<'g, f64> {
-        let int = |k: &L::Int| k.to_real().lane(i) as i32;
-        self.map(|x| x.lane(i), int, |_| false)
+        let mut fan: Self::Scalar = super::lane_of(self, i);
+        // The look-ahead is the lanes' alone.
+        fan.stale = false;
+        fan
     }
 
     #[inline(always)]

@@ -133,3 +133,14 @@ where
         |&bits| L::mask(bits),
     )
 }
+
+/// Lane `i` of a packet's family state, as the scalar walker's state.
+#[inline(always)]
+pub(crate) fn lane_of<S, L>(state: &S, i: usize) -> S::To<f64, i32, bool>
+where
+    S: Lanewise<L, L::Int, L>,
+    L: Lanes,
+{
+    let index = |k: &L::Int| k.to_real().lane(i) as i32;
+    state.map(|x| x.lane(i), index, |m| m.lane_set(i))
+}

@@ -15,7 +15,7 @@ use crate::frame::lanes::Frames;
 use crate::frame::{LocalRay, dot};
 use crate::grid::edges::search_from;
 use crate::grid::shell_axis::ShellAxis;
-use crate::lanewise::{Lanewise, lanewise};
+use crate::lanewise::lanewise;
 use crate::simd::{Int, Lanes, Real};
 use std::borrow::Borrow;
 
@@ -290,8 +290,7 @@ impl<'g, L: Lanes> LaneFamily<L> for Shells<'g, L, L::Int, L> {
     type Scalar = Shells<'g, f64>;
 
     fn lane(&self, i: usize) -> Shells<'g, f64> {
-        let int = |k: &L::Int| k.to_real().lane(i) as i32;
-        let mut shells = self.map(|x| x.lane(i), int, |m| m.lane_set(i));
+        let mut shells: Self::Scalar = super::lane_of(self, i);
         // The crossing after the pending one in f64 (f32 lanes rounded it).
         shells.look_ahead();
         shells

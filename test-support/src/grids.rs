@@ -51,24 +51,6 @@ pub struct GridSpec {
 }
 
 impl GridSpec {
-    /// A valid grid's spec with every axis given.
-    pub fn new(
-        convention: Convention,
-        center: DVec3,
-        radial: Edges,
-        polar: Edges,
-        azimuthal: Edges,
-    ) -> GridSpec {
-        GridSpec {
-            convention,
-            center,
-            radial,
-            polar: Some(polar),
-            azimuthal: Some(azimuthal),
-            bad: None,
-        }
-    }
-
     /// Builds the grid.
     pub fn try_build(&self) -> Result<SphericalGrid, GridError> {
         let mut b = SphericalGrid::builder(self.convention)

@@ -179,8 +179,13 @@ pub fn grid_spec_with(
                 angular_edges(fan_range()),
             )
         })
-        .prop_map(move |(center, radial, polar, azimuthal)| {
-            GridSpec::new(convention, center, radial, polar, azimuthal)
+        .prop_map(move |(center, radial, polar, azimuthal)| GridSpec {
+            convention,
+            center,
+            radial,
+            polar: Some(polar),
+            azimuthal: Some(azimuthal),
+            bad: None,
         })
 }
 

@@ -6,24 +6,23 @@ use glam::DVec3;
 use spherical_traversal::{
     Convention, Csr, Edges, Kernel, Ray, Rays, RaysSoa, SphericalGrid, Visit, VoxelIndex, WalkError,
 };
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::PI;
 use std::sync::Mutex;
 
 /// A small deterministic generator (xorshift), so the rays are the same on every run.
-use test_support::Rng;
+use test_support::{Rng, seed_grid_at};
 
 /// The kernels that reproduce the scalar walker bit for bit.
 const DOUBLE_KERNELS: [Kernel; 4] = [Kernel::Scalar, Kernel::F64x4, Kernel::F64x8, Kernel::Auto];
 
 fn grids() -> Vec<SphericalGrid> {
     vec![
-        SphericalGrid::builder(Convention::Seed)
-            .center(DVec3::new(0.5, -0.25, 1.0))
-            .radial(Edges::uniform(0.0, 10.0, 12))
-            .polar(Edges::uniform(0.0, TAU, 9))
-            .azimuthal(Edges::uniform(0.0, TAU, 7))
-            .build()
-            .unwrap(),
+        seed_grid_at(
+            DVec3::new(0.5, -0.25, 1.0),
+            Edges::uniform(0.0, 10.0, 12),
+            9,
+            7,
+        ),
         SphericalGrid::builder(Convention::Physics)
             .radial(Edges::log_spaced(0.5, 10.0, 10))
             .polar(Edges::uniform(0.2, PI - 0.3, 6))

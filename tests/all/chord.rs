@@ -17,7 +17,7 @@ use std::f64::consts::{PI, TAU};
 use test_support::{
     DD, Rng, assert_chord, assert_close, assert_contiguous, assert_same_walk, check_invariants,
     dd_length, line_dd, physics_grid, reference_walk, reference_walk_checked, seed_grid,
-    shell_slack, visit_violations,
+    seed_grid_at, shell_slack, visit_violations,
 };
 
 /// Tolerance for comparing crossing times with the brute-force reference: the reference
@@ -60,13 +60,12 @@ fn small_grids() -> Vec<(&'static str, SphericalGrid)> {
         ),
         (
             "seed 7x5x9 centre (1.5,-2.25,0.75)",
-            SphericalGrid::builder(Convention::Seed)
-                .center(DVec3::new(1.5, -2.25, 0.75))
-                .radial(Edges::uniform(0.0, 1.0, 7))
-                .polar(Edges::uniform(0.0, TAU, 5))
-                .azimuthal(Edges::uniform(0.0, TAU, 9))
-                .build()
-                .unwrap(),
+            seed_grid_at(
+                DVec3::new(1.5, -2.25, 0.75),
+                Edges::uniform(0.0, 1.0, 7),
+                5,
+                9,
+            ),
         ),
         (
             "physics log [0.1,10] x 4 x 8",

@@ -7,13 +7,13 @@ use proptest::collection::vec;
 use proptest::prelude::*;
 use proptest::test_runner::TestRunner;
 use spherical_traversal::{Convention, Csr, Edges, Kernel, Ray, SphericalGrid, Visit};
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use test_support::strategies::{RaySpec, config, grid_spec, ray_spec, ray_spec_near_axis};
 use test_support::{
-    GridSpec, Rng, bits, f32_packet_kernels, f64_packet_kernels, mixed_rays, same_csr_bits,
-    stiff_rays, voxel_at,
+    GridSpec, Rng, bits, f32_packet_kernels, f64_packet_kernels, mixed_rays, physics_grid,
+    same_csr_bits, seed_grid, seed_grid_at, stiff_rays, voxel_at,
 };
 
 fn grids() -> Vec<(&'static str, SphericalGrid)> {
@@ -21,12 +21,7 @@ fn grids() -> Vec<(&'static str, SphericalGrid)> {
     vec![
         (
             "seed uniform",
-            b(Convention::Seed)
-                .radial(Edges::uniform(0.0, 10.0, 16))
-                .polar(Edges::uniform(0.0, TAU, 12))
-                .azimuthal(Edges::uniform(0.0, TAU, 10))
-                .build()
-                .unwrap(),
+            seed_grid(Edges::uniform(0.0, 10.0, 16), 12, 10),
         ),
         (
             "seed hollow sectors",
@@ -40,12 +35,7 @@ fn grids() -> Vec<(&'static str, SphericalGrid)> {
         ),
         (
             "physics uniform",
-            b(Convention::Physics)
-                .radial(Edges::uniform(0.0, 10.0, 12))
-                .polar(Edges::uniform(0.0, PI, 9))
-                .azimuthal(Edges::uniform(0.0, TAU, 11))
-                .build()
-                .unwrap(),
+            physics_grid(Edges::uniform(0.0, 10.0, 12), 9, 11),
         ),
         (
             "physics hollow cap sector",
@@ -101,12 +91,7 @@ fn double_precision_kernels_reproduce_the_scalar_walker_bit_for_bit() {
 /// pick the one the scalar walker picks (x86's `min` returns its second operand on a tie).
 #[test]
 fn a_tie_of_signed_zeros_is_resolved_as_the_scalar_walker_does() {
-    let grid = SphericalGrid::builder(Convention::Seed)
-        .radial(Edges::uniform(0.0, 1.0, 10))
-        .polar(Edges::uniform(0.0, TAU, 7))
-        .azimuthal(Edges::uniform(0.0, TAU, 5))
-        .build()
-        .unwrap();
+    let grid = seed_grid(Edges::uniform(0.0, 1.0, 10), 7, 5);
     let d = DVec3::new(-1.0229007159715953, -7.240944885385961, 6.82073246008577);
     for (t_begin, t_end) in [(-1.0, 1.0), (-10.0, f64::INFINITY)] {
         // Full packets, so that the packet loop (not the hybrid switch) walks them.
@@ -476,12 +461,7 @@ fn single_precision_kernels_agree_within_their_error_bound() {
 /// crossings of that plane came apart on about a quarter of these rays.)
 #[test]
 fn rays_walked_alone_by_f32_kernels_keep_the_seed_conventions_shared_plane_one_crossing() {
-    let grid = SphericalGrid::builder(Convention::Seed)
-        .radial(Edges::uniform(0.0, 10.0, 5))
-        .polar(Edges::uniform(0.0, TAU, 4))
-        .azimuthal(Edges::uniform(0.0, TAU, 4))
-        .build()
-        .unwrap();
+    let grid = seed_grid(Edges::uniform(0.0, 10.0, 5), 4, 4);
     let mut rng = Rng(7);
     let mut point = |h: f64| DVec3::new(rng.range(-h, h), rng.range(-h, h), rng.range(-h, h));
     let rays: Vec<Ray> = (0..2000)
@@ -512,43 +492,26 @@ fn rays_walked_alone_by_f32_kernels_keep_the_seed_conventions_shared_plane_one_c
 
 fn stiff_grids() -> Vec<(&'static str, SphericalGrid)> {
     let mut g = grids();
-    let b = SphericalGrid::builder;
     g.push((
         "unit sphere at 1e7",
-        b(Convention::Seed)
-            .center(DVec3::new(1e7, -1e7, 3e6))
-            .radial(Edges::uniform(0.0, 1.0, 8))
-            .polar(Edges::uniform(0.0, TAU, 8))
-            .azimuthal(Edges::uniform(0.0, TAU, 8))
-            .build()
-            .unwrap(),
+        seed_grid_at(
+            DVec3::new(1e7, -1e7, 3e6),
+            Edges::uniform(0.0, 1.0, 8),
+            8,
+            8,
+        ),
     ));
     g.push((
         "radius 1e-9",
-        b(Convention::Physics)
-            .radial(Edges::uniform(0.0, 1e-9, 6))
-            .polar(Edges::uniform(0.0, PI, 6))
-            .azimuthal(Edges::uniform(0.0, TAU, 6))
-            .build()
-            .unwrap(),
+        physics_grid(Edges::uniform(0.0, 1e-9, 6), 6, 6),
     ));
     g.push((
         "1024 bins",
-        b(Convention::Seed)
-            .radial(Edges::uniform(0.0, 1.0, 1024))
-            .polar(Edges::uniform(0.0, TAU, 1024))
-            .azimuthal(Edges::uniform(0.0, TAU, 1024))
-            .build()
-            .unwrap(),
+        seed_grid(Edges::uniform(0.0, 1.0, 1024), 1024, 1024),
     ));
     g.push((
         "physics 1024 bins",
-        b(Convention::Physics)
-            .radial(Edges::uniform(0.0, 1.0, 1024))
-            .polar(Edges::uniform(0.0, PI, 1024))
-            .azimuthal(Edges::uniform(0.0, TAU, 1024))
-            .build()
-            .unwrap(),
+        physics_grid(Edges::uniform(0.0, 1.0, 1024), 1024, 1024),
     ));
     g
 }

@@ -4,9 +4,9 @@
 //! and times.
 
 use glam::DVec3;
-use spherical_traversal::{Convention, Edges, Ray, SphericalGrid};
+use spherical_traversal::{Edges, Ray};
 use std::f64::consts::TAU;
-use test_support::{EPS, assert_same_walk, reference_walk};
+use test_support::{EPS, assert_same_walk, reference_walk, seed_grid};
 
 const R: f64 = 100_000.0;
 
@@ -40,12 +40,7 @@ fn analytic_visits(x: f64, y: f64, sections: usize) -> usize {
 }
 
 fn check(per_side: usize, sections: usize) -> usize {
-    let grid = SphericalGrid::builder(Convention::Seed)
-        .radial(Edges::uniform(0.0, R, sections))
-        .polar(Edges::uniform(0.0, TAU, sections))
-        .azimuthal(Edges::uniform(0.0, TAU, sections))
-        .build()
-        .unwrap();
+    let grid = seed_grid(Edges::uniform(0.0, R, sections), sections, sections);
     let s = 2000.0 / per_side as f64;
     let mut total = 0;
     let mut buf = Vec::new();

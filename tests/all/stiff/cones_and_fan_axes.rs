@@ -77,12 +77,7 @@ fn cones_of_grids_at_extreme_scales() {
     let mut rng = Rng(0x5ca1e);
     let mut compared = 0;
     for scale in [1.5914343565113173e88, 1e150, 1e-150] {
-        let grid = SphericalGrid::builder(Convention::Physics)
-            .radial(Edges::log_spaced(1e-3 * scale, scale, 6))
-            .polar(Edges::uniform(0.0, PI, 10))
-            .azimuthal(Edges::uniform(0.0, TAU, 7))
-            .build()
-            .unwrap();
+        let grid = physics_grid(Edges::log_spaced(1e-3 * scale, scale, 6), 10, 7);
         let r = grid.r_max();
         for _ in 0..200 {
             let d = rng.direction() * rng.range(0.1, 10.0) * r;

@@ -32,12 +32,7 @@ fn through_centre_seed_special_directions() {
     // Polar edges at multiples of pi/4 (those at multiples of pi/2 exact), azimuthal at
     // multiples of pi/2. Table: direction, (polar, azimuthal) bins of -d, of d, worked out
     // by hand from atan2(y, x) and atan2(z, x) in [0, 2 pi) (undefined angle = 0).
-    let grid = SphericalGrid::builder(Convention::Seed)
-        .radial(Edges::uniform(0.0, 10.0, 5))
-        .polar(Edges::uniform(0.0, TAU, 8))
-        .azimuthal(Edges::uniform(0.0, TAU, 4))
-        .build()
-        .unwrap();
+    let grid = seed_grid(Edges::uniform(0.0, 10.0, 5), 8, 4);
     assert_eq!(grid.radial_edges(), [0.0, 2.0, 4.0, 6.0, 8.0, 10.0]);
     let cl = Classifier::new(&grid);
     let table: &[BinsRow] = &[
@@ -88,12 +83,7 @@ fn through_centre_seed_special_directions() {
 fn through_centre_seed_random_directions() {
     let mut rng = Rng(0xce47e);
     for (np, na) in [(8, 4), (6, 10), (3, 7)] {
-        let grid = SphericalGrid::builder(Convention::Seed)
-            .radial(Edges::uniform(0.0, 10.0, 5))
-            .polar(Edges::uniform(0.0, TAU, np))
-            .azimuthal(Edges::uniform(0.0, TAU, na))
-            .build()
-            .unwrap();
+        let grid = seed_grid(Edges::uniform(0.0, 10.0, 5), np, na);
         let cl = Classifier::new(&grid);
         let mut tested = 0;
         while tested < 60 {
@@ -120,12 +110,7 @@ fn through_centre_seed_random_directions() {
 fn through_centre_physics() {
     // Theta edges at multiples of pi/4, phi at multiples of pi/4. Table worked out by hand
     // from theta = acos(z / r) and phi = atan2(y, x) (phi on the z axis undefined: 0).
-    let grid = SphericalGrid::builder(Convention::Physics)
-        .radial(Edges::uniform(0.0, 10.0, 5))
-        .polar(Edges::uniform(0.0, PI, 4))
-        .azimuthal(Edges::uniform(0.0, TAU, 8))
-        .build()
-        .unwrap();
+    let grid = physics_grid(Edges::uniform(0.0, 10.0, 5), 4, 8);
     let cl = Classifier::new(&grid);
     let table: &[BinsRow] = &[
         // -z: theta pi closes the last bin (3); +z: theta 0 (bin 0); phi 0 on the axis.
