@@ -10,7 +10,8 @@
 //! * [`oracle::walk`] (`oracle.rs`): plain `f64` in the ray's own time, written for clarity
 //!   and for the many cases of the property tests.
 //!
-//! And: the checks of a walk's invariants and chord (`checks.rs`), grids the suites use
+//! And: single crossings to 256 bits ([`Precise`], `precise.rs`), the checks of a walk's
+//! invariants and chord (`checks.rs`), grids the suites use
 //! often (`grids.rs`), one random generator ([`Rng`], SplitMix64), the random and stiff rays the kernel
 //! comparisons share (`rays.rs`), the proptest
 //! strategies of random grids and rays (`strategies.rs`), the seed document's worked
@@ -23,6 +24,7 @@ mod exact;
 mod grids;
 mod kernels;
 pub mod oracle;
+mod precise;
 mod rays;
 mod reference;
 mod rng;
@@ -35,6 +37,7 @@ pub use classify::*;
 pub use exact::*;
 pub use grids::*;
 pub use kernels::{bits, f32_packet_kernels, f64_packet_kernels, same_bits, same_csr_bits};
+pub use precise::{Crossing, Precise};
 pub use rays::{mixed_rays, stiff_rays};
 pub use reference::*;
 pub use rng::Rng;

@@ -3,6 +3,7 @@
 //!
 //! Run one module with a filter: `cargo test --test all -- packets::`.
 
+mod accuracy;
 mod bad_input;
 mod batch;
 mod boundary_tie;

@@ -57,9 +57,14 @@ static START_MS: AtomicU64 = AtomicU64::new(0);
 /// point is in, and the `f32` kernels' documented error.
 ///
 /// * Lines through the centre or a fan's axis (to 1e-9 of the radius): every angle is
-///   near there, and a point's angle rounds to either side of the edges it lies on.
+///   near there, and a point's angle rounds to either side of the edges it lies on; such a
+///   line nearly parallel to a boundary crosses it at an angle near 0, where SPEC section
+///   2's accuracy bound allows the crossing anywhere along the chord.
 /// * Lines within 1e-6 rad of parallel to a fan edge's plane: the crossing of that plane
-///   is ill-conditioned, in the walker and the reference walk alike; and, for the
+///   is ill-conditioned, in the walker and the reference walk alike (SPEC section 2's
+///   accuracy bound, `4 eps ((r_max / |d|) / sin(alpha) + |t|)`, passes the time check's
+///   `1e-9 r_max / |d|` below `sin(alpha)` of about 1e-6; `tests/all/accuracy.rs` checks
+///   the walker against that bound on such crossings, to 256 bits); and, for the
 ///   reference walk's voxel sequence only, lines within 1e-6 of the radius of tangent to
 ///   a shell, whose chord there the reference knows only to about the square root of its
 ///   error.
