@@ -115,8 +115,9 @@ pub use grid::{
     MAX_BINS, SphericalGrid, UnknownBoundaryTie,
 };
 pub use project::{
-    Builtin, BuiltinIntegrator, Camera, EmissionAbsorption, Field, Image, Integrator, Max, Mean,
-    Min, ProjectError, Projection, Segment, Shape, Step, Sum, UnknownIntegrator, Value,
+    Builtin, BuiltinIntegrator, Camera, CameraParts, EmissionAbsorption, Field, Image, Integrator,
+    Max, Mean, Min, MisplacedPart, ProjectError, Projection, Segment, Shape, Step, Sum,
+    UnknownIntegrator, Value,
 };
 pub use ray::{Ray, WalkError};
 pub use seed::{SeedError, seed_grid, walk_spherical_volume};

@@ -17,8 +17,8 @@
 
 use glam::DVec3;
 use spherical_traversal::{
-    Batch, BoundaryTie, Builtin, Camera, Convention, Csr, Edges, Kernel, Ray, Rays, SphericalGrid,
-    Visit,
+    Batch, BoundaryTie, Builtin, Camera, CameraParts, Convention, Csr, Edges, Kernel, Ray, Rays,
+    SphericalGrid, Visit,
 };
 use std::cell::RefCell;
 use std::ffi::{CStr, CString, c_char, c_void};
@@ -878,33 +878,25 @@ pub unsafe extern "C" fn st_walk16(
 
 /// The camera `c` describes.
 fn camera(c: &st_camera, grid: &SphericalGrid) -> Result<Camera, Failure> {
-    let look_at = (c.has_look_at != 0).then(|| DVec3::from_array(c.look_at));
-    let mut camera = match c.kind {
-        ST_CAMERA_ORTHOGRAPHIC => {
-            let mut camera = Camera::orthographic(DVec3::from_array(c.view));
-            if let Some(p) = look_at {
-                camera = camera.look_at(p);
-            }
-            if c.extent != [0.0, 0.0] {
-                camera = camera.extent(c.extent[0], c.extent[1]);
-            }
-            camera
-        }
-        ST_CAMERA_PINHOLE => {
-            let camera =
-                Camera::perspective(DVec3::from_array(c.eye), look_at.unwrap_or(grid.center()));
-            if c.fov_y != 0.0 {
-                camera.fov_y(c.fov_y)
-            } else {
-                camera
-            }
-        }
+    // Zero means the default; the kind says which of the struct's parts apply.
+    let given = |v: [f64; 3]| (v != [0.0; 3]).then(|| DVec3::from_array(v));
+    let (orthographic, pinhole) = match c.kind {
+        ST_CAMERA_ORTHOGRAPHIC => (true, false),
+        ST_CAMERA_PINHOLE => (false, true),
         other => return Err(Failure::invalid(format!("unknown camera kind {other}"))),
     };
-    if c.up != [0.0; 3] {
-        camera = camera.up(DVec3::from_array(c.up));
-    }
-    Ok(camera.size(c.width, c.height))
+    let parts = CameraParts {
+        view: orthographic.then(|| DVec3::from_array(c.view)),
+        eye: pinhole.then(|| DVec3::from_array(c.eye)),
+        look_at: (c.has_look_at != 0).then(|| DVec3::from_array(c.look_at)),
+        extent: (orthographic && c.extent != [0.0, 0.0]).then_some((c.extent[0], c.extent[1])),
+        fov_y: (pinhole && c.fov_y != 0.0).then_some(c.fov_y),
+        up: given(c.up),
+        size: Some((c.width, c.height)),
+    };
+    parts
+        .camera(grid)
+        .map_err(|e| Failure::invalid(e.to_string()))
 }
 
 /// Renders the projection of SPEC section 6 into `image` (`width * height` doubles, row 0

@@ -13,7 +13,7 @@ use crate::{picture, scene};
 use clap::builder::{PossibleValue, TypedValueParser};
 use glam::DVec3;
 use indicatif::{ProgressBar, ProgressDrawTarget};
-use spherical_traversal::{Builtin, Camera, Convention, Image, Kernel, SphericalGrid};
+use spherical_traversal::{Builtin, Camera, CameraParts, Convention, Image, Kernel, SphericalGrid};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -210,32 +210,20 @@ fn scene(args: &Args) -> Result<Scene, String> {
         (None, Values::F64(v)) => Some(v.iter().map(|f| 0.5 * f).collect()),
         (None, Values::F32(v)) => Some(v.iter().map(|f| 0.5 * f64::from(*f)).collect()),
     };
-    let mut camera = match args.eye {
-        Some(eye) => {
-            let camera = Camera::perspective(eye, args.look_at.unwrap_or(grid.center()));
-            match args.fov {
-                Some(d) => camera.fov_y(d.to_radians()),
-                None => camera,
-            }
-        }
-        None => {
-            let view = args.view.unwrap_or(if demo { DEMO_VIEW } else { DVec3::Z });
-            let mut camera = Camera::orthographic(view);
-            if let Some(p) = args.look_at {
-                camera = camera.look_at(p);
-            }
-            if let Some((w, h)) = args.extent {
-                camera = camera.extent(w, h);
-            }
-            camera
-        }
-    };
-    match args.up {
-        Some(up) => camera = camera.up(up),
-        None if demo => camera = camera.up(DEMO_UP),
-        None => {}
+    // The demo's view and up where none is given (clap refuses the parts that do not fit
+    // the kind of camera).
+    let ortho_demo = demo && args.eye.is_none();
+    let camera = CameraParts {
+        view: args.view.or(ortho_demo.then_some(DEMO_VIEW)),
+        eye: args.eye,
+        look_at: args.look_at,
+        extent: args.extent,
+        fov_y: args.fov.map(f64::to_radians),
+        up: args.up.or(demo.then_some(DEMO_UP)),
+        size: Some(args.size),
     }
-    camera = camera.size(args.size.0, args.size.1);
+    .camera(&grid)
+    .map_err(|e| e.to_string())?;
     Ok(Scene {
         grid,
         field,

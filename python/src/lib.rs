@@ -626,53 +626,25 @@ impl Grid {
             )));
         }
         let look_at = look_at.as_ref().map(|p| vec3("look_at", p)).transpose()?;
-        let mut camera = match &eye {
-            Some(eye) => {
-                if view.is_some() {
-                    return Err(value_error(
-                        "view is for orthographic cameras: a pinhole camera (eye) looks at \
-                         look_at",
-                    ));
-                }
-                if extent.is_some() {
-                    return Err(value_error(
-                        "extent is for orthographic cameras: a pinhole camera (eye) has fov_y",
-                    ));
-                }
-                let camera = st::Camera::perspective(
-                    vec3("eye", eye)?,
-                    look_at.unwrap_or(self.grid.center()),
-                );
-                match fov_y {
-                    Some(radians) => camera.fov_y(radians),
-                    None => camera,
-                }
-            }
-            None => {
-                if fov_y.is_some() {
-                    return Err(value_error("fov_y is for pinhole cameras: give eye too"));
-                }
-                let view = view.as_ref().map_or(Ok(DVec3::Z), |v| vec3("view", v))?;
-                let mut camera = st::Camera::orthographic(view);
-                if let Some(p) = look_at {
-                    camera = camera.look_at(p);
-                }
-                if let Some(e) = extent {
-                    let (w, h) = match e.extract::<f64>() {
-                        Ok(side) => (side, side),
-                        Err(_) => e.extract::<(f64, f64)>().map_err(|_| {
-                            value_error("extent must be a number or (width, height)")
-                        })?,
-                    };
-                    camera = camera.extent(w, h);
-                }
-                camera
-            }
-        };
-        camera = camera.size(size.0, size.1);
-        if let Some(up) = &up {
-            camera = camera.up(vec3("up", up)?);
+        let extent = extent
+            .map(|e| match e.extract::<f64>() {
+                Ok(side) => Ok((side, side)),
+                Err(_) => e
+                    .extract::<(f64, f64)>()
+                    .map_err(|_| value_error("extent must be a number or (width, height)")),
+            })
+            .transpose()?;
+        let camera = st::CameraParts {
+            view: view.as_ref().map(|v| vec3("view", v)).transpose()?,
+            eye: eye.as_ref().map(|p| vec3("eye", p)).transpose()?,
+            look_at,
+            extent,
+            fov_y,
+            up: up.as_ref().map(|u| vec3("up", u)).transpose()?,
+            size: Some(size),
         }
+        .camera(&self.grid)
+        .map_err(value_error)?;
         let mut projection = self
             .grid
             .projection(camera)

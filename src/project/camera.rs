@@ -49,6 +49,104 @@ pub struct Camera {
     size: (usize, usize),
 }
 
+/// A camera from optional parts, as the command line and the bindings take them: with an
+/// `eye`, a pinhole camera looking at `look_at` (the grid's centre if not given) with a
+/// vertical field of view of `fov_y` radians; without one, an orthographic camera along
+/// `view` (`+z` if not given) centred on `look_at`, `extent` wide and high. `up` and `size`
+/// as [`Camera::up`] and [`Camera::size`]; `None` takes [`Camera`]'s defaults.
+///
+/// ```
+/// use spherical_traversal::{CameraParts, Convention, Edges, SphericalGrid};
+/// use glam::DVec3;
+///
+/// let grid = SphericalGrid::builder(Convention::Physics)
+///     .radial(Edges::uniform(0.0, 1.0, 4))
+///     .build()?;
+/// let parts = CameraParts { eye: Some(DVec3::new(0.0, -5.0, 0.0)), ..CameraParts::default() };
+/// assert_eq!(parts.camera(&grid)?.pixels(), (512, 512));
+/// // An extent belongs to an orthographic camera.
+/// let extent = CameraParts { extent: Some((2.0, 2.0)), ..parts };
+/// assert!(extent.camera(&grid).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CameraParts {
+    /// An orthographic camera's view direction.
+    pub view: Option<DVec3>,
+    /// A pinhole camera's eye: given, the camera is a pinhole camera.
+    pub eye: Option<DVec3>,
+    /// The point the camera looks at.
+    pub look_at: Option<DVec3>,
+    /// An orthographic image's world width and height.
+    pub extent: Option<(f64, f64)>,
+    /// A pinhole camera's vertical field of view, radians.
+    pub fov_y: Option<f64>,
+    /// The image's up direction.
+    pub up: Option<DVec3>,
+    /// The image size in pixels, `(PX, PY)`.
+    pub size: Option<(usize, usize)>,
+}
+
+/// A part of [`CameraParts`] given to the kind of camera it does not describe.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MisplacedPart {
+    /// A view direction with an eye.
+    View,
+    /// An extent with an eye.
+    Extent,
+    /// A field of view without an eye.
+    FovY,
+}
+
+impl std::fmt::Display for MisplacedPart {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            MisplacedPart::View => {
+                "view is for orthographic cameras: a pinhole camera (eye) looks at look_at"
+            }
+            MisplacedPart::Extent => {
+                "extent is for orthographic cameras: a pinhole camera (eye) has fov_y"
+            }
+            MisplacedPart::FovY => "fov_y is for pinhole cameras: give eye too",
+        })
+    }
+}
+
+impl std::error::Error for MisplacedPart {}
+
+impl CameraParts {
+    /// The camera these parts describe over `grid`, or the part that does not fit it.
+    pub fn camera(&self, grid: &SphericalGrid) -> Result<Camera, MisplacedPart> {
+        let mut camera = match self.eye {
+            Some(eye) => {
+                if self.view.is_some() {
+                    return Err(MisplacedPart::View);
+                }
+                if self.extent.is_some() {
+                    return Err(MisplacedPart::Extent);
+                }
+                let camera = Camera::perspective(eye, self.look_at.unwrap_or(grid.center()));
+                self.fov_y.map_or(camera, |radians| camera.fov_y(radians))
+            }
+            None => {
+                if self.fov_y.is_some() {
+                    return Err(MisplacedPart::FovY);
+                }
+                let camera = Camera::orthographic(self.view.unwrap_or(DVec3::Z));
+                let camera = self.look_at.map_or(camera, |p| camera.look_at(p));
+                self.extent.map_or(camera, |(w, h)| camera.extent(w, h))
+            }
+        };
+        if let Some(up) = self.up {
+            camera = camera.up(up);
+        }
+        if let Some((px, py)) = self.size {
+            camera = camera.size(px, py);
+        }
+        Ok(camera)
+    }
+}
+
 /// Image size when none is given.
 const DEFAULT_SIZE: (usize, usize) = (512, 512);
 

@@ -13,7 +13,7 @@ mod integrate;
 mod runs;
 
 pub use builtin::{Builtin, BuiltinIntegrator, UnknownIntegrator};
-pub use camera::Camera;
+pub use camera::{Camera, CameraParts, MisplacedPart};
 pub use integrate::{
     EmissionAbsorption, Field, Integrator, Max, Mean, Min, Segment, Shape, Step, Sum, Value,
 };

@@ -940,3 +940,94 @@ fn every_builtin_is_documented_in_the_spec_by_its_name() {
         assert!(!builtin.summary().is_empty());
     }
 }
+
+#[test]
+fn camera_parts_give_the_camera_of_the_builder_calls_and_refuse_misplaced_parts() {
+    use spherical_traversal::{CameraParts, MisplacedPart};
+    let grid = seed_grid_at(
+        DVec3::new(0.5, -1.0, 2.0),
+        Edges::uniform(0.0, 3.0, 4),
+        4,
+        4,
+    );
+    let (view, eye, at, up) = (
+        DVec3::new(0.3, 1.0, -0.5),
+        DVec3::new(-4.0, 1.0, 6.0),
+        DVec3::new(0.1, 0.2, 0.3),
+        DVec3::new(0.0, 0.0, 1.0),
+    );
+    let none = CameraParts::default();
+    let cases = [
+        (none, Camera::orthographic(DVec3::Z)),
+        (
+            CameraParts {
+                view: Some(view),
+                look_at: Some(at),
+                extent: Some((2.0, 3.0)),
+                up: Some(up),
+                size: Some((40, 30)),
+                ..none
+            },
+            Camera::orthographic(view)
+                .look_at(at)
+                .extent(2.0, 3.0)
+                .up(up)
+                .size(40, 30),
+        ),
+        (
+            CameraParts {
+                eye: Some(eye),
+                ..none
+            },
+            Camera::perspective(eye, grid.center()),
+        ),
+        (
+            CameraParts {
+                eye: Some(eye),
+                look_at: Some(at),
+                fov_y: Some(0.7),
+                up: Some(up),
+                size: Some((20, 10)),
+                ..none
+            },
+            Camera::perspective(eye, at).fov_y(0.7).up(up).size(20, 10),
+        ),
+    ];
+    for (parts, want) in cases {
+        assert_eq!(parts.camera(&grid), Ok(want), "{parts:?}");
+    }
+    let pinhole = CameraParts {
+        eye: Some(eye),
+        ..none
+    };
+    let misplaced = [
+        (
+            CameraParts {
+                view: Some(view),
+                ..pinhole
+            },
+            MisplacedPart::View,
+        ),
+        (
+            CameraParts {
+                extent: Some((1.0, 1.0)),
+                ..pinhole
+            },
+            MisplacedPart::Extent,
+        ),
+        (
+            CameraParts {
+                fov_y: Some(0.5),
+                ..none
+            },
+            MisplacedPart::FovY,
+        ),
+    ];
+    for (parts, want) in misplaced {
+        assert_eq!(parts.camera(&grid), Err(want), "{parts:?}");
+    }
+    assert_eq!(
+        MisplacedPart::FovY.to_string(),
+        "fov_y is for pinhole cameras: give eye too"
+    );
+}
