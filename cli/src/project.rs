@@ -85,8 +85,8 @@ pub struct Args {
           help_heading = "Camera")]
     size: (usize, usize),
 
-    /// The walker (every kernel the library has; auto: f64-runs for orthographic images,
-    /// within 1e-12 of the scalar walker's; scalar, f64x4 and f64x8: bit for bit)
+    /// The walker (every kernel the library has; auto: f64-runs for images from outside
+    /// the grid, within 1e-12 of the scalar walker's; scalar, f64x4 and f64x8: bit for bit)
     #[arg(long, value_name = "NAME", default_value = "auto", help_heading = "Run",
           value_parser = named::<Kernel, _>(Kernel::ALL.iter().map(|k| k.name())))]
     kernel: Kernel,

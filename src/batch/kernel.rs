@@ -49,9 +49,10 @@ pub enum Kernel {
     F32x16,
     /// Projections: each line's crossings in closed form, family by family, merged in `f64`
     /// lanes (8 with AVX-512, else 4) with the integrator's state in the lanes: for
-    /// orthographic cameras and the built-in integrators; images within `1e-12` of the
-    /// largest pixel of the scalar walker's (not bit for bit). Pinhole cameras, other
-    /// integrators and batches take the `f64` packets of the same width.
+    /// orthographic cameras, pinhole cameras outside the grid and the built-in
+    /// integrators; images within `1e-12` of the largest pixel of the scalar walker's (not
+    /// bit for bit). Pinhole cameras inside the grid, other integrators and batches take
+    /// the `f64` packets of the same width.
     F64Runs,
     /// As [`Kernel::F64Runs`] in `f32` lanes (16 with AVX-512, else 8); images within
     /// `2e-5` of the largest pixel. The rest takes the `f32` packets of the same width.
@@ -59,8 +60,8 @@ pub enum Kernel {
     /// The fastest kernel of this build that reproduces the scalar walker bit for bit
     /// ([`Kernel::resolve`]): `f64x8` where it is one AVX-512 register, the scalar walker
     /// otherwise (in AVX2 halves the `f64` packets are about as fast as it; see
-    /// docs/PERFORMANCE.md). Projections through an orthographic camera with a built-in
-    /// integrator take [`Kernel::F64Runs`] instead (within `1e-12` of the largest pixel,
+    /// docs/PERFORMANCE.md). Projections of a built-in integrator through an orthographic
+    /// camera or a pinhole camera outside the grid take [`Kernel::F64Runs`] instead (within `1e-12` of the largest pixel,
     /// the same voxels). Choose an `f32` kernel explicitly to trade precision for speed.
     Auto,
 }
@@ -123,7 +124,7 @@ impl Kernel {
         )
     }
 
-    /// Whether the kernel renders orthographic projections from closed-form runs
+    /// Whether the kernel renders projections from closed-form runs
     /// ([`Kernel::F64Runs`], [`Kernel::F32Runs`]): images within their bound of the
     /// scalar walker's, not bit for bit.
     pub fn is_runs(self) -> bool {
@@ -131,8 +132,8 @@ impl Kernel {
     }
 
     /// Whether the kernel's projections are the scalar walker's images bit for bit: the
-    /// scalar walker and the `f64` packet kernels (not `auto`, which renders orthographic
-    /// images with [`Kernel::F64Runs`]).
+    /// scalar walker and the `f64` packet kernels (not `auto`, which renders most images
+    /// with [`Kernel::F64Runs`]).
     pub fn images_bit_for_bit(self) -> bool {
         self != Kernel::Auto && self.is_double() && !self.is_runs()
     }

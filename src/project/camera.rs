@@ -352,6 +352,19 @@ impl PixelLines {
         }
     }
 
+    /// A pinhole camera's eye; `None` for an orthographic camera.
+    pub fn eye(&self) -> Option<DVec3> {
+        match self.origin {
+            Origin::Plane { .. } => None,
+            Origin::Eye { eye } => Some(eye),
+        }
+    }
+
+    /// The unit view direction (the image centre's, for a pinhole camera).
+    pub fn view(&self) -> DVec3 {
+        self.view
+    }
+
     /// The ray pixel `(row, col)` sees: a unit direction, walked over all of the grid that
     /// lies on its line (orthographic) or ahead of the eye (perspective).
     #[inline]

@@ -286,8 +286,9 @@ fn spans(range: &Range<usize>) -> impl Iterator<Item = Range<usize>> + '_ {
 }
 
 impl Projection<'_> {
-    /// Chooses the kernel (default [`Kernel::Auto`]: [`Kernel::F64Runs`] for an
-    /// orthographic camera and a built-in integrator, else the batches' `auto`): the
+    /// Chooses the kernel (default [`Kernel::Auto`]: [`Kernel::F64Runs`] for a built-in
+    /// integrator through an orthographic camera or a pinhole camera outside the grid,
+    /// else the batches' `auto`): the
     /// scalar walker and the `f64` packet kernels give its image bit for bit, `f64-runs`
     /// within `1e-12` of the largest pixel, the `f32` kernels within their documented
     /// error.
@@ -364,7 +365,7 @@ impl Projection<'_> {
                 })
             })
             .collect();
-        // `auto` renders orthographic images of the built-in integrators with the f64 runs.
+        // `auto` renders the built-in integrators with the f64 runs where they apply.
         let kernel = match self.batch.chosen_kernel() {
             Kernel::Auto => Kernel::F64Runs,
             _ => self.batch.resolved_kernel(),

@@ -99,6 +99,35 @@ fn cameras(grid: &SphericalGrid) -> Vec<Camera> {
             .extent(0.7 * r, 0.5 * r)
             .size(40, 24),
     );
+    // Pinhole cameras outside the grid: the whole grid in view, an off-centre look, an
+    // eye on the z axis (lines along it and through the centre), an eye just outside the
+    // outer sphere with a wide view (lines at every angle, some away from the grid), and
+    // one looking away from it.
+    cameras.extend([
+        Camera::perspective(c + DVec3::new(0.3, -3.0, 0.8) * r, c)
+            .fov_y(0.9)
+            .size(33, 31),
+        Camera::perspective(
+            c + DVec3::new(-2.0, 1.5, 2.5) * r,
+            c + DVec3::new(0.2, 0.1, -0.3) * r,
+        )
+        .fov_y(0.4)
+        .size(24, 20),
+        Camera::perspective(c + DVec3::new(0.0, 0.0, 3.0) * r, c).size(31, 31),
+        Camera::perspective(
+            c + DVec3::new(0.6, 0.5, -0.7) * (1.05 * r / 1.0488088481701516),
+            c,
+        )
+        .fov_y(2.6)
+        .size(29, 27),
+        // Looking away from the grid: every line's chord lies behind the eye.
+        Camera::perspective(
+            c + DVec3::new(0.0, 3.0, 0.0) * r,
+            c + DVec3::new(0.0, 6.0, 0.0) * r,
+        )
+        .fov_y(0.6)
+        .size(9, 7),
+    ]);
     cameras
 }
 
@@ -192,11 +221,11 @@ fn runs_images_are_the_scalar_walkers_within_their_bounds() {
         }
         assert!(rounded > 0, "{name}");
     }
-    assert_eq!(compared, 6 * 9);
+    assert_eq!(compared, 6 * 14);
 }
 
 #[test]
-fn runs_kernels_render_pinhole_cameras_and_other_integrators_with_the_packets() {
+fn runs_kernels_render_pinhole_cameras_inside_the_grid_and_other_integrators_with_the_packets() {
     let (_, grid) = grids().swap_remove(0);
     let field = noise(&grid, 3, 0.0);
     /// Sum by another name: no built-in shape, so the packets render it.
@@ -214,7 +243,8 @@ fn runs_kernels_render_pinhole_cameras_and_other_integrators_with_the_packets() 
         }
     }
     let ortho = Camera::orthographic(DVec3::new(0.3, -0.4, 1.0)).size(21, 19);
-    let pinhole = Camera::perspective(DVec3::new(3.0, 2.0, -1.0), DVec3::ZERO).size(21, 19);
+    // A pinhole camera inside the grid (outside it, the runs render pinhole cameras too).
+    let pinhole = Camera::perspective(DVec3::new(0.3, 0.2, -0.1), DVec3::ZERO).size(21, 19);
     for runs in [Kernel::F64Runs, Kernel::F32Runs] {
         // The packet kernels of the runs kernels' precision give these images: the f64
         // ones bit for bit whatever their width.

@@ -10,8 +10,10 @@
 //! SCENE is `disc` (the benchmark's `disc-512x128`: 512 x 512 lines along (0.35, 1, -0.5)
 //! across 128 log-spaced shells x 128 x 128, centred: the runs kernels serve two mirror
 //! pixels per line), `shifted` (the same view, the image plane's centre moved off the
-//! grid's: one line per pixel), `inside` (a pinhole camera inside the grid: incoherent
-//! lines, which the runs kernels leave to the packets) or `seed` (the benchmark's
+//! grid's: one line per pixel), `pinhole` (a pinhole camera outside the grid, three radii
+//! from its centre along the same view, seeing all of it: one line per pixel, each with
+//! its own direction), `inside` (a pinhole camera inside the grid: incoherent lines, which
+//! the runs kernels leave to the packets) or `seed` (the benchmark's
 //! `512x128` projection rows: the seed rays through the seed grid of 128 sections).
 
 use glam::DVec3;
@@ -59,11 +61,17 @@ fn main() {
     let camera = match scene.as_str() {
         "disc" => disc_camera(512),
         "shifted" => disc_camera(512).look_at(DVec3::new(0.01, -0.02, 0.015)),
+        "pinhole" => {
+            let view = DVec3::new(0.35, 1.0, -0.5).normalize();
+            Camera::perspective(-3.0 * DISC_RADIUS * view, DVec3::ZERO)
+                .fov_y(0.75)
+                .size(512, 512)
+        }
         "inside" => Camera::perspective(DVec3::new(0.1, -0.6, 0.2), DVec3::new(0.0, 1.0, -0.3))
             .fov_y(1.2)
             .size(512, 512),
         "seed" => spherical_traversal_tools::camera(512),
-        other => panic!("unknown scene {other}: disc, shifted, inside or seed"),
+        other => panic!("unknown scene {other}: disc, shifted, pinhole, inside or seed"),
     };
     let density = random_field(&grid, 1, 0.0);
     let kappa: Vec<f32> = random_field(&grid, 2, 0.0)

@@ -1,12 +1,13 @@
 //! One line's crossings of each boundary family in closed form, as sorted runs.
 //!
-//! A line of an orthographic image is put at its closest approach to the grid's centre
-//! (`o . d = 0`, `b = |o|`, `d` a unit vector), times `tau` counted from there:
+//! A line is put at its closest approach to the grid's centre (`o . d = 0`, `b = |o|`, `d`
+//! a unit vector), times `tau` counted from there:
 //! - shells: `tau = -/+ sqrt(r_k^2 - b^2)`, inbound then outbound;
 //! - a fan: the angle sweeps monotonically (by less than pi, in the sense of the sign of
 //!   `o x d` about the fan's axis), so the boundaries crossed are those between the
 //!   entry's and the exit's angles; boundary `g` is crossed at `(o . u_g^perp) / (d .
-//!   n_g)` with `1 / (d . n_g)` fixed for the image;
+//!   n_g)` with `1 / (d . n_g)` fixed for an orthographic image (computed per crossing
+//!   for a pinhole camera's lines);
 //! - cones: `cos theta` along the line has one extremum, at `tau* = d_z b^2 / o_z`, so the
 //!   cones crossed are those between the entry's and the extremum's bins, then between
 //!   the extremum's and the exit's; each crossing is the root of the cone's quadratic on
@@ -20,7 +21,7 @@
 //! in a boundary surface (the equatorial plane; a fan's plane, to `1e-12` relative, for a
 //! line parallel to its axis), where the walkers' half-open rule decides.
 
-use super::view::{ConeView, FanView, TURN, View, project, pseudo_angle};
+use super::view::{ConeView, FanView, GRAZING_PLANE, TURN, View, project, pseudo_angle};
 use crate::simd::{Lanes, MAX_LANES, Real, RegisterF64};
 use glam::{DVec2, DVec3};
 
@@ -155,11 +156,29 @@ impl<T: Copy + Default> Run<T> {
     }
 }
 
-/// Appends the runs of the line through `origin` along the view to `runs`, in the
-/// lanes' precision.
-pub(super) fn build<L: Lanes>(view: &View, origin: DVec3, runs: &mut Runs<L::Scalar>) -> Line {
+/// How a packet's lines are aimed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Aim {
+    /// Along the view, both ways from the image plane (orthographic): the direction's
+    /// terms are the view's.
+    View,
+    /// From an eye outside the grid's outer sphere, each along its own direction
+    /// (pinhole): the terms are computed per line, and a line sees what lies ahead of
+    /// the eye.
+    FromEye,
+}
+
+/// Appends the runs of the line through `origin` along the unit vector `d` (the view's,
+/// for [`Aim::View`]) to `runs`, in the lanes' precision.
+pub(super) fn build<L: Lanes>(
+    view: &View,
+    aim: Aim,
+    origin: DVec3,
+    d: DVec3,
+    runs: &mut Runs<L::Scalar>,
+) -> Line {
     let lens = runs.lens();
-    match place::<L>(view, origin, runs) {
+    match place::<L>(view, aim, origin, d, runs) {
         Some(start) => {
             push_sentinels::<L>(runs);
             Line::Runs(start)
@@ -179,8 +198,13 @@ fn push_sentinels<L: Lanes>(runs: &mut Runs<L::Scalar>) {
 }
 
 /// The line's events and start, or `None` where the scalar walker is to walk it.
-fn place<L: Lanes>(view: &View, origin: DVec3, runs: &mut Runs<L::Scalar>) -> Option<Start> {
-    let d = view.d;
+fn place<L: Lanes>(
+    view: &View,
+    aim: Aim,
+    origin: DVec3,
+    d: DVec3,
+    runs: &mut Runs<L::Scalar>,
+) -> Option<Start> {
     let oc = origin - view.center;
     let o = oc - oc.dot(d) * d;
     let b2 = o.length_squared();
@@ -195,6 +219,12 @@ fn place<L: Lanes>(view: &View, origin: DVec3, runs: &mut Runs<L::Scalar>) -> Op
     }
     if b2 <= (AXIS_GUARD * view.r_max).powi(2) {
         return None;
+    }
+    let outer = (r2[n] - b2).sqrt();
+    // From an eye outside the outer sphere the chord lies wholly ahead of the eye (at
+    // `oc . d < -outer` from the closest approach) or wholly behind it.
+    if aim == Aim::FromEye && oc.dot(d) > -outer {
+        return Some(Start { at, ..Start::IDLE });
     }
     let kmin = view.r2_index.count(r2, b2);
     let tangent = |k: usize| (r2[k] - b2).abs() < TANGENT_SHELL * r2[k];
@@ -225,7 +255,6 @@ fn place<L: Lanes>(view: &View, origin: DVec3, runs: &mut Runs<L::Scalar>) -> Op
         c2: kmin as f64 - mid,
         d2: 1.0,
     };
-    let outer = (r2[n] - b2).sqrt();
     let line = Chord {
         o,
         d,
@@ -233,6 +262,7 @@ fn place<L: Lanes>(view: &View, origin: DVec3, runs: &mut Runs<L::Scalar>) -> Op
         t_in: -outer,
         t_out: outer,
         r_max: view.r_max,
+        per_line: aim == Aim::FromEye,
     };
     let (polar, polar_bins) = match &view.polar {
         super::view::PolarView::Fan(fan) => line.fan::<L>(fan, &mut runs.polar)?,
@@ -255,6 +285,8 @@ struct Chord {
     t_in: f64,
     t_out: f64,
     r_max: f64,
+    /// Whether the direction's terms are computed for this line (else the view's).
+    per_line: bool,
 }
 
 /// `a x b` in 2-D.
@@ -277,11 +309,13 @@ impl Chord {
             return Some((0.0, none)); // one bin over the whole circle
         }
         let o = project(fan.plane, self.o);
+        // The line's direction in the fan's plane (the view's, for the view's lines).
+        let fd = project(fan.plane, self.d);
         let guard = AXIS_GUARD * self.r_max;
         let angle = |p: DVec2| (pseudo_angle(p) - fan.pseudo_lo).rem_euclid(TURN);
         // The gap (over three turns) of a pseudo-angle in [0, 4): after boundary `g`.
         let gap = |a: f64| fan.rel_index.count(&fan.rel, a) - 1;
-        let d_len = fan.d.length();
+        let d_len = fd.length();
         if d_len == 0.0 {
             // Parallel to the axis: the angle is the same all along. A line lying in a
             // boundary's plane (to rounding) is left to the walker's exact rule.
@@ -295,7 +329,7 @@ impl Chord {
             }
             return Some((g as f64, none));
         }
-        let lz = cross(o, fan.d);
+        let lz = cross(o, fd);
         if lz.abs() <= guard * d_len {
             return None;
         }
@@ -330,14 +364,26 @@ impl Chord {
         } else {
             (end.min(g_in + 1), g_in + 1)
         };
-        if fan.ill_before[hi] != fan.ill_before[lo] {
+        let (sin, cos) = (&fan.sin[lo..hi], &fan.cos[lo..hi]);
+        // `d . n` of each boundary crossed (the view's table has its inverse).
+        let dn = |g: usize| cos[g] * fd.y - sin[g] * fd.x;
+        let grazing = if self.per_line {
+            (0..hi - lo).any(|g| dn(g).abs() < GRAZING_PLANE)
+        } else {
+            fan.ill_before[hi] != fan.ill_before[lo]
+        };
+        if grazing {
             return None;
         }
         let first = run.t.len() as f64;
         let t = run.grow(hi - lo);
-        let (sin, cos, inv) = (&fan.sin[lo..hi], &fan.cos[lo..hi], &fan.inv_dn[lo..hi]);
         for (g, t) in t.iter_mut().enumerate() {
-            *t = L::scalar((sin[g] * o.x - cos[g] * o.y) * inv[g]);
+            let inv = if self.per_line {
+                1.0 / dn(g)
+            } else {
+                fan.inv_dn[lo + g]
+            };
+            *t = L::scalar((sin[g] * o.x - cos[g] * o.y) * inv);
         }
         let bins = if lz > 0.0 {
             Bins::affine(lo as f64 - first, 1.0)
@@ -357,11 +403,12 @@ impl Chord {
     /// bins its crossings enter, or `None` where the scalar walker is to walk it.
     fn cones<L: Lanes>(&self, cones: &ConeView, run: &mut Run<L::Scalar>) -> Option<(f64, Bins)> {
         let o = self.o;
-        if o.z == 0.0 && cones.dz == 0.0 {
+        let dz = self.d.z;
+        if o.z == 0.0 && dz == 0.0 {
             return None; // lying in the equatorial plane: the walker's exact rule
         }
         let t_star = if o.z != 0.0 {
-            cones.dz * self.b2 / o.z
+            dz * self.b2 / o.z
         } else {
             f64::INFINITY
         };
@@ -416,7 +463,7 @@ impl Chord {
             return Some(());
         }
         let (lo, hi) = (lo as usize, hi as usize + 1);
-        let (o, dz) = (self.o, cones.dz);
+        let (o, dz) = (self.o, self.d.z);
         let (bh, oz2) = (o.z * dz, o.z * o.z);
         // In f64 lanes of one register, over whole vectors of the (padded) edge tables.
         type F = RegisterF64;
@@ -434,13 +481,14 @@ impl Chord {
         let mut finite = F::all_lanes();
         let mut roots = [0.0; MAX_LANES];
         for base in (lo..hi).step_by(F::WIDTH) {
-            let (c, c2, inv_a) = (
-                F::load(&cones.cos[base..]),
-                F::load(&cones.cos2[base..]),
-                F::load(&cones.inv_a[base..]),
-            );
+            let (c, c2) = (F::load(&cones.cos[base..]), F::load(&cones.cos2[base..]));
             let cc = oz2 - c2 * b2;
             let a = dz2 - c2;
+            let inv_a = if self.per_line {
+                F::splat(1.0) / a
+            } else {
+                F::load(&cones.inv_a[base..])
+            };
             let disc = (bh * bh - a * cc).max(zero).sqrt();
             let q = -(bh + disc.copysign(bh));
             let (r1, r2) = (q * inv_a, cc / q);

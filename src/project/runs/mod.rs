@@ -1,9 +1,11 @@
 //! The runs kernels' projections (`f64-runs`, `f32-runs`): a traversal built for
-//! orthographic images.
+//! images.
 //!
-//! Every line of an orthographic image has the same direction, so each family's
-//! crossings have closed forms whose direction-dependent terms are the image's
-//! ([`view`]): each line's crossings are computed family by family as sorted runs
+//! Each family's crossings have closed forms in a line's closest approach to the centre
+//! and its direction; every line of an orthographic image has the same direction, whose
+//! terms are the image's ([`view`]), and a pinhole camera's lines from an eye outside the
+//! grid compute theirs as they go (a division per crossing of a fan, one per cone in
+//! range). Each line's crossings are computed family by family as sorted runs
 //! ([`line`]), then merged in lanes, each lane its own line, with the integrator's state
 //! in the lanes ([`merge`]). No walker state is stepped: a visit costs the lookups of the
 //! crossing families' next times, the entered bins' arithmetic, the field's lookup and the
@@ -11,9 +13,9 @@
 //! `f64` bound (near the centre, a fan's axis, tangent to a shell or a cone, along a fan
 //! plane) are walked by the scalar walker.
 //!
-//! Built-in integrators only ([`Integrator::shape`]); pinhole cameras, other integrators
-//! and, for `f32` lanes, grids of more than `2^24` voxels are rendered by the packet
-//! kernel of the same precision.
+//! Built-in integrators only ([`Integrator::shape`]); pinhole cameras inside or on the
+//! grid's outer sphere, other integrators and, for `f32` lanes, grids of more than
+//! `2^24` voxels are rendered by the packet kernel of the same precision.
 
 mod line;
 mod merge;
@@ -27,9 +29,13 @@ use crate::frame::{EVENT_TOLERANCE, TIME_RESOLUTION};
 use crate::grid::SphericalGrid;
 use crate::ray::WalkError;
 use crate::simd::{Lanes, MAX_LANES, RegisterF32, RegisterF64};
-use line::{Line, Runs, Start};
+use line::{Aim, Line, Runs, Start};
 use std::ops::Range;
 use view::View;
+
+/// A pinhole camera's eye farther than this times `r_max` from the centre is outside the
+/// grid: its lines' chords lie wholly ahead of it or wholly behind.
+const EYE_OUTSIDE: f64 = 1.0 + 1e-9;
 
 /// Largest voxel count whose field offsets `f32` lanes hold exactly.
 const F32_OFFSETS: usize = 1 << 24;
@@ -38,6 +44,8 @@ const F32_OFFSETS: usize = 1 << 24;
 /// shape and the lanes' precision.
 pub(super) struct Plan<'a> {
     view: View,
+    /// Whether the lines share the view's direction or each has its own.
+    aim: Aim,
     shape: Shape<'a>,
     double: bool,
     /// Whether each line serves its mirror image's pixel too ([`merge::merge`]'s
@@ -50,27 +58,41 @@ pub(super) struct Plan<'a> {
 
 impl<'a> Plan<'a> {
     /// The plan for `lines` over `grid` in `double` or single precision, or `None` where
-    /// the runs kernels do not apply (a pinhole camera, an integrator without a built-in
-    /// shape, too many voxels for `f32` lanes).
+    /// the runs kernels do not apply (a pinhole camera inside the grid, an integrator
+    /// without a built-in shape, too many voxels for `f32` lanes).
     pub fn new(
         grid: &SphericalGrid,
         lines: &PixelLines,
         shape: Option<Shape<'a>>,
         double: bool,
     ) -> Option<Self> {
-        let d = lines.parallel()?;
+        // Orthographic lines share the view's terms; a pinhole camera's lines each have
+        // their own, from an eye outside the grid (an eye inside or on the outer sphere:
+        // the packets).
+        let (d, aim, reach) = match (lines.parallel(), lines.eye()) {
+            (Some(d), _) => (d, Aim::View, 2.0 * grid.r_max()),
+            (None, Some(eye)) => {
+                let distance = (eye - grid.center()).length();
+                if distance.is_nan() || distance <= EYE_OUTSIDE * grid.r_max() {
+                    return None;
+                }
+                (lines.view(), Aim::FromEye, distance)
+            }
+            (None, None) => return None,
+        };
         let shape = shape?;
         let voxels: usize = grid.shape().iter().product();
         if !double && voxels > F32_OFFSETS {
             return None;
         }
         let r_max = grid.r_max();
-        // The walkers' event tolerance for these lines (they start `2 r_max` before their
-        // closest approach, SPEC section 6), and in f32 lanes two of their ulps at the
-        // grid's radius: the times are computed in f64, so rounding them to f32 keeps
-        // their order, and crossings the f64 tolerance would join land at most an ulp
-        // apart.
-        let mut tol = EVENT_TOLERANCE * r_max + TIME_RESOLUTION * 2.0 * r_max;
+        // The walkers' event tolerance for these lines (orthographic ones start `2 r_max`
+        // before their closest approach, SPEC section 6; a pinhole camera's at the eye, at
+        // most its distance from the centre before it), and in f32 lanes two of their ulps
+        // at the grid's radius: the times are computed in f64, so rounding them to f32
+        // keeps their order, and crossings the f64 tolerance would join land at most an
+        // ulp apart.
+        let mut tol = EVENT_TOLERANCE * r_max + TIME_RESOLUTION * reach;
         if !double {
             tol = tol.max(2.0 * f32::EPSILON as f64 * r_max);
         }
@@ -79,6 +101,7 @@ impl<'a> Plan<'a> {
         Some(Plan {
             mirror: view.symmetric() && lines.centred() && !stops,
             view,
+            aim,
             shape,
             double,
             tol,
@@ -231,11 +254,16 @@ impl TileRuns<'_, '_> {
             runs.clear::<L>();
             for (lane, job) in packet.iter().enumerate() {
                 let ray = lines.ray(job.row, job.col);
-                (starts[lane], walk[lane]) =
-                    match line::build::<L>(&plan.view, ray.origin, &mut runs) {
-                        Line::Runs(start) => (start, false),
-                        Line::Walk => (Start::IDLE, true),
-                    };
+                (starts[lane], walk[lane]) = match line::build::<L>(
+                    &plan.view,
+                    plan.aim,
+                    ray.origin,
+                    ray.direction,
+                    &mut runs,
+                ) {
+                    Line::Runs(start) => (start, false),
+                    Line::Walk => (Start::IDLE, true),
+                };
             }
             let n = packet.len();
             let (forward, mirrored) = if plan.mirror {

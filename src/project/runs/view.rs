@@ -1,5 +1,6 @@
-//! What every line of an orthographic image shares: the view direction and, per boundary
-//! family, the terms of the closed-form crossings that depend on it alone.
+//! What every line of an image shares: per boundary family, the edges' terms of the
+//! closed-form crossings and, for an orthographic image, the terms that depend on its
+//! direction alone.
 
 use crate::grid::cone_axis::ConeAxis;
 use crate::grid::fan_axis::{FanAxis, FanPlane};
@@ -15,7 +16,7 @@ pub(super) const OUT: f64 = -1073741824.0; // -2^30
 /// A fan's crossing of a boundary whose plane makes an angle below this (its sine) with
 /// the view is ill-conditioned (a crossing time's error grows as its inverse): lines
 /// crossing one are walked by the scalar walker.
-const GRAZING_PLANE: f64 = 1e-4;
+pub(super) const GRAZING_PLANE: f64 = 1e-4;
 
 /// The image's terms of a fan family (half-planes through an axis).
 #[derive(Clone, Debug)]
@@ -24,8 +25,6 @@ pub(super) struct FanView {
     pub plane: FanPlane,
     /// Boundaries (edges that change the bin) per turn.
     pub m: usize,
-    /// The view's components in the fan's plane.
-    pub d: DVec2,
     /// Over three turns (entry `g + m` is boundary `g` of the first turn): each boundary's
     /// pseudo-angle ([`pseudo_angle`]) from `lo`'s (plus the turn, 4), its unit vector,
     /// `1 / (d . n)` with `n` its normal, and the number of ill-conditioned boundaries
@@ -63,7 +62,6 @@ impl FanView {
         let mut view = FanView {
             plane: axis.plane,
             m,
-            d: d2,
             rel: Vec::with_capacity(3 * m),
             cos: Vec::with_capacity(3 * m),
             sin: Vec::with_capacity(3 * m),
@@ -155,8 +153,6 @@ pub(super) struct ConeView {
     pub inv_a: Vec<f64>,
     /// Number of edges.
     pub edges: usize,
-    /// `d_z`.
-    pub dz: f64,
     /// The bins' merge constants.
     pub family: Family,
 }
@@ -178,7 +174,6 @@ impl ConeView {
             cos: padded(&axis.cos),
             cos2: padded(&axis.cos2),
             edges: n + 1,
-            dz: d.z,
             family: Family {
                 bins: n as f64,
                 stride,
@@ -290,8 +285,6 @@ impl Family {
 /// Everything an orthographic image's lines share.
 #[derive(Clone, Debug)]
 pub(super) struct View {
-    /// The unit view direction.
-    pub d: DVec3,
     /// The grid's centre.
     pub center: DVec3,
     /// `r_max`.
@@ -328,7 +321,6 @@ impl View {
         let radii = grid.radial_edges();
         let r2: Vec<f64> = radii.iter().map(|r| r * r).collect();
         View {
-            d,
             center: grid.center(),
             r_max: grid.r_max(),
             r2_index: Index::new(&r2),
