@@ -53,7 +53,8 @@ pub(crate) fn no_index_pairs(_: &mut (), _: &()) {}
 /// Kinds: `number` (a `T`), `numbers` (an array of `T`), `index` (an `I`), `mask` (an `M`),
 /// `nest` (a field that is itself [`Lanewise`] over the same `T`, `I`, `M`), `copy` (kept
 /// as it is, such as a reference to the grid). Every field must be listed: `map` builds the
-/// struct, so a missing one does not compile.
+/// struct, so a missing one does not compile. The struct's parameters are named `T`, `I`
+/// and `M` (those it has), the mapped struct's `U`, `J` and `N`.
 macro_rules! lanewise {
     (
         impl $name:ident<$($lt:lifetime,)? $($p:ident),*> => $to:ident<$($tlt:lifetime,)? $($tp:ident),*> {

@@ -147,11 +147,11 @@ class SphericalGrid(_native.SphericalGrid):
         ``f / k`` behind; 0 (the default) runs every line to its end, exactly.
 
         ``kernel``, one of ``KERNELS``: ``"auto"`` is ``"f64-runs"`` for orthographic cameras
-        and pinhole cameras outside the grid (each line's crossings in closed form, merged in lanes: within ``1e-12`` of the
-        largest pixel of the scalar walker's image, the same voxels); ``"f32-runs"`` is the
-        fastest (within ``2e-5``); ``"scalar"``, ``"f64x4"`` and ``"f64x8"`` give the scalar
-        walker's image bit for bit. Pinhole cameras take the packets of the kernel's
-        precision.
+        and pinhole cameras outside the grid (each line's crossings in closed form, merged
+        in lanes: within ``1e-12`` of the largest pixel of the scalar walker's image, the
+        same voxels); ``"f32-runs"`` is the fastest (within ``2e-5``); ``"scalar"``,
+        ``"f64x4"`` and ``"f64x8"`` give the scalar walker's image bit for bit. Pinhole
+        cameras inside the grid take the packets of the kernel's precision.
         """
         return super().project(
             field, view, up, look_at, extent, size, integrator, absorption, kernel, threads,

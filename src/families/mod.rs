@@ -96,7 +96,7 @@ pub(crate) trait LaneFamily<L: Lanes> {
 /// walker's own: `new` gives the state of a group of `G` lanes at its start (its walks, and
 /// the mask of its live lanes), which is brought to the start (settled within the walk's
 /// tolerance) as the scalar walker's `start` does and stored lane by lane. Lanes that are
-/// not live keep `unset`.
+/// not live keep `unset`'s numbers and indices, and false masks.
 #[inline(always)]
 pub(crate) fn start<S, C, G, L>(
     unset: &S,

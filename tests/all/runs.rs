@@ -120,6 +120,10 @@ fn cameras(grid: &SphericalGrid) -> Vec<Camera> {
         )
         .fov_y(2.6)
         .size(29, 27),
+        // A far eye with a narrow view (the closest points free of the eye's distance).
+        Camera::perspective(c + DVec3::new(0.3, -1.0, 0.5).normalize() * 1000.0 * r, c)
+            .fov_y(2.2e-3)
+            .size(23, 21),
         // Looking away from the grid: every line's chord lies behind the eye.
         Camera::perspective(
             c + DVec3::new(0.0, 3.0, 0.0) * r,
@@ -221,7 +225,7 @@ fn runs_images_are_the_scalar_walkers_within_their_bounds() {
         }
         assert!(rounded > 0, "{name}");
     }
-    assert_eq!(compared, 6 * 14);
+    assert_eq!(compared, 6 * 15);
 }
 
 #[test]

@@ -22,6 +22,7 @@
 //! line parallel to its axis), where the walkers' half-open rule decides.
 
 use super::view::{ConeView, FanView, GRAZING_PLANE, TURN, View, project, pseudo_angle};
+use crate::simd::exact::cross_accurate;
 use crate::simd::{Lanes, MAX_LANES, Real, RegisterF64};
 use glam::{DVec2, DVec3};
 
@@ -206,7 +207,15 @@ fn place<L: Lanes>(
     runs: &mut Runs<L::Scalar>,
 ) -> Option<Start> {
     let oc = origin - view.center;
-    let o = oc - oc.dot(d) * d;
+    let o = match aim {
+        Aim::View => oc - oc.dot(d) * d,
+        // `d x (oc x d)` with each cross product free of cancellation: an eye far from the
+        // grid would otherwise leave the closest point an ulp of the eye's distance off.
+        Aim::FromEye => {
+            let (q, u) = (oc.to_array(), d.to_array());
+            DVec3::from_array(cross_accurate(u, cross_accurate(q, u)))
+        }
+    };
     let b2 = o.length_squared();
     if !b2.is_finite() {
         return None;

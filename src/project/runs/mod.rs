@@ -37,6 +37,11 @@ use view::View;
 /// grid: its lines' chords lie wholly ahead of it or wholly behind.
 const EYE_OUTSIDE: f64 = 1.0 + 1e-9;
 
+/// A pinhole camera's eye farther than this times `r_max` from the centre takes the
+/// packets: its lines' times, counted from the eye, lose resolution against the grid (the
+/// walkers decide where a chord falls below it, `WalkError::OutOfRange`).
+const EYE_FAR: f64 = 1e6;
+
 /// Largest voxel count whose field offsets `f32` lanes hold exactly.
 const F32_OFFSETS: usize = 1 << 24;
 
@@ -73,7 +78,8 @@ impl<'a> Plan<'a> {
             (Some(d), _) => (d, Aim::View, 2.0 * grid.r_max()),
             (None, Some(eye)) => {
                 let distance = (eye - grid.center()).length();
-                if distance.is_nan() || distance <= EYE_OUTSIDE * grid.r_max() {
+                let r_max = grid.r_max();
+                if !(distance > EYE_OUTSIDE * r_max && distance <= EYE_FAR * r_max) {
                     return None;
                 }
                 (lines.view(), Aim::FromEye, distance)
@@ -86,12 +92,14 @@ impl<'a> Plan<'a> {
             return None;
         }
         let r_max = grid.r_max();
-        // The walkers' event tolerance for these lines (orthographic ones start `2 r_max`
-        // before their closest approach, SPEC section 6; a pinhole camera's at the eye, at
-        // most its distance from the centre before it), and in f32 lanes two of their ulps
-        // at the grid's radius: the times are computed in f64, so rounding them to f32
-        // keeps their order, and crossings the f64 tolerance would join land at most an
-        // ulp apart.
+        // The walkers' event tolerance for these lines, `EVENT_TOLERANCE r_max +
+        // TIME_RESOLUTION |t_closest|`, with `|t_closest|` taken as `2 r_max` for an
+        // orthographic image and the eye's distance for a pinhole camera (within `4 eps
+        // r_max` of every line's own: its closest approach lies between `sqrt(D^2 -
+        // r_max^2)` and `D` from the eye); and in f32 lanes two of their ulps at the
+        // grid's radius: the times are computed in f64, so rounding them to f32 keeps
+        // their order, and crossings the f64 tolerance would join land at most an ulp
+        // apart.
         let mut tol = EVENT_TOLERANCE * r_max + TIME_RESOLUTION * reach;
         if !double {
             tol = tol.max(2.0 * f32::EPSILON as f64 * r_max);
