@@ -373,22 +373,21 @@ impl Chord {
         } else {
             (end.min(g_in + 1), g_in + 1)
         };
-        let (sin, cos) = (&fan.sin[lo..hi], &fan.cos[lo..hi]);
-        // `d . n` of each boundary crossed (the view's table has its inverse).
-        let dn = |g: usize| cos[g] * fd.y - sin[g] * fd.x;
-        let grazing = if self.per_line {
-            (0..hi - lo).any(|g| dn(g).abs() < GRAZING_PLANE)
-        } else {
-            fan.ill_before[hi] != fan.ill_before[lo]
-        };
-        if grazing {
+        if !self.per_line && fan.ill_before[hi] != fan.ill_before[lo] {
             return None;
         }
+        let (sin, cos) = (&fan.sin[lo..hi], &fan.cos[lo..hi]);
         let first = run.t.len() as f64;
         let t = run.grow(hi - lo);
         for (g, t) in t.iter_mut().enumerate() {
             let inv = if self.per_line {
-                1.0 / dn(g)
+                // `1 / (d . n)` as the view's table has it; a grazing boundary leaves the
+                // line to the walker (`build` drops what this line put in the runs).
+                let dn = cos[g] * fd.y - sin[g] * fd.x;
+                if dn.abs() < GRAZING_PLANE {
+                    return None;
+                }
+                1.0 / dn
             } else {
                 fan.inv_dn[lo + g]
             };
