@@ -49,6 +49,13 @@ fn div(a: &BigFloat, b: &BigFloat) -> BigFloat {
     a.div(b, BITS, RM)
 }
 
+fn dot(u: &[BigFloat; 3], v: &[BigFloat; 3]) -> BigFloat {
+    add(
+        &add(&mul(&u[0], &v[0]), &mul(&u[1], &v[1])),
+        &mul(&u[2], &v[2]),
+    )
+}
+
 impl Precise {
     /// The line of `ray` about `center`.
     pub fn new(ray: &Ray, center: DVec3) -> Precise {
@@ -100,14 +107,13 @@ impl Precise {
         Some(self.crossing(&t, &normal))
     }
 
+    /// The line's point at time `t`, relative to the centre.
+    fn at(&self, t: &BigFloat) -> [BigFloat; 3] {
+        std::array::from_fn(|k| add(&self.q[k], &mul(t, &self.d[k])))
+    }
+
     /// The crossing at time `t` of a surface whose normal there is `normal` (any length).
     fn crossing(&mut self, t: &BigFloat, normal: &[BigFloat; 3]) -> Crossing {
-        let dot = |u: &[BigFloat; 3], v: &[BigFloat; 3]| {
-            add(
-                &add(&mul(&u[0], &v[0]), &mul(&u[1], &v[1])),
-                &mul(&u[2], &v[2]),
-            )
-        };
         let len = |u: &[BigFloat; 3]| dot(u, u).sqrt(BITS, RM);
         let sine = div(&div(&dot(&self.d, normal), &len(&self.d)), &len(normal)).abs();
         Crossing {
@@ -146,23 +152,17 @@ impl Precise {
         }
         // On the nappe of the cone: z has the sign of cos(theta).
         roots.retain(|t| add(qz, &mul(t, dz)).is_positive() == c.is_positive());
-        let mut crossings: Vec<Crossing> = roots
-            .iter()
-            .map(|t| {
-                // The gradient of s^2 z^2 - c^2 (x^2 + y^2) at the point.
-                let p: [BigFloat; 3] =
-                    std::array::from_fn(|k| add(&self.q[k], &mul(t, &self.d[k])));
-                let normal = [
-                    mul(&c2, &p[0]).neg(),
-                    mul(&c2, &p[1]).neg(),
-                    mul(&s2, &p[2]),
-                ];
-                (t.clone(), normal)
-            })
-            .collect::<Vec<_>>()
-            .into_iter()
-            .map(|(t, normal)| self.crossing(&t, &normal))
-            .collect();
+        let mut crossings = Vec::new();
+        for t in &roots {
+            // The gradient of s^2 z^2 - c^2 (x^2 + y^2) at the point.
+            let p = self.at(t);
+            let normal = [
+                mul(&c2, &p[0]).neg(),
+                mul(&c2, &p[1]).neg(),
+                mul(&s2, &p[2]),
+            ];
+            crossings.push(self.crossing(t, &normal));
+        }
         crossings.sort_by(|x, y| x.t.total_cmp(&y.t));
         crossings
     }
@@ -170,12 +170,6 @@ impl Precise {
     /// The crossings of the sphere of radius `r` about the centre, in order (none if the
     /// line passes outside or touches it).
     pub fn sphere(&mut self, r: f64) -> Vec<Crossing> {
-        let dot = |u: &[BigFloat; 3], v: &[BigFloat; 3]| {
-            add(
-                &add(&mul(&u[0], &v[0]), &mul(&u[1], &v[1])),
-                &mul(&u[2], &v[2]),
-            )
-        };
         let qa = dot(&self.d, &self.d);
         let qb = dot(&self.q, &self.d);
         let qc = sub(&dot(&self.q, &self.q), &mul(&big(r), &big(r)));
@@ -184,17 +178,13 @@ impl Precise {
             return Vec::new();
         }
         let root = disc.sqrt(BITS, RM);
-        [sub(&qb.neg(), &root), add(&qb.neg(), &root)]
-            .map(|x| div(&x, &qa))
-            .iter()
-            .map(|t| {
-                let p: [BigFloat; 3] =
-                    std::array::from_fn(|k| add(&self.q[k], &mul(t, &self.d[k])));
-                (t.clone(), p)
-            })
-            .collect::<Vec<_>>()
-            .into_iter()
-            .map(|(t, p)| self.crossing(&t, &p))
-            .collect()
+        let mut crossings = Vec::new();
+        for x in [sub(&qb.neg(), &root), add(&qb.neg(), &root)] {
+            // The sphere's normal is the point itself.
+            let t = div(&x, &qa);
+            let p = self.at(&t);
+            crossings.push(self.crossing(&t, &p));
+        }
+        crossings
     }
 }

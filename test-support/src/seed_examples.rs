@@ -2,8 +2,7 @@
 //! gives (seed indexing: radial 1 is the outermost shell).
 
 use glam::DVec3;
-use spherical_traversal::{Convention, Edges, Ray, SphericalGrid};
-use std::f64::consts::TAU;
+use spherical_traversal::{Edges, Ray, SphericalGrid};
 
 /// One worked example of the seed document.
 #[derive(Clone, Copy, Debug)]
@@ -71,10 +70,5 @@ pub const SEED_EXAMPLES: [SeedExample; 2] = [
 /// The examples' grid: radius 10 around the origin, 4 x 4 x 4 uniform bins, the seed
 /// convention (`min_bound` 0, `max_bound` `[10, 2 pi, 2 pi]`).
 pub fn seed_document_grid() -> SphericalGrid {
-    SphericalGrid::builder(Convention::Seed)
-        .radial(Edges::uniform(0.0, 10.0, 4))
-        .polar(Edges::uniform(0.0, TAU, 4))
-        .azimuthal(Edges::uniform(0.0, TAU, 4))
-        .build()
-        .expect("the seed document's grid is valid")
+    crate::seed_grid(Edges::uniform(0.0, 10.0, 4), 4, 4)
 }

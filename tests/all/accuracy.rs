@@ -72,6 +72,16 @@ fn worst(grid: &SphericalGrid, ray: &Ray, bin: Bin, k: usize, exact: &[Crossing]
     worst
 }
 
+/// The unit generator of the cone of polar angle `theta` at azimuth `(cos, sin)`, and
+/// the cone's unit normal there (towards increasing theta).
+fn on_cone(theta: f64, (cos, sin): (f64, f64)) -> (DVec3, DVec3) {
+    let (st, ct) = theta.sin_cos();
+    (
+        DVec3::new(st * cos, st * sin, ct),
+        DVec3::new(ct * cos, ct * sin, -st),
+    )
+}
+
 /// Random unit vector in the plane of the unit vectors `u` and `v`.
 fn in_plane(rng: &mut Rng, u: DVec3, v: DVec3) -> DVec3 {
     let a = rng.range(0.0, TAU);
@@ -135,16 +145,7 @@ fn cone_crossings_at_small_angles_are_within_the_bound() {
             let k = 1 + rng.below(4);
             let theta = edges[k];
             let psi = rng.range(0.0, TAU);
-            let g = DVec3::new(
-                theta.sin() * psi.cos(),
-                theta.sin() * psi.sin(),
-                theta.cos(),
-            );
-            let n = DVec3::new(
-                theta.cos() * psi.cos(),
-                theta.cos() * psi.sin(),
-                -theta.sin(),
-            );
+            let (g, n) = on_cone(theta, (psi.cos(), psi.sin()));
             let p = g * rng.range(0.4, 0.8);
             let sense = if rng.chance(0.5) { 1.0 } else { -1.0 };
             let d = g * sense * alpha.cos() + n * alpha.sin();
@@ -218,8 +219,7 @@ fn the_fuzzers_ill_conditioned_crossings_are_within_the_bound() {
     let grid = physics_grid(Edges::uniform(0.0, 1.0, 2), 6, 4);
     for k in 1..6 {
         let theta = grid.polar_edges()[k];
-        let g = DVec3::new(theta.sin() * 0.6, theta.sin() * 0.8, theta.cos());
-        let n = DVec3::new(theta.cos() * 0.6, theta.cos() * 0.8, -theta.sin());
+        let (g, n) = on_cone(theta, (0.6, 0.8));
         let d = g + n * 1e-16;
         let ray = Ray::new(g * 0.3 - 0.8 * d + n * 1e-17, d);
         let exact = Precise::new(&ray, grid.center()).cone(theta);
